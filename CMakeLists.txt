@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(granular_gas VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(GG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GG_NATIVE "Optimise for the build machine (-march=native)" OFF)
+option(GG_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(GG_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+if(GG_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(GG_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(tomlplusplus REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+
+# Git revision, stored in every output file.
+execute_process(COMMAND git rev-parse --short=12 HEAD
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE GG_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT GG_GIT_REVISION)
+  set(GG_GIT_REVISION "unknown")
+endif()
+configure_file(common/version.hpp.in ${CMAKE_BINARY_DIR}/generated/version.hpp @ONLY)
+
+add_subdirectory(common)
+add_subdirectory(edmd)
+add_subdirectory(softdem)
+if(GG_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

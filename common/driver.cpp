@@ -1,0 +1,241 @@
+#include "driver.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "analysis/fits.hpp"
+#include "error.hpp"
+#include "initial_conditions.hpp"
+#include "io/summary.hpp"
+
+namespace gg {
+
+// ---------------------------------------------------------------------------------- Progress
+
+double Progress::elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+void Progress::update(double time_s, std::uint64_t count, double energy_ratio, double fraction) {
+    if (quiet_) return;
+    const auto now = std::chrono::steady_clock::now();
+    const double since = std::chrono::duration<double>(now - last_).count();
+    if (since < 2.0) return;
+    const double rate = static_cast<double>(count - last_count_) / since;
+    const double total = std::chrono::duration<double>(now - start_).count();
+    const double eta = fraction > 1e-9 ? total * (1.0 - fraction) / fraction : 0.0;
+    fmt::print(stderr, "  t = {:.4g} s  {} = {}  {:.3g} {}/s  E/E0 = {:.3g}  {:.1f}%  ETA {:.0f} s\n",
+               time_s, unit_, count, rate, unit_, energy_ratio, 100.0 * fraction, eta);
+    last_ = now;
+    last_count_ = count;
+    printed_ = true;
+}
+
+void Progress::done() {
+    if (!quiet_ && printed_) fmt::print(stderr, "  finished after {:.2f} s\n", elapsed());
+}
+
+// ----------------------------------------------------------------------------------- Sampler
+
+Sampler::Sampler(const Scene& scene, ObserverSet& observers, H5mdWriter& writer)
+    : scene_(scene), observers_(observers), writer_(writer), schedule_(scene), units_(scene.units()) {
+    const auto snaps = static_cast<std::size_t>(scene.output.snapshots);
+    snapshot_every_ = snaps >= 2 ? std::max<std::size_t>(1, (schedule_.count() - 1) / (snaps - 1)) : 0;
+    next_ = units_.to_reduced_time(schedule_.time(0));
+}
+
+void Sampler::take(SampleContext ctx, std::span<const std::array<std::int32_t, 3>> image,
+                   bool final_sample) {
+    ctx.index = index_;
+    ctx.interval = index_ == 0 ? 0.0 : ctx.time - last_;
+    observers_.sample(ctx, writer_);
+    const bool snap = scene_.output.snapshots > 0 &&
+                      ((index_ == 0) || (snapshot_every_ > 0 && index_ % snapshot_every_ == 0) ||
+                       (final_sample && scene_.output.snapshots >= 2));
+    last_was_snapshot_ = snap;
+    if (snap)
+        writer_.snapshot(ctx.step, units_.to_si_time(ctx.time), ctx.position, image, ctx.velocity,
+                         ctx.angular_velocity);
+    last_ = ctx.time;
+    ++index_;
+    next_ = units_.to_reduced_time(schedule_.time(index_));
+}
+
+// ------------------------------------------------------------------------------- the command
+
+namespace {
+
+struct Options {
+    std::string scene;
+    std::vector<std::string> sets;
+    std::string output, summary;
+    bool quiet = false;
+};
+
+RunSummary summarize(const Scene& scene, std::string_view engine, const EngineResult& r,
+                     const ObserverSet& obs, double wall, const std::string& output) {
+    RunSummary s;
+    s.engine = engine;
+    s.particles = scene.particles.count;
+    s.solid_fraction = scene.box.solid_fraction;
+    s.restitution = scene.contact.restitution;
+    s.friction = scene.contact.friction;
+    s.t_end = r.t_end;
+    s.events = r.events;
+    s.collisions = r.collisions;
+    s.collisions_per_particle = 2.0 * static_cast<double>(r.collisions) / static_cast<double>(scene.particles.count);
+    s.steps = r.steps;
+    s.rescalings = r.rescalings;
+    s.wall_seconds = wall;
+    s.haff_tau_theory = scene.derived.haff_tau;
+    s.haff_tau_sonine = scene.derived.haff_tau_sonine;
+    s.output = output;
+    const auto& t = obs.times();
+    const auto& tr = obs.translational();
+    const auto& rot = obs.rotational();
+    if (!t.empty()) {
+        s.energy_initial = tr.front() + rot.front();
+        s.translational_energy_final = tr.back();
+        s.rotational_energy_final = rot.back();
+        s.energy_final = tr.back() + rot.back();
+        std::vector<double> total(t.size()), ratio(t.size());
+        for (std::size_t k = 0; k < t.size(); ++k) {
+            total[k] = tr[k] + rot[k];
+            ratio[k] = tr.front() > 0 ? tr[k] / tr.front() : 0.0;
+        }
+        // The paper's fit: after the first collision time, to the end of the run.
+        const double t_lo = scene.derived.mean_free_time;
+        s.cooling_exponent = analysis::fit_power_law(t, total, t_lo, t.back());
+        s.cooling_exponent_translational = analysis::fit_power_law(t, tr, t_lo, t.back());
+        s.haff_fit = analysis::fit_haff(t, ratio, t.back());
+    }
+    return s;
+}
+
+void write_summary(const RunSummary& s, const std::string& where) {
+    if (where.empty()) return;
+    const std::string json = s.to_json();
+    if (where == "-") {
+        std::cout << json << std::endl;
+        return;
+    }
+    std::ofstream out(where);
+    if (!out) throw IoError(fmt::format("cannot write summary file '{}'", where));
+    out << json << '\n';
+}
+
+int do_check(const Options& o, const EngineInfo& engine) {
+    const Scene scene = load_scene(o.scene, o.sets);
+    engine.validate(scene);
+    fmt::print("# {} check: {} is valid\n# resolved scene\n{}\n# derived quantities\n{}{}", engine.name,
+               o.scene, scene.resolved_toml(), scene.derived_report(), engine.describe(scene));
+    return kExitOk;
+}
+
+int do_run(const Options& o, const EngineInfo& engine) {
+    Scene scene = load_scene(o.scene, o.sets);
+    if (!o.output.empty()) scene.output.file = o.output;
+    engine.validate(scene);
+    std::unique_ptr<H5mdWriter> writer;
+    try {
+        writer = std::make_unique<H5mdWriter>(scene.output.file, scene, engine.name);
+    } catch (const IoError&) {
+        throw ConfigError(fmt::format("output.file: cannot create '{}' (directory missing or not writable)",
+                                      scene.output.file));
+    }
+    if (!o.quiet)
+        fmt::print(stderr, "{}: {} spheres, solid fraction {}, e = {}, mu = {}; stop at {}\n", engine.name,
+                   scene.particles.count, scene.box.solid_fraction, scene.contact.restitution,
+                   scene.contact.friction, scene.stop_description());
+    ParticleState state = make_initial_state(scene);
+    ObserverSet observers(scene);
+    Sampler sampler(scene, observers, *writer);
+    Progress progress(o.quiet, engine.name == "edmd" ? "events" : "steps");
+    EngineResult result;
+    RunSetup setup{scene, state, observers, sampler, progress, result};
+    std::string status = "ok";
+    int code = kExitOk;
+    std::string message;
+    try {
+        engine.run(setup);
+    } catch (const PhysicsError& err) {
+        status = "failed";
+        message = err.what();
+        code = kExitPhysics;
+    }
+    progress.done();
+    writer->parameter("status", status == "ok" ? "ok" : status + ": " + message);
+    RunSummary summary = summarize(scene, engine.name, result, observers, progress.elapsed(), scene.output.file);
+    summary.status = status;
+    summary.message = message;
+    writer->flush();
+    write_summary(summary, o.summary);
+    if (code != kExitOk) {
+        fmt::print(stderr, "{}: run stopped: {}\n  output up to t = {:.6g} s is in {}\n", engine.name, message,
+                   result.t_end, scene.output.file);
+        return code;
+    }
+    if (!o.quiet || o.summary != "-") {
+        const auto& n = summary.cooling_exponent;
+        fmt::print(stderr,
+                   "{}: done: t = {:.4g} s, {} collisions ({:.1f} per particle), E/E0 = {:.4g}, n = {:.3f} "
+                   "(fit over [{:.3g}, {:.3g}] s), tau_fit = {:.4g} s vs Haff {:.4g} s; output {}\n",
+                   engine.name, result.t_end, result.collisions, summary.collisions_per_particle,
+                   summary.energy_initial > 0 ? summary.energy_final / summary.energy_initial : 0.0,
+                   n.exponent, n.t_lo, n.t_hi, summary.haff_fit.tau, scene.derived.haff_tau,
+                   scene.output.file);
+    }
+    return kExitOk;
+}
+
+} // namespace
+
+int cli_main(int argc, char** argv, const EngineInfo& engine) {
+    CLI::App app{fmt::format("{}: homogeneous cooling of granular gases (granular-gas toolkit)", engine.name)};
+    app.require_subcommand(1);
+    Options o;
+    auto add_common = [&](CLI::App* cmd) {
+        cmd->add_option("scene", o.scene, "scene file (TOML, SI units)")->required();
+        cmd->add_option("--set", o.sets, "override a scene key, e.g. --set contact.restitution=0.97");
+    };
+    auto* run = app.add_subcommand("run", "run a scene");
+    add_common(run);
+    run->add_option("--output", o.output, "H5MD output file (overrides output.file)");
+    run->add_option("--summary", o.summary, "write the run summary JSON to FILE, or - for stdout");
+    run->add_flag("--quiet", o.quiet, "no progress on stderr");
+    auto* check = app.add_subcommand("check", "validate a scene and print resolved and derived values");
+    add_common(check);
+    auto* keys = app.add_subcommand("keys", "print every scene key (Markdown table)");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        app.exit(e);
+        return kExitBadInput;
+    }
+    try {
+        if (keys->parsed()) {
+            fmt::print("{}", scene_keys_markdown());
+            return kExitOk;
+        }
+        if (check->parsed()) return do_check(o, engine);
+        return do_run(o, engine);
+    } catch (const ConfigError& e) {
+        fmt::print(stderr, "{}: error: {}\n", engine.name, e.what());
+        return kExitBadInput;
+    } catch (const PhysicsError& e) {
+        fmt::print(stderr, "{}: stopped: {}\n", engine.name, e.what());
+        return kExitPhysics;
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "{}: error: {}\n", engine.name, e.what());
+        return kExitOther;
+    }
+}
+
+} // namespace gg

@@ -1,0 +1,86 @@
+#pragma once
+// The command line shared by both engines (docs/cli.md):
+//   ENGINE run SCENE.toml [--set KEY=VALUE]... [--output FILE.h5] [--summary FILE|-] [--quiet]
+//   ENGINE check SCENE.toml [--set ...]    validate, print the resolved scene and derived values
+//   ENGINE keys                             print every scene key as a Markdown table
+// Exit codes: 0 done, 2 bad input, 3 physical/numerical failure, 1 anything else.
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "io/h5md_writer.hpp"
+#include "observer.hpp"
+#include "particle_state.hpp"
+#include "sample_schedule.hpp"
+#include "scene.hpp"
+
+namespace gg {
+
+/// What an engine reports; kept current by the engine so that a failed run still reports it.
+struct EngineResult {
+    std::uint64_t events = 0, collisions = 0, steps = 0, rescalings = 0;
+    double t_end = 0.0; // s
+};
+
+/// Progress line on stderr: simulated time, events or steps, rate, E/E0, ETA.
+class Progress {
+public:
+    Progress(bool quiet, std::string_view unit) : quiet_(quiet), unit_(unit) {}
+    /// fraction in [0, 1] of the run done; cheap to call often (checks the clock every call).
+    void update(double time_s, std::uint64_t count, double energy_ratio, double fraction);
+    void done();
+    double elapsed() const;
+
+private:
+    bool quiet_;
+    std::string unit_;
+    std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_ = start_;
+    std::uint64_t last_count_ = 0;
+    bool printed_ = false;
+};
+
+/// Sampling bookkeeping shared by the engines: next sample time, observers, snapshots.
+class Sampler {
+public:
+    Sampler(const Scene& scene, ObserverSet& observers, H5mdWriter& writer);
+    /// Reduced time of the next sample.
+    double next_time() const { return next_; }
+    /// Runs the observers on a state brought to exactly next_time() and advances the schedule.
+    /// The engine resets its interval accumulators (virial) afterwards.
+    void take(SampleContext ctx, std::span<const std::array<std::int32_t, 3>> image, bool final_sample = false);
+    std::size_t taken() const { return index_; }
+    double last_time() const { return last_; }
+
+private:
+    const Scene& scene_;
+    ObserverSet& observers_;
+    H5mdWriter& writer_;
+    SampleSchedule schedule_;
+    Units units_;
+    std::size_t index_ = 0, snapshot_every_ = 1;
+    double next_ = 0.0, last_ = 0.0;
+    bool last_was_snapshot_ = false;
+};
+
+struct RunSetup {
+    const Scene& scene;
+    ParticleState& state;
+    ObserverSet& observers;
+    Sampler& sampler;
+    Progress& progress;
+    EngineResult& result;
+};
+
+struct EngineInfo {
+    std::string_view name;
+    void (*run)(RunSetup&);
+    /// Engine-specific validation of a parsed scene (throws ConfigError).
+    void (*validate)(const Scene&);
+    /// Engine-specific lines for `check`.
+    std::string (*describe)(const Scene&);
+};
+
+int cli_main(int argc, char** argv, const EngineInfo& engine);
+
+} // namespace gg

@@ -1,0 +1,22 @@
+#pragma once
+// Initial states that work at any solid fraction up to the FCC limit.
+//
+// Positions: the spheres are put on a random subset of the sites of an FCC lattice that fills
+// the cube (nearest-neighbour distance >= one diameter up to solid fraction 0.74), then melted by
+// `initial.melt_sweeps` sweeps of hard-sphere Monte Carlo (trial displacements rejected on
+// overlap, step adapted towards 40 % acceptance). Random sequential addition is not used: it
+// jams near 0.38. Above the freezing density (~0.494) the melted state stays partly crystalline.
+// Velocities: Gaussian components with zero total momentum; with `initial.exact_energy` they
+// are rescaled so that E0 = (3/2) N m velocity_std^2 exactly.
+#include "particle_state.hpp"
+#include "scene.hpp"
+
+namespace gg {
+
+/// Builds the initial state of a scene in reduced units.
+ParticleState make_initial_state(const Scene& scene);
+
+/// Smallest pair distance (reduced units), by cell list; for overlap tests.
+double minimum_pair_distance(const ParticleState& state);
+
+} // namespace gg

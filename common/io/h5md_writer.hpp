@@ -1,0 +1,62 @@
+#pragma once
+// H5MD 1.1 writer (units module, SI). Layout (docs/output.md):
+//   /h5md                      version [1,1], author, creator, modules/units
+//   /particles/all/box         dimension, boundary, edges {step,time,value}
+//   /particles/all/{position,image,velocity,angular_velocity} {step,time,value} snapshots
+//   /particles/all/{radius,mass,id}                          time-independent
+//   /observables/<name>/{step,time,value}                    flat, one element per observable
+//   /observables/<name>        (time-independent data such as bin edges: a plain dataset)
+//   /parameters                scene_verbatim, scene_resolved, seed, engine, version, git_revision
+// Every sample is flushed, so a killed run leaves a readable file up to the last sample.
+#include <map>
+#include <memory>
+#include <string>
+
+#include "io/h5.hpp"
+#include "observer.hpp"
+#include "particle_state.hpp"
+
+namespace gg {
+
+class H5mdWriter final : public ObservableSink {
+public:
+    H5mdWriter(const std::string& path, const Scene& scene, std::string_view engine);
+
+    void scalar(std::string_view name, std::int64_t step, double time, double value,
+                std::string_view unit) override;
+    void vector(std::string_view name, std::int64_t step, double time, std::span<const double> value,
+                std::string_view unit) override;
+    void fixed(std::string_view name, std::span<const double> value, std::string_view unit) override;
+    void flush() override;
+
+    /// A particle snapshot: reduced-unit state (positions wrapped, with images) at time t [s].
+    void snapshot(std::int64_t step, double time, std::span<const Vec3> position,
+                  std::span<const std::array<std::int32_t, 3>> image, std::span<const Vec3> velocity,
+                  std::span<const Vec3> angular_velocity);
+    /// Adds a string to /parameters (e.g. the run status at the end).
+    void parameter(const std::string& name, std::string_view value);
+    const std::string& path() const { return path_; }
+
+private:
+    struct Series {
+        h5::Handle group;
+        h5::Extendible step, time, value;
+    };
+    Series& series(std::string_view name, std::vector<std::uint64_t> shape, std::string_view unit);
+
+    std::string path_;
+    Units units_;
+    std::size_t n_;
+    h5::Handle file_, particles_, observables_, parameters_;
+    std::map<std::string, Series, std::less<>> series_;
+    struct Snapshots {
+        h5::Handle position, image, velocity, angular, edges;
+        h5::Extendible pos_step, pos_time, pos_value, img_value, vel_value, ang_value, box_value;
+        bool ready = false;
+    } snaps_;
+    bool rotation_;
+    double box_side_; // m
+    std::vector<double> buffer_;
+};
+
+} // namespace gg

@@ -1,0 +1,63 @@
+#include "io/summary.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+
+namespace gg {
+namespace {
+std::string quote(const std::string& s) {
+    std::string out = "\"";
+    for (char c : s) {
+        switch (c) {
+        case '"': out += "\\\""; break;
+        case '\\': out += "\\\\"; break;
+        case '\n': out += "\\n"; break;
+        case '\t': out += "\\t"; break;
+        default:
+            if (static_cast<unsigned char>(c) < 0x20) out += fmt::format("\\u{:04x}", c);
+            else out += c;
+        }
+    }
+    return out + "\"";
+}
+std::string num(double x) { return std::isfinite(x) ? fmt::format("{}", x) : "null"; }
+std::string fit_json(const analysis::PowerLawFit& f) {
+    return fmt::format("{{\"n\": {}, \"t_lo\": {}, \"t_hi\": {}, \"points\": {}, \"rms_log_residual\": {}}}",
+                       f.ok() ? num(f.exponent) : "null", num(f.t_lo), num(f.t_hi), f.points,
+                       num(f.rms_log_residual));
+}
+} // namespace
+
+std::string RunSummary::to_json() const {
+    std::string j = "{\n";
+    auto field = [&](const char* k, const std::string& v, bool last = false) {
+        j += fmt::format("  \"{}\": {}{}\n", k, v, last ? "" : ",");
+    };
+    field("engine", quote(engine));
+    field("status", quote(status));
+    field("message", quote(message));
+    field("particles", fmt::format("{}", particles));
+    field("solid_fraction", num(solid_fraction));
+    field("restitution", num(restitution));
+    field("friction", num(friction));
+    field("t_end", num(t_end));
+    field("events", fmt::format("{}", events));
+    field("collisions", fmt::format("{}", collisions));
+    field("collisions_per_particle", num(collisions_per_particle));
+    field("steps", fmt::format("{}", steps));
+    field("rescalings", fmt::format("{}", rescalings));
+    field("wall_seconds", num(wall_seconds));
+    field("energy_initial", num(energy_initial));
+    field("energy_final", num(energy_final));
+    field("translational_energy_final", num(translational_energy_final));
+    field("rotational_energy_final", num(rotational_energy_final));
+    field("haff_tau_theory", num(haff_tau_theory));
+    field("haff_tau_sonine", num(haff_tau_sonine));
+    field("haff_tau_fit", haff_fit.ok() ? num(haff_fit.tau) : "null");
+    field("cooling_exponent", fit_json(cooling_exponent));
+    field("cooling_exponent_translational", fit_json(cooling_exponent_translational));
+    field("output", quote(output), true);
+    return j + "}";
+}
+
+} // namespace gg

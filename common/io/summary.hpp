@@ -1,0 +1,25 @@
+#pragma once
+// The run summary (`--summary`): one JSON object, energies in J, times in s.
+#include <cstdint>
+#include <string>
+
+#include "analysis/fits.hpp"
+
+namespace gg {
+
+struct RunSummary {
+    std::string engine, status = "ok", message, output;
+    std::int64_t particles = 0;
+    double solid_fraction = 0, restitution = 0, friction = 0, t_end = 0;
+    std::uint64_t events = 0, collisions = 0, steps = 0, rescalings = 0;
+    double collisions_per_particle = 0, wall_seconds = 0;
+    double energy_initial = 0, energy_final = 0, translational_energy_final = 0,
+           rotational_energy_final = 0;
+    double haff_tau_theory = 0, haff_tau_sonine = 0;
+    analysis::HaffFit haff_fit;
+    analysis::PowerLawFit cooling_exponent, cooling_exponent_translational;
+
+    std::string to_json() const;
+};
+
+} // namespace gg

@@ -1,0 +1,92 @@
+#pragma once
+// Observers: what both engines report, measured by the same code.
+//
+// An observer declares its Needs; the engine provides only what some observer asked for (the
+// collision virial, rotation). At each scheduled time the engine brings the full state to that
+// exact time (without changing its own trajectory) and calls sample(). Everything handed over is
+// in reduced units (Units converts); observers write SI values to an ObservableSink.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "scene.hpp"
+#include "units.hpp"
+#include "vec3.hpp"
+
+namespace gg {
+
+struct Needs {
+    bool virial = false; // collision (edmd) or contact (softdem) virial per sample interval
+    Needs& operator|=(const Needs& o) {
+        virial |= o.virial;
+        return *this;
+    }
+};
+
+/// Counters the engines keep for observers (reduced units, physical scale).
+struct EngineCounters {
+    std::uint64_t events = 0;     // edmd events or softdem steps
+    std::uint64_t collisions = 0; // binary collisions (edmd) or contacts begun (softdem)
+    double dissipated_energy = 0; // cumulative
+    double virial = 0;            // sum of r_ij . impulse_ij (edmd) or dt r_ij . F_ij (softdem)
+                                  // since the previous sample; reset by the engine after sampling
+};
+
+struct SampleContext {
+    std::size_t index = 0;   // sample number
+    std::int64_t step = 0;   // events or steps, the H5MD "step"
+    double time = 0.0;       // reduced
+    double interval = 0.0;   // reduced time since the previous sample
+    std::span<const Vec3> position;         // wrapped into [0, L)
+    std::span<const Vec3> velocity;
+    std::span<const Vec3> angular_velocity; // empty without rotation
+    double box_side = 0.0;
+    EngineCounters counters;
+};
+
+/// Destination of observables (the H5MD writer, or an in-memory sink in tests).
+class ObservableSink {
+public:
+    virtual ~ObservableSink() = default;
+    virtual void scalar(std::string_view name, std::int64_t step, double time, double value,
+                        std::string_view unit) = 0;
+    virtual void vector(std::string_view name, std::int64_t step, double time,
+                        std::span<const double> value, std::string_view unit) = 0;
+    /// Time-independent data (bin edges, r grid).
+    virtual void fixed(std::string_view name, std::span<const double> value, std::string_view unit) = 0;
+    virtual void flush() {}
+};
+
+class Observer {
+public:
+    virtual ~Observer() = default;
+    virtual std::string_view name() const = 0;
+    virtual Needs needs() const { return {}; }
+    virtual void sample(const SampleContext& ctx, ObservableSink& sink) = 0;
+};
+
+/// Every observer of a run; the factory reads the scene's [observers] switches.
+class ObserverSet {
+public:
+    ObserverSet(const Scene& scene);
+    Needs needs() const { return needs_; }
+    void sample(const SampleContext& ctx, ObservableSink& sink);
+    /// The energy series kept for the end-of-run fits (time s, E_tr J, E_rot J).
+    const std::vector<double>& times() const { return times_; }
+    const std::vector<double>& translational() const { return e_tr_; }
+    const std::vector<double>& rotational() const { return e_rot_; }
+    const std::vector<double>& collisions_per_particle() const { return coll_; }
+    std::size_t size() const { return observers_.size(); }
+
+private:
+    std::vector<std::unique_ptr<Observer>> observers_;
+    Needs needs_;
+    Units units_;
+    double n_ = 1.0;
+    std::vector<double> times_, e_tr_, e_rot_, coll_;
+};
+
+} // namespace gg

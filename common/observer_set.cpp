@@ -1,0 +1,48 @@
+#include "observer.hpp"
+
+#include "observers/observers.hpp"
+
+namespace gg {
+
+namespace {
+// The one name -> factory table of this extension point. Energy and collisions are always on
+// (they feed the summary fits and cost O(N) per sample); the rest follow [observers].
+struct Entry {
+    std::string_view name;
+    bool (*enabled)(const Scene&);
+    std::unique_ptr<Observer> (*make)(const Scene&);
+};
+constexpr Entry kObservers[] = {
+    {"energy", [](const Scene&) { return true; }, observers::make_energy},
+    {"collisions", [](const Scene&) { return true; }, observers::make_collisions},
+    {"pressure", [](const Scene& s) { return s.observers.pressure; }, observers::make_pressure},
+    {"velocity_distribution", [](const Scene& s) { return s.observers.velocity_distribution; },
+     observers::make_velocity_distribution},
+    {"pair_correlation", [](const Scene& s) { return s.observers.pair_correlation; },
+     observers::make_pair_correlation},
+    {"structure", [](const Scene& s) { return s.observers.structure; }, observers::make_structure},
+};
+} // namespace
+
+ObserverSet::ObserverSet(const Scene& scene)
+    : units_(scene.units()), n_(static_cast<double>(scene.particles.count)) {
+    for (const auto& e : kObservers) {
+        if (!e.enabled(scene)) continue;
+        observers_.push_back(e.make(scene));
+        needs_ |= observers_.back()->needs();
+    }
+}
+
+void ObserverSet::sample(const SampleContext& ctx, ObservableSink& sink) {
+    for (auto& o : observers_) o->sample(ctx, sink);
+    double tr = 0.0, rot = 0.0;
+    for (const auto& v : ctx.velocity) tr += norm2(v);
+    for (const auto& w : ctx.angular_velocity) rot += norm2(w);
+    times_.push_back(ctx.time * units_.time());
+    e_tr_.push_back(0.5 * tr * units_.energy());
+    e_rot_.push_back(0.05 * rot * units_.energy()); // I = 1/10 in reduced units
+    coll_.push_back(2.0 * static_cast<double>(ctx.counters.collisions) / n_);
+    sink.flush();
+}
+
+} // namespace gg

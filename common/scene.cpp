@@ -1,0 +1,513 @@
+#include "scene.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <variant>
+
+#include "analysis/theory.hpp"
+#include "error.hpp"
+
+namespace gg {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+enum class Type { Integer, Float, Boolean, String };
+using Value = std::variant<std::int64_t, double, bool, std::string>;
+
+/// One scene key: its type, default, allowed range and meaning. A key without a default is
+/// optional (absent = derived).
+struct KeySpec {
+    std::string_view name;
+    Type type;
+    std::optional<Value> fallback;
+    double lo = -kInf, hi = kInf;
+    bool lo_open = false, hi_open = false;
+    std::vector<std::string_view> choices;
+    std::string_view unit;
+    std::string_view help;
+    void (*set)(Scene&, const Value&);
+    std::optional<Value> (*get)(const Scene&);
+};
+
+double as_f(const Value& v) {
+    if (auto* i = std::get_if<std::int64_t>(&v)) return static_cast<double>(*i);
+    return std::get<double>(v);
+}
+std::int64_t as_i(const Value& v) { return std::get<std::int64_t>(v); }
+bool as_b(const Value& v) { return std::get<bool>(v); }
+const std::string& as_s(const Value& v) { return std::get<std::string>(v); }
+
+#define GG_F(field) [](Scene& s, const Value& v) { s.field = as_f(v); }, \
+    [](const Scene& s) -> std::optional<Value> { return Value{s.field}; }
+#define GG_OPT_F(field) [](Scene& s, const Value& v) { s.field = as_f(v); }, \
+    [](const Scene& s) -> std::optional<Value> { \
+        return s.field ? std::optional<Value>(Value{*s.field}) : std::nullopt; }
+#define GG_I(field) [](Scene& s, const Value& v) { s.field = as_i(v); }, \
+    [](const Scene& s) -> std::optional<Value> { return Value{static_cast<std::int64_t>(s.field)}; }
+#define GG_U(field) [](Scene& s, const Value& v) { s.field = static_cast<std::uint64_t>(as_i(v)); }, \
+    [](const Scene& s) -> std::optional<Value> { return Value{static_cast<std::int64_t>(s.field)}; }
+#define GG_B(field) [](Scene& s, const Value& v) { s.field = as_b(v); }, \
+    [](const Scene& s) -> std::optional<Value> { return Value{s.field}; }
+#define GG_S(field) [](Scene& s, const Value& v) { s.field = as_s(v); }, \
+    [](const Scene& s) -> std::optional<Value> { return Value{s.field}; }
+
+// The key table. Ranges: [lo, hi] with open ends where flagged. Keep docs/scene.md in step.
+const std::vector<KeySpec>& key_table() {
+    static const std::vector<KeySpec> table = {
+        {"particles.count", Type::Integer, Value{std::int64_t{1000}}, 2, 1e8, false, false, {}, "",
+         "number of spheres", GG_I(particles.count)},
+        {"particles.diameter", Type::Float, Value{1.0e-3}, 0, kInf, true, true, {}, "m",
+         "sphere diameter", GG_F(particles.diameter)},
+        {"particles.mass", Type::Float, Value{1.308e-6}, 0, kInf, true, true, {}, "kg",
+         "sphere mass (solid spheres, I = m d^2/10)", GG_F(particles.mass)},
+        {"box.solid_fraction", Type::Float, Value{0.1}, 0, 0.7, true, false, {}, "",
+         "solid fraction of the periodic cube (FCC start reaches 0.74; 0.7 keeps a margin)",
+         GG_F(box.solid_fraction)},
+        {"initial.seed", Type::Integer, Value{std::int64_t{1}}, 0, 9.2e18, false, false, {}, "",
+         "seed of positions and velocities", GG_U(initial.seed)},
+        {"initial.velocity_std", Type::Float, Value{1.0}, 0, kInf, true, true, {}, "m/s",
+         "standard deviation of each velocity component", GG_F(initial.velocity_std)},
+        {"initial.angular_velocity_std", Type::Float, Value{0.0}, 0, kInf, false, true, {}, "rad/s",
+         "standard deviation of each angular-velocity component", GG_F(initial.angular_velocity_std)},
+        {"initial.exact_energy", Type::Boolean, Value{true}, -kInf, kInf, false, false, {}, "",
+         "rescale the drawn velocities so that E0 = (3/2) N m velocity_std^2 exactly",
+         GG_B(initial.exact_energy)},
+        {"initial.melt_sweeps", Type::Integer, Value{std::int64_t{50}}, 0, 1e6, false, false, {}, "",
+         "hard-sphere Monte Carlo sweeps that melt the FCC start", GG_I(initial.melt_sweeps)},
+        {"contact.restitution", Type::Float, Value{0.85}, 0, 1, true, false, {}, "",
+         "normal coefficient of restitution e", GG_F(contact.restitution)},
+        {"contact.friction", Type::Float, Value{0.1}, 0, 10, false, false, {}, "",
+         "Coulomb friction coefficient mu; 0 = smooth spheres (no rotation)", GG_F(contact.friction)},
+        {"contact.tangential_restitution", Type::Float, Value{0.33}, -1, 1, false, false, {}, "",
+         "edmd: beta0 of Walton's rule for sticking impacts", GG_F(contact.tangential_restitution)},
+        {"edmd.tc", Type::Float, Value{0.0}, 0, kInf, false, true, {}, "s",
+         "TC-model duration (Luding-McNamara); 0 = off", GG_F(edmd.tc)},
+        {"edmd.rescale_threshold", Type::Float, Value{1.0e-6}, 0, 1, false, true, {}, "",
+         "rescale velocities when the kinetic energy has dropped by this factor; 0 = never",
+         GG_F(edmd.rescale_threshold)},
+        {"edmd.collapse_rate_ratio", Type::Float, Value{1.0e3}, 1, kInf, true, true, {}, "",
+         "stop (exit 3) when the collision rate exceeds the Enskog rate by this factor",
+         GG_F(edmd.collapse_rate_ratio)},
+        {"softdem.young_modulus", Type::Float, Value{63.0e9}, 0, kInf, true, true, {}, "Pa",
+         "Young's modulus used to match K1 to Hertz", GG_F(softdem.young_modulus)},
+        {"softdem.poisson_ratio", Type::Float, Value{0.2}, -1, 0.5, true, true, {}, "",
+         "Poisson ratio used to match K1 to Hertz", GG_F(softdem.poisson_ratio)},
+        {"softdem.match_velocity", Type::Float, Value{1.0}, 0, kInf, true, true, {}, "m/s",
+         "normal impact speed at which K1 matches Hertz", GG_F(softdem.match_velocity)},
+        {"softdem.match", Type::String, Value{std::string("overlap")}, -kInf, kInf, false, false,
+         {"overlap", "duration"}, "",
+         "Hertz matching rule: equal maximum overlap or equal contact duration", GG_S(softdem.match)},
+        {"softdem.loading_stiffness", Type::Float, std::nullopt, 0, kInf, true, true, {}, "N/m",
+         "Walton-Braun loading stiffness K1; absent = matched to Hertz", GG_OPT_F(softdem.loading_stiffness)},
+        {"softdem.tangential_stiffness_ratio", Type::Float, Value{2.0 / 7.0}, 0, 100, true, false, {},
+         "", "k_t / K1 of the Cundall-Strack spring", GG_F(softdem.tangential_stiffness_ratio)},
+        {"softdem.dt", Type::Float, std::nullopt, 0, kInf, true, true, {}, "s",
+         "time step; absent = contact duration / 50", GG_OPT_F(softdem.dt)},
+        {"softdem.max_overlap", Type::Float, Value{0.05}, 0, 0.5, true, false, {}, "",
+         "stop (exit 3) when an overlap exceeds this fraction of the diameter", GG_F(softdem.max_overlap)},
+        {"softdem.skin", Type::Float, Value{0.2}, 0, 2, true, false, {}, "",
+         "Verlet-list skin in diameters", GG_F(softdem.skin)},
+        {"run.duration", Type::Float, Value{1.2}, 0, kInf, true, true, {}, "s",
+         "simulated time (ignored when collisions_per_particle or energy_ratio is set)",
+         GG_F(run.duration)},
+        {"run.collisions_per_particle", Type::Float, Value{0.0}, 0, kInf, false, true, {}, "",
+         "stop after this many collisions per particle; 0 = off", GG_F(run.collisions_per_particle)},
+        {"run.energy_ratio", Type::Float, Value{0.0}, 0, 1, false, true, {}, "",
+         "stop when E/E0 falls below this; 0 = off", GG_F(run.energy_ratio)},
+        {"output.file", Type::String, Value{std::string("cooling.h5")}, -kInf, kInf, false, false, {},
+         "", "H5MD output file", GG_S(output.file)},
+        {"output.energy_samples", Type::Integer, Value{std::int64_t{400}}, 2, 1e7, false, false, {},
+         "", "number of sample times over the run", GG_I(output.energy_samples)},
+        {"output.sampling", Type::String, Value{std::string("log")}, -kInf, kInf, false, false,
+         {"log", "linear"}, "", "spacing of the sample times", GG_S(output.sampling)},
+        {"output.first_sample", Type::Float, Value{0.0}, 0, kInf, false, true, {}, "s",
+         "first log-spaced sample time; 0 = mean free time / 100", GG_F(output.first_sample)},
+        {"output.snapshots", Type::Integer, Value{std::int64_t{2}}, 0, 1e6, false, false, {}, "",
+         "particle snapshots (positions, velocities) spread over the samples; first and last included",
+         GG_I(output.snapshots)},
+        {"observers.velocity_distribution", Type::Boolean, Value{true}, -kInf, kInf, false, false, {},
+         "", "histograms of velocity components and speeds", GG_B(observers.velocity_distribution)},
+        {"observers.pair_correlation", Type::Boolean, Value{true}, -kInf, kInf, false, false, {}, "",
+         "pair distribution g(r)", GG_B(observers.pair_correlation)},
+        {"observers.structure", Type::Boolean, Value{true}, -kInf, kInf, false, false, {}, "",
+         "density fluctuations, S(k_min), transverse velocity mode", GG_B(observers.structure)},
+        {"observers.pressure", Type::Boolean, Value{true}, -kInf, kInf, false, false, {}, "",
+         "pressure from the collision/contact virial", GG_B(observers.pressure)},
+        {"observers.every", Type::Integer, Value{std::int64_t{10}}, 1, 1e9, false, false, {}, "",
+         "distributions and g(r) at every k-th sample", GG_I(observers.every)},
+        {"observers.velocity_bins", Type::Integer, Value{std::int64_t{80}}, 4, 1e5, false, false, {},
+         "", "bins of the velocity histograms", GG_I(observers.velocity_bins)},
+        {"observers.pair_bins", Type::Integer, Value{std::int64_t{200}}, 4, 1e5, false, false, {}, "",
+         "bins of g(r)", GG_I(observers.pair_bins)},
+        {"observers.pair_range", Type::Float, Value{5.0}, 1, kInf, true, true, {}, "diameters",
+         "largest r of g(r) (capped at half the box)", GG_F(observers.pair_range)},
+    };
+    return table;
+}
+
+std::string type_name(Type t) {
+    switch (t) {
+    case Type::Integer: return "an integer";
+    case Type::Float: return "a number";
+    case Type::Boolean: return "true or false";
+    case Type::String: return "a string";
+    }
+    return "?";
+}
+
+std::string format_double(double v) {
+    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+    std::string s = fmt::format("{}", v);
+    if (s.find_first_of(".en") == std::string::npos) s += ".0";
+    return s;
+}
+
+std::string format_value(const Value& v) {
+    return std::visit(
+        [](const auto& x) -> std::string {
+            using T = std::decay_t<decltype(x)>;
+            if constexpr (std::is_same_v<T, std::string>) return fmt::format("\"{}\"", x);
+            else if constexpr (std::is_same_v<T, bool>) return x ? "true" : "false";
+            else if constexpr (std::is_same_v<T, double>) return format_double(x);
+            else return fmt::format("{}", x);
+        },
+        v);
+}
+
+std::string range_text(const KeySpec& k) {
+    if (k.type == Type::Boolean) return "true or false";
+    if (k.type == Type::String) {
+        if (k.choices.empty()) return "any string";
+        std::string s = "one of";
+        for (auto c : k.choices) s += fmt::format(" \"{}\"", c);
+        return s;
+    }
+    if (k.lo == -kInf && k.hi == kInf) return "any value";
+    auto num = [&](double x) {
+        return k.type == Type::Integer ? fmt::format("{}", static_cast<std::int64_t>(x))
+                                       : format_double(x);
+    };
+    if (k.hi == kInf) return fmt::format("{} {}", k.lo_open ? ">" : ">=", num(k.lo));
+    return fmt::format("{}{}, {}{}", k.lo_open ? "(" : "[", num(k.lo), num(k.hi),
+                       k.hi_open ? ")" : "]");
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+    std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        cur[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j)
+            cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1,
+                               prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+        std::swap(prev, cur);
+    }
+    return prev[b.size()];
+}
+
+std::string nearest_key(std::string_view name) {
+    std::string_view best;
+    std::size_t best_d = std::numeric_limits<std::size_t>::max();
+    const auto leaf = name.substr(name.rfind('.') == std::string_view::npos ? 0 : name.rfind('.') + 1);
+    for (const auto& k : key_table()) {
+        const auto kleaf = k.name.substr(k.name.rfind('.') + 1);
+        const std::size_t d = std::min(edit_distance(name, k.name), edit_distance(leaf, kleaf) + 1);
+        if (d < best_d) {
+            best_d = d;
+            best = k.name;
+        }
+    }
+    return std::string(best);
+}
+
+const KeySpec* find_key(std::string_view name) {
+    for (const auto& k : key_table())
+        if (k.name == name) return &k;
+    return nullptr;
+}
+
+[[noreturn]] void unknown_key(std::string_view name) {
+    throw ConfigError(fmt::format("scene: unknown key '{}' (did you mean '{}'?)", name,
+                                  nearest_key(name)));
+}
+
+// Every leaf of the document must be a known key.
+void check_known(const toml::table& tbl, const std::string& prefix) {
+    for (const auto& [k, node] : tbl) {
+        const std::string path = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+        if (const auto* sub = node.as_table()) {
+            bool is_section = false;
+            for (const auto& spec : key_table())
+                if (spec.name.starts_with(path + ".")) is_section = true;
+            if (!is_section) unknown_key(path);
+            check_known(*sub, path);
+        } else if (!find_key(path)) {
+            unknown_key(path);
+        }
+    }
+}
+
+Value read_value(const KeySpec& spec, const toml::node& node) {
+    const std::string where = std::string(spec.name);
+    std::ostringstream got;
+    node.visit([&](const auto& x) {
+        if constexpr (toml::is_table<decltype(x)>) got << "a table";
+        else if constexpr (toml::is_array<decltype(x)>) got << "an array";
+        else if constexpr (toml::is_string<decltype(x)>) got << '"' << x.get() << '"';
+        else got << x;
+    });
+    auto bad_type = [&]() -> Value {
+        throw ConfigError(fmt::format("scene: {} must be {} (got {})", where, type_name(spec.type),
+                                      got.str()));
+    };
+    switch (spec.type) {
+    case Type::Integer:
+        if (auto v = node.as_integer()) return Value{v->get()};
+        if (auto v = node.as_floating_point(); v && std::floor(v->get()) == v->get() &&
+                                               std::abs(v->get()) < 9.2e18)
+            return Value{static_cast<std::int64_t>(v->get())};
+        return bad_type();
+    case Type::Float:
+        if (auto v = node.as_floating_point()) return Value{v->get()};
+        if (auto v = node.as_integer()) return Value{static_cast<double>(v->get())};
+        return bad_type();
+    case Type::Boolean:
+        if (auto v = node.as_boolean()) return Value{v->get()};
+        return bad_type();
+    case Type::String:
+        if (auto v = node.as_string()) return Value{v->get()};
+        return bad_type();
+    }
+    return bad_type();
+}
+
+void check_range(const KeySpec& spec, const Value& v) {
+    if (spec.type == Type::String) {
+        if (spec.choices.empty()) {
+            if (as_s(v).empty())
+                throw ConfigError(fmt::format("scene: {} must not be empty", spec.name));
+            return;
+        }
+        if (std::find(spec.choices.begin(), spec.choices.end(), as_s(v)) == spec.choices.end())
+            throw ConfigError(fmt::format("scene: {} must be {} (got \"{}\")", spec.name,
+                                          range_text(spec), as_s(v)));
+        return;
+    }
+    if (spec.type == Type::Boolean) return;
+    const double x = as_f(v);
+    const bool ok = std::isfinite(x) && (spec.lo_open ? x > spec.lo : x >= spec.lo) &&
+                    (spec.hi_open ? x < spec.hi : x <= spec.hi);
+    if (!ok)
+        throw ConfigError(fmt::format("scene: {} must be {} (got {})", spec.name, range_text(spec),
+                                      format_value(v)));
+}
+
+void apply_override(toml::table& root, const std::string& assignment,
+                    std::vector<std::pair<std::string, std::string>>& record) {
+    const auto eq = assignment.find('=');
+    if (eq == std::string::npos || eq == 0)
+        throw ConfigError(fmt::format("--set: expected KEY=VALUE (got '{}')", assignment));
+    const std::string key = assignment.substr(0, eq);
+    const std::string text = assignment.substr(eq + 1);
+    if (!find_key(key)) unknown_key(key);
+    record.emplace_back(key, text);
+    // Walk/create the sections, then set the leaf.
+    toml::table* tbl = &root;
+    std::string_view rest = key;
+    for (auto dot = rest.find('.'); dot != std::string_view::npos; dot = rest.find('.')) {
+        const std::string section(rest.substr(0, dot));
+        auto* sub = tbl->get(section);
+        if (!sub) sub = &tbl->insert(section, toml::table{}).first->second;
+        if (!sub->is_table())
+            throw ConfigError(fmt::format("--set {}: '{}' is not a section", key, section));
+        tbl = sub->as_table();
+        rest.remove_prefix(dot + 1);
+    }
+    const std::string leaf(rest);
+    toml::table doc;
+    try {
+        doc = toml::parse("v = " + text);
+    } catch (const toml::parse_error&) {
+        tbl->insert_or_assign(leaf, text); // a bare word is a string
+        return;
+    }
+    doc.get("v")->visit([&](const auto& node) { tbl->insert_or_assign(leaf, node); });
+}
+
+void derive(Scene& s) {
+    auto& d = s.derived;
+    const double N = static_cast<double>(s.particles.count);
+    const double sigma = s.particles.diameter, m = s.particles.mass;
+    const double nu = s.box.solid_fraction, e = s.contact.restitution;
+    d.box_side = std::cbrt(N * std::numbers::pi * sigma * sigma * sigma / (6.0 * nu));
+    d.number_density = N / (d.box_side * d.box_side * d.box_side);
+    d.temperature0 = m * s.initial.velocity_std * s.initial.velocity_std;
+    d.chi = theory::chi_cs(nu);
+    d.enskog_rate = theory::enskog_rate(nu, sigma, m, d.temperature0);
+    d.mean_free_time = 1.0 / d.enskog_rate;
+    d.haff_tau = theory::haff_tau(nu, e, sigma, m, d.temperature0);
+    d.haff_tau_sonine = theory::haff_tau_sonine(nu, e, sigma, m, d.temperature0);
+    d.sonine_a2 = theory::sonine_a2(e);
+    d.critical_box_size = theory::critical_box_size(nu, e) * sigma;
+
+    // Hertz contact of two identical spheres (PHYSICS 5.2) at the match velocity.
+    const double m_red = 0.5 * m, r_red = 0.25 * sigma;
+    const double e_star =
+        s.softdem.young_modulus / (2.0 * (1.0 - s.softdem.poisson_ratio * s.softdem.poisson_ratio));
+    const double v = s.softdem.match_velocity;
+    d.hertz_max_overlap =
+        std::pow(15.0 * m_red * v * v / (16.0 * e_star * std::sqrt(r_red)), 0.4);
+    d.hertz_contact_time = 2.943 * d.hertz_max_overlap / v;
+    if (s.softdem.loading_stiffness) {
+        d.loading_stiffness = *s.softdem.loading_stiffness;
+    } else if (s.softdem.match == "overlap") {
+        d.loading_stiffness = m_red * v * v / (d.hertz_max_overlap * d.hertz_max_overlap);
+    } else {
+        const double w = std::numbers::pi / d.hertz_contact_time;
+        d.loading_stiffness = m_red * w * w;
+    }
+    d.unloading_stiffness = d.loading_stiffness / (e * e);
+    d.tangential_stiffness = s.softdem.tangential_stiffness_ratio * d.loading_stiffness;
+    d.contact_duration = 0.5 * std::numbers::pi * (1.0 + e) * std::sqrt(m_red / d.loading_stiffness);
+    d.time_step = s.softdem.dt ? *s.softdem.dt : d.contact_duration / 50.0;
+    d.collisions_in_contact = d.contact_duration * d.enskog_rate;
+}
+
+void validate_cross(const Scene& s) {
+    if (s.run.energy_ratio > 0.0 && s.contact.restitution >= 1.0)
+        throw ConfigError(fmt::format(
+            "scene: run.energy_ratio = {} can never be reached with contact.restitution = 1 "
+            "(elastic gas); use run.duration or run.collisions_per_particle",
+            format_double(s.run.energy_ratio)));
+}
+
+} // namespace
+
+Scene parse_scene(std::string_view text, std::string_view source_path,
+                  const std::vector<std::string>& overrides) {
+    toml::table root;
+    try {
+        root = toml::parse(text, source_path);
+    } catch (const toml::parse_error& err) {
+        throw ConfigError(fmt::format("scene {}:{}:{}: {}", source_path,
+                                      err.source().begin.line, err.source().begin.column,
+                                      err.description()));
+    }
+    Scene s{};
+    for (const auto& o : overrides) apply_override(root, o, s.overrides);
+    check_known(root, "");
+    for (const auto& spec : key_table()) {
+        const toml::node* node = root.at_path(spec.name).node();
+        if (node) {
+            const Value v = read_value(spec, *node);
+            check_range(spec, v);
+            spec.set(s, v);
+        } else if (spec.fallback) {
+            spec.set(s, *spec.fallback);
+        }
+    }
+    validate_cross(s);
+    s.source_path = std::string(source_path);
+    s.source_text = std::string(text);
+    derive(s);
+    return s;
+}
+
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+        throw ConfigError(fmt::format("scene: cannot read scene file '{}' (missing or unreadable)", path));
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    return parse_scene(ss.str(), path, overrides);
+}
+
+std::string Scene::resolved_toml() const {
+    std::string out;
+    std::string section;
+    for (const auto& k : key_table()) {
+        const auto dot = k.name.find('.');
+        const std::string sec(k.name.substr(0, dot));
+        if (sec != section) {
+            out += fmt::format("{}[{}]\n", out.empty() ? "" : "\n", sec);
+            section = sec;
+        }
+        const auto v = k.get(*this);
+        const std::string unit = k.unit.empty() ? "" : fmt::format(" [{}]", k.unit);
+        if (v)
+            out += fmt::format("{} = {}{}\n", k.name.substr(dot + 1), format_value(*v),
+                               unit.empty() ? "" : "   #" + unit);
+        else
+            out += fmt::format("# {} = (derived){}\n", k.name.substr(dot + 1), unit);
+    }
+    return out;
+}
+
+std::string Scene::stop_description() const {
+    std::vector<std::string> parts;
+    if (run.collisions_per_particle > 0)
+        parts.push_back(fmt::format("{} collisions per particle", run.collisions_per_particle));
+    if (run.energy_ratio > 0) parts.push_back(fmt::format("E/E0 < {}", run.energy_ratio));
+    if (parts.empty()) return fmt::format("t = {} s (run.duration)", run.duration);
+    std::string s = parts[0];
+    if (parts.size() > 1) s += " or " + parts[1];
+    return s + " (run.duration ignored)";
+}
+
+std::string Scene::derived_report() const {
+    const auto& d = derived;
+    const double sigma = particles.diameter;
+    std::string r;
+    r += fmt::format("box side                 L     = {:.6g} m = {:.5g} diameters\n", d.box_side,
+                     d.box_side / sigma);
+    r += fmt::format("number density           n     = {:.6g} m^-3\n", d.number_density);
+    r += fmt::format("initial temperature      T0    = {:.6g} J (m v0^2)\n", d.temperature0);
+    r += fmt::format("contact value (CS)       chi   = {:.6g}\n", d.chi);
+    r += fmt::format("Enskog collision rate    w_E   = {:.6g} 1/s per particle (mean free time {:.6g} s)\n",
+                     d.enskog_rate, d.mean_free_time);
+    r += fmt::format("Haff time (Maxwellian)   tau   = {:.6g} s = {:.5g} t0 (t0 = d/v0)\n", d.haff_tau,
+                     d.haff_tau / units().time());
+    r += fmt::format("Haff time (Sonine a2)    tau   = {:.6g} s (a2 = {:.4g})\n", d.haff_tau_sonine,
+                     d.sonine_a2);
+    r += fmt::format("run duration / tau             = {:.5g}\n", run.duration / d.haff_tau);
+    r += fmt::format("critical box size (shear) L_c  = {:.6g} m = {:.5g} diameters; L/L_c = {:.3g} ({})\n",
+                     d.critical_box_size, d.critical_box_size / sigma,
+                     d.box_side / d.critical_box_size,
+                     d.box_side < d.critical_box_size ? "shear-stable" : "shear-unstable");
+    r += fmt::format("Hertz at {} m/s: max overlap {:.4g} m ({:.3g} d), contact time {:.4g} s\n",
+                     softdem.match_velocity, d.hertz_max_overlap, d.hertz_max_overlap / sigma,
+                     d.hertz_contact_time);
+    r += fmt::format("Walton-Braun K1 = {:.6g} N/m ({}), K2 = {:.6g} N/m, k_t = {:.6g} N/m\n",
+                     d.loading_stiffness,
+                     softdem.loading_stiffness ? "given" : "matched to Hertz " + softdem.match,
+                     d.unloading_stiffness, d.tangential_stiffness);
+    r += fmt::format("contact duration         t_c   = {:.6g} s; t_c * w_E = {:.3g}\n",
+                     d.contact_duration, d.collisions_in_contact);
+    r += fmt::format("softdem time step        dt    = {:.6g} s ({}; t_c/dt = {:.3g})\n", d.time_step,
+                     softdem.dt ? "given" : "t_c/50", d.contact_duration / d.time_step);
+    r += fmt::format("stop                           : {}\n", stop_description());
+    return r;
+}
+
+std::string scene_keys_markdown() {
+    std::string out = "| key | type | default | allowed | unit | meaning |\n|---|---|---|---|---|---|\n";
+    for (const auto& k : key_table()) {
+        std::string type = k.type == Type::Integer ? "integer"
+                           : k.type == Type::Float ? "float"
+                           : k.type == Type::Boolean ? "bool" : "string";
+        out += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", k.name, type,
+                           k.fallback ? format_value(*k.fallback) : "derived", range_text(k),
+                           k.unit.empty() ? "-" : std::string(k.unit), k.help);
+    }
+    return out;
+}
+
+} // namespace gg

@@ -1,0 +1,112 @@
+#pragma once
+// Scene: the parsed, validated run description (SI units, defaults filled) and the quantities
+// derived from it once. Validation happens here and only here; engines trust a Scene.
+// The key table in scene.cpp is the single source of truth for names, types, defaults, ranges
+// and units; docs/scene.md documents the same table (`edmd keys` prints it).
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "units.hpp"
+
+namespace gg {
+
+/// Quantities derived once from the scene (SI unless stated).
+struct DerivedQuantities {
+    double box_side = 0;             // m
+    double number_density = 0;       // m^-3
+    double temperature0 = 0;         // J, T0 = m v0^2
+    double chi = 0;                  // Carnahan-Starling g(sigma+)
+    double enskog_rate = 0;          // 1/s, per particle at T0
+    double mean_free_time = 0;       // s, 1/enskog_rate
+    double haff_tau = 0;             // s, smooth spheres, Maxwellian (PHYSICS 1.4)
+    double haff_tau_sonine = 0;      // s, with the a2 correction
+    double sonine_a2 = 0;            // HCS a2(e)
+    double critical_box_size = 0;    // m, shear-mode L_c (PHYSICS 6.1)
+    double loading_stiffness = 0;    // N/m, Walton-Braun K1
+    double unloading_stiffness = 0;  // N/m, K2 = K1/e^2
+    double tangential_stiffness = 0; // N/m, k_t
+    double hertz_max_overlap = 0;    // m, Hertz delta_max at match_velocity
+    double hertz_contact_time = 0;   // s, Hertz contact time at match_velocity
+    double contact_duration = 0;     // s, Walton-Braun (pi/2)(1+e) sqrt(m*/K1)
+    double time_step = 0;            // s, softdem dt (given or contact_duration/50)
+    double collisions_in_contact = 0; // contact_duration * enskog_rate (hard-sphere equivalence)
+};
+
+struct Scene {
+    struct Particles {
+        std::int64_t count;
+        double diameter, mass;
+    } particles;
+    struct Box {
+        double solid_fraction;
+    } box;
+    struct Initial {
+        std::uint64_t seed;
+        double velocity_std, angular_velocity_std;
+        bool exact_energy;
+        std::int64_t melt_sweeps;
+    } initial;
+    struct Contact {
+        double restitution, friction, tangential_restitution;
+    } contact;
+    struct Edmd {
+        double tc;                 // s
+        double rescale_threshold;  // rescale velocities when E drops by this factor
+        double collapse_rate_ratio;
+    } edmd;
+    struct Softdem {
+        double young_modulus, poisson_ratio, match_velocity;
+        std::optional<double> loading_stiffness;
+        std::string match;
+        double tangential_stiffness_ratio;
+        std::optional<double> dt;
+        double max_overlap, skin;
+    } softdem;
+    struct Run {
+        double duration, collisions_per_particle, energy_ratio;
+    } run;
+    struct Output {
+        std::string file;
+        std::int64_t energy_samples;
+        std::string sampling;
+        double first_sample; // s; 0 = derived (mean free time / 100)
+        std::int64_t snapshots;
+    } output;
+    struct Observers {
+        bool velocity_distribution, pair_correlation, structure, pressure;
+        std::int64_t every;            // distributions every k-th sample
+        std::int64_t velocity_bins, pair_bins;
+        double pair_range;             // diameters
+    } observers;
+
+    DerivedQuantities derived;
+    std::string source_path;
+    std::string source_text; // the scene file verbatim
+    std::vector<std::pair<std::string, std::string>> overrides; // --set KEY=VALUE, in order
+
+    bool rough() const { return contact.friction > 0.0; }
+    bool has_rotation() const { return rough() || initial.angular_velocity_std > 0.0; }
+    /// Units of the engines' reduced system (sigma, m, v0).
+    Units units() const { return {particles.diameter, particles.mass, initial.velocity_std}; }
+    /// Every key with its resolved value, as TOML.
+    std::string resolved_toml() const;
+    /// The derived quantities, human readable (for `check`).
+    std::string derived_report() const;
+    /// Which stop condition ends the run, in words.
+    std::string stop_description() const;
+};
+
+/// Parses and validates a scene from TOML text. Throws ConfigError naming the key, the value and
+/// the allowed range.
+Scene parse_scene(std::string_view toml_text, std::string_view source_path,
+                  const std::vector<std::string>& overrides = {});
+/// Reads the file (ConfigError if missing) and parses it.
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+/// Markdown table of every key (name, type, default, range, unit, meaning).
+std::string scene_keys_markdown();
+
+} // namespace gg

@@ -1,0 +1,28 @@
+#pragma once
+// What happens when two hard spheres meet (the geometry lives in contact_time.hpp).
+//
+// A collision rule is a small value type with
+//   static constexpr bool kRotation;   // carries angular velocities
+//   static constexpr bool kTc;         // wants the TC-model bookkeeping (tc_model.hpp)
+//   Outcome collide(Vec3& vi, Vec3& vj, Vec3* wi, Vec3* wj, const Vec3& n) const;
+// in reduced units (m = 1, sigma = 1, I = 1/10), with n the unit vector from j to i at contact.
+// The engine loop is a template on the rule: a smooth scene compiles without rotation, a scene
+// without TC without its bookkeeping. Rules are registered in rules.hpp (one table).
+#include "vec3.hpp"
+
+namespace gg::edmd {
+
+struct Outcome {
+    double energy_loss = 0; // kinetic energy removed by the collision (>= 0)
+    double virial = 0;      // impulse on i . (r_i - r_j): the collision virial
+    double normal_speed = 0; // |g . n| before the collision
+};
+
+/// Kinetic energy of a pair (translation and, where present, rotation), reduced units.
+inline double pair_energy(const Vec3& vi, const Vec3& vj, const Vec3* wi, const Vec3* wj) {
+    double e = 0.5 * (norm2(vi) + norm2(vj));
+    if (wi) e += 0.05 * (norm2(*wi) + norm2(*wj)); // I/2 with I = 1/10
+    return e;
+}
+
+} // namespace gg::edmd

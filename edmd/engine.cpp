@@ -1,0 +1,87 @@
+#include "engine.hpp"
+
+#include <fmt/format.h>
+
+#include "engine_impl.hpp"
+#include "error.hpp"
+#include "rules/rough_walton.hpp"
+#include "rules/smooth.hpp"
+#include "rules/tc_model.hpp"
+
+namespace gg::edmd {
+namespace {
+
+// The one table of collision loops: picked once per run from the scene.
+struct LoopEntry {
+    const char* name;
+    bool rough, tc;
+    std::unique_ptr<Simulation> (*make)(const Scene&, ParticleState, Options);
+};
+
+SmoothRule smooth(const Scene& s) { return {s.contact.restitution}; }
+RoughWaltonRule rough(const Scene& s) {
+    return {s.contact.restitution, s.contact.friction, s.contact.tangential_restitution};
+}
+
+const LoopEntry kLoops[] = {
+    {"smooth", false, false,
+     [](const Scene& s, ParticleState st, Options o) -> std::unique_ptr<Simulation> {
+         return std::make_unique<Loop<SmoothRule>>(s, std::move(st), smooth(s), o);
+     }},
+    {"smooth+tc", false, true,
+     [](const Scene& s, ParticleState st, Options o) -> std::unique_ptr<Simulation> {
+         return std::make_unique<Loop<TcModel<SmoothRule>>>(s, std::move(st), TcModel<SmoothRule>{smooth(s)}, o);
+     }},
+    {"rough-walton", true, false,
+     [](const Scene& s, ParticleState st, Options o) -> std::unique_ptr<Simulation> {
+         return std::make_unique<Loop<RoughWaltonRule>>(s, std::move(st), rough(s), o);
+     }},
+    {"rough-walton+tc", true, true,
+     [](const Scene& s, ParticleState st, Options o) -> std::unique_ptr<Simulation> {
+         return std::make_unique<Loop<TcModel<RoughWaltonRule>>>(s, std::move(st),
+                                                                  TcModel<RoughWaltonRule>{rough(s)}, o);
+     }},
+};
+
+const LoopEntry& pick(const Scene& s) {
+    for (const auto& e : kLoops)
+        if (e.rough == s.rough() && e.tc == (s.edmd.tc > 0.0)) return e;
+    return kLoops[0];
+}
+
+} // namespace
+
+const char* loop_name(const Scene& scene) { return pick(scene).name; }
+
+std::unique_ptr<Simulation> make_simulation(const Scene& scene, ParticleState initial, Options options) {
+    return pick(scene).make(scene, std::move(initial), options);
+}
+
+std::unique_ptr<Simulation> make_simulation(const Scene& scene, ParticleState initial) {
+    Options o;
+    o.rescale_threshold = scene.edmd.rescale_threshold;
+    o.collapse_rate_ratio = scene.edmd.collapse_rate_ratio;
+    return make_simulation(scene, std::move(initial), o);
+}
+
+void validate(const Scene&) {
+    // Every scene that passes the common validation is valid for edmd: boxes smaller than three
+    // diameters use the single-cell mode with explicit periodic images.
+}
+
+std::string describe(const Scene& scene) {
+    const double side = scene.derived.box_side / scene.particles.diameter;
+    const int cells = side >= 3.0 ? static_cast<int>(side) : 1;
+    return fmt::format("edmd loop                      : {} ({} cells per side)\n", loop_name(scene), cells);
+}
+
+void run(RunSetup& setup) {
+    Options o;
+    o.rescale_threshold = setup.scene.edmd.rescale_threshold;
+    o.collapse_rate_ratio = setup.scene.edmd.collapse_rate_ratio;
+    o.virial = setup.observers.needs().virial;
+    auto sim = make_simulation(setup.scene, std::move(setup.state), o);
+    sim->run(setup);
+}
+
+} // namespace gg::edmd

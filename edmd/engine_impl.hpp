@@ -1,0 +1,506 @@
+#pragma once
+// The event loop, one instantiation per collision rule (see collision_rule.hpp).
+//
+// Scheme (docs/edmd.md): delayed states (each particle carries its own time stamp and is
+// streamed only when touched); a cubic cell grid with cells of at least one diameter and
+// cell-crossing events; one queue entry per particle, its earliest of (best collision
+// candidate, next cell crossing); lazy invalidation by per-particle collision counters: a
+// collision candidate stores its partner's counter and is discarded on pop if it changed. A
+// crossing keeps a still-valid candidate and scans only the 9 cells that entered the
+// neighbourhood. Sampling reads positions streamed into scratch arrays, so it never touches
+// the trajectory. Velocities are rescaled (exactly, the hard-sphere dynamics being scale-free)
+// whenever the translational energy has dropped by `rescale_threshold`; internal time then
+// restarts at 0 and phys = t_off + lambda * internal.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <fmt/format.h>
+#include <numeric>
+
+#include "analysis/theory.hpp"
+#include "box.hpp"
+#include "collision_rule.hpp"
+#include "contact_time.hpp"
+#include "engine.hpp"
+#include "error.hpp"
+#include "event_queue.hpp"
+
+namespace gg::edmd {
+
+template <class Rule> class Loop final : public Simulation {
+public:
+    Loop(const Scene& scene, ParticleState st, Rule rule, Options opt)
+        : rule_(rule), opt_(opt), n_(st.size()), box_{st.box_side}, L_(st.box_side),
+          nu_(scene.box.solid_fraction) {
+        r_ = std::move(st.position);
+        v_ = std::move(st.velocity);
+        image_ = std::move(st.image);
+        if constexpr (Rule::kRotation) {
+            w_ = std::move(st.angular_velocity);
+            if (w_.size() != n_) w_.assign(n_, Vec3{});
+        } else {
+            fixed_spin_ = std::move(st.angular_velocity); // never changes without friction
+        }
+        if constexpr (Rule::kTc) {
+            tc_phys_ = scene.edmd.tc / scene.units().time();
+            last_.assign(n_, -kNever);
+        }
+        t_.assign(n_, 0.0);
+        count_.assign(n_, 0);
+        ev_.assign(n_, Pending{});
+        nc_ = static_cast<int>(std::floor(L_));
+        if (nc_ < 3) nc_ = 1;
+        cw_ = L_ / nc_;
+        head_.assign(static_cast<std::size_t>(nc_) * nc_ * nc_, -1);
+        next_.assign(n_, -1);
+        prev_.assign(n_, -1);
+        cell_.assign(n_, 0);
+        for (std::size_t i = 0; i < n_; ++i) {
+            auto c = [&](double x) { return std::clamp(static_cast<int>(x / cw_), 0, nc_ - 1); };
+            insert(static_cast<int>(i), (c(r_[i].z) * nc_ + c(r_[i].y)) * nc_ + c(r_[i].x));
+        }
+        energy_ = translational_energy();
+        energy0_ = energy_;
+        energy_ref_ = energy_;
+        update_tc_clock();
+        queue_.reset(n_);
+        for (std::size_t i = 0; i < n_; ++i) predict_full(static_cast<int>(i));
+        window_counts_ = count_;
+        window_sqrt_t_ = std::sqrt(2.0 * energy_ / (3.0 * n_));
+    }
+
+    // ------------------------------------------------------------------ Simulation interface
+    void advance_to(double t) override {
+        // to_internal() is re-evaluated: a rescaling inside the loop restarts the internal clock.
+        while (queue_.top_time() <= to_internal(t)) process_one();
+        if (t > phys(now_)) now_ = to_internal(t);
+    }
+    void advance_collisions(std::uint64_t k) override {
+        const std::uint64_t target = stats_.collisions + k;
+        while (stats_.collisions < target) process_one();
+    }
+    double time() const override { return phys(now_); }
+    ParticleState state() const override {
+        ParticleState s;
+        s.box_side = L_;
+        fill_scratch(now_, s.position, s.velocity, s.angular_velocity, s.image);
+        return s;
+    }
+    const Stats& stats() const override { return stats_; }
+    void record_collisions(std::vector<CollisionRecord>* log) override { log_ = log; }
+
+    void run(RunSetup& setup) override {
+        const Scene& sc = setup.scene;
+        const Units u = sc.units();
+        const bool by_duration = sc.run.collisions_per_particle <= 0 && sc.run.energy_ratio <= 0;
+        const double t_stop = by_duration ? u.to_reduced_time(sc.run.duration) : kNever;
+        const double coll_stop = sc.run.collisions_per_particle > 0
+                                     ? sc.run.collisions_per_particle * 0.5 * static_cast<double>(n_)
+                                     : kNever;
+        const double e_stop = sc.run.energy_ratio > 0 ? sc.run.energy_ratio * energy0_ : -1.0;
+        const double tau = u.to_reduced_time(sc.derived.haff_tau);
+        auto fraction = [&]() {
+            double f = 0.0;
+            if (by_duration)
+                f = std::isfinite(tau) ? std::log1p(phys(now_) / tau) / std::log1p(t_stop / tau)
+                                       : phys(now_) / t_stop;
+            if (coll_stop < kNever) f = std::max(f, static_cast<double>(stats_.collisions) / coll_stop);
+            if (e_stop > 0) f = std::max(f, std::log(energy0_ / phys_energy()) / std::log(energy0_ / e_stop));
+            return std::clamp(f, 0.0, 1.0);
+        };
+        auto publish = [&]() {
+            setup.result.events = stats_.events;
+            setup.result.collisions = stats_.collisions;
+            setup.result.rescalings = stats_.rescalings;
+            setup.result.t_end = u.to_si_time(phys(now_));
+        };
+        std::uint64_t tick = 0;
+        try {
+            while (true) {
+                const double t_sample = to_internal(setup.sampler.next_time());
+                const double t_end = to_internal(t_stop);
+                const double t_event = queue_.top_time();
+                if (t_sample <= t_event && t_sample <= t_end) {
+                    sample(setup, setup.sampler.next_time(), false);
+                    publish();
+                    continue;
+                }
+                if (t_end <= t_event) {
+                    now_ = t_end;
+                    break;
+                }
+                process_one();
+                if (static_cast<double>(stats_.collisions) >= coll_stop) break;
+                if (e_stop > 0 && phys_energy() < e_stop) break;
+                if ((++tick & 0x3fff) == 0) {
+                    publish();
+                    setup.progress.update(u.to_si_time(phys(now_)), stats_.events,
+                                          phys_energy() / energy0_, fraction());
+                }
+            }
+        } catch (const PhysicsError&) {
+            publish();
+            throw;
+        }
+        publish();
+        if (setup.sampler.taken() == 0 || setup.sampler.last_time() < phys(now_))
+            sample(setup, phys(now_), true);
+        publish();
+    }
+
+private:
+    struct Pending {
+        double coll_t = kNever;
+        int partner = -1;
+        int shift = 13; // image offset code (single-cell mode), 13 = none
+        std::uint64_t partner_count = 0;
+        double cross_t = kNever;
+        int cross_dim = 0, cross_dir = 0;
+    };
+
+    double phys(double t_int) const { return t_off_ + lambda_ * t_int; }
+    double to_internal(double t_phys) const { return (t_phys - t_off_) / lambda_; }
+    double phys_energy() const { return energy_ * inv_lambda_ * inv_lambda_; }
+    double translational_energy() const {
+        double e = 0;
+        for (const auto& v : v_) e += norm2(v);
+        return 0.5 * e;
+    }
+    void update_tc_clock() {
+        if constexpr (Rule::kTc) tc_int_ = tc_phys_ / lambda_;
+    }
+
+    // ----------------------------------------------------------------------- cell bookkeeping
+    void insert(int i, int c) {
+        cell_[i] = c;
+        prev_[i] = -1;
+        next_[i] = head_[c];
+        if (head_[c] >= 0) prev_[head_[c]] = i;
+        head_[c] = i;
+    }
+    void remove(int i) {
+        if (prev_[i] >= 0) next_[prev_[i]] = next_[i];
+        else head_[cell_[i]] = next_[i];
+        if (next_[i] >= 0) prev_[next_[i]] = prev_[i];
+    }
+    int wrap_cell(int c, double& shift) const {
+        if (c < 0) {
+            shift = -L_;
+            return c + nc_;
+        }
+        if (c >= nc_) {
+            shift = L_;
+            return c - nc_;
+        }
+        shift = 0.0;
+        return c;
+    }
+    void coords(int c, int out[3]) const {
+        out[0] = c % nc_;
+        out[1] = (c / nc_) % nc_;
+        out[2] = c / (nc_ * nc_);
+    }
+    void stream(int i) {
+        r_[i] += v_[i] * (now_ - t_[i]);
+        t_[i] = now_;
+    }
+
+    // ------------------------------------------------------------------------------ prediction
+    void scan_cell(int i, const Vec3& ri, int c, const Vec3& shift, int shift_code, Pending& p) const {
+        for (int j = head_[c]; j >= 0; j = next_[j]) {
+            if (j == i) continue;
+            const Vec3 dr = r_[j] + v_[j] * (now_ - t_[j]) + shift - ri;
+            const double dt = contact_time(dr, v_[j] - v_[i], 1.0);
+            if (dt == kNever) continue;
+            const double t = now_ + dt;
+            if (t < p.coll_t) {
+                p.coll_t = t;
+                p.partner = j;
+                p.shift = shift_code;
+                p.partner_count = count_[j];
+            }
+        }
+    }
+    /// Scans the cells at offsets (ox, oy, oz) with each o in its [lo, hi] range.
+    void scan_block(int i, const Vec3& ri, const int lo[3], const int hi[3], Pending& p) const {
+        int cc[3];
+        coords(cell_[i], cc);
+        for (int dz = lo[2]; dz <= hi[2]; ++dz) {
+            Vec3 s;
+            const int z = wrap_cell(cc[2] + dz, s.z);
+            for (int dy = lo[1]; dy <= hi[1]; ++dy) {
+                const int y = wrap_cell(cc[1] + dy, s.y);
+                for (int dx = lo[0]; dx <= hi[0]; ++dx) {
+                    const int x = wrap_cell(cc[0] + dx, s.x);
+                    scan_cell(i, ri, (z * nc_ + y) * nc_ + x, s, (dz + 1) * 9 + (dy + 1) * 3 + (dx + 1), p);
+                }
+            }
+        }
+    }
+    void predict_crossing(int i, Pending& p) const {
+        int cc[3];
+        coords(cell_[i], cc);
+        p.cross_t = kNever;
+        for (int d = 0; d < 3; ++d) {
+            int dir;
+            const double lo = nc_ == 1 ? 0.0 : cc[d] * cw_, hi = nc_ == 1 ? L_ : (cc[d] + 1) * cw_;
+            const double dt = face_time(r_[i][d], v_[i][d], lo, hi, dir);
+            const double t = t_[i] + dt;
+            if (t < p.cross_t) {
+                p.cross_t = t;
+                p.cross_dim = d;
+                p.cross_dir = dir;
+            }
+        }
+    }
+    void schedule(int i) { queue_.update(i, std::min(ev_[i].coll_t, ev_[i].cross_t)); }
+    void predict_full(int i) {
+        Pending& p = ev_[i];
+        p.coll_t = kNever;
+        p.partner = -1;
+        const Vec3 ri = r_[i] + v_[i] * (now_ - t_[i]);
+        static constexpr int lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
+        scan_block(i, ri, lo, hi, p);
+        predict_crossing(i, p);
+        schedule(i);
+    }
+
+    // ---------------------------------------------------------------------------------- events
+    void process_one() {
+        const int i = queue_.top();
+        const double t = queue_.top_time();
+        if (!(t < kNever)) throw PhysicsError("edmd: no event left to process (all particles at rest?)");
+        now_ = t;
+        ++stats_.events;
+        Pending& p = ev_[i];
+        if (p.coll_t <= p.cross_t) {
+            if (count_[p.partner] != p.partner_count) {
+                ++stats_.invalid;
+                predict_full(i);
+                return;
+            }
+            collide(i, p.partner, p.shift);
+        } else {
+            cross(i);
+        }
+    }
+
+    void collide(int i, int j, int shift_code) {
+        stream(i);
+        stream(j);
+        Vec3 dr;
+        if (nc_ == 1) {
+            const Vec3 s{((shift_code % 3) - 1) * L_, (((shift_code / 3) % 3) - 1) * L_, ((shift_code / 9) - 1) * L_};
+            dr = r_[j] + s - r_[i];
+        } else {
+            dr = box_.minimum_image(r_[j] - r_[i]);
+        }
+        const Vec3 n = dr * (-1.0 / norm(dr));
+        Vec3* wi = nullptr;
+        Vec3* wj = nullptr;
+        if constexpr (Rule::kRotation) {
+            wi = &w_[i];
+            wj = &w_[j];
+        }
+        [[maybe_unused]] const double tr_before = 0.5 * (norm2(v_[i]) + norm2(v_[j]));
+        Outcome o;
+        if constexpr (Rule::kTc) {
+            const bool recent = now_ - last_[i] < tc_int_ || now_ - last_[j] < tc_int_;
+            o = rule_.collide(v_[i], v_[j], wi, wj, n, recent);
+            last_[i] = now_;
+            last_[j] = now_;
+        } else {
+            o = rule_.collide(v_[i], v_[j], wi, wj, n);
+        }
+        ++count_[i];
+        ++count_[j];
+        ++stats_.collisions;
+        // energy_ tracks the translational energy (it sets the time scale for rescaling).
+        if constexpr (Rule::kRotation) energy_ += 0.5 * (norm2(v_[i]) + norm2(v_[j])) - tr_before;
+        else energy_ -= o.energy_loss;
+        stats_.dissipated += o.energy_loss * inv_lambda_ * inv_lambda_;
+        if (opt_.virial) {
+            const double vir = o.virial * inv_lambda_;
+            virial_interval_ += vir;
+            stats_.virial_total += vir;
+        }
+        if (log_) log_->push_back({phys(now_), i, j});
+        predict_full(i);
+        predict_full(j);
+        after_collision();
+    }
+
+    void cross(int i) {
+        stream(i);
+        ++stats_.crossings;
+        Pending& p = ev_[i];
+        const int d = p.cross_dim, dir = p.cross_dir;
+        if (nc_ == 1) {
+            // Single cell: the crossing is a wrap. It counts as a state change so that pending
+            // predictions made with the old image are discarded.
+            if (dir > 0) {
+                r_[i][d] = 0.0;
+                ++image_[i][d];
+            } else {
+                r_[i][d] = L_;
+                --image_[i][d];
+            }
+            ++count_[i];
+            predict_full(i);
+            return;
+        }
+        int cc[3];
+        coords(cell_[i], cc);
+        int c = cc[d] + dir;
+        if (c < 0) {
+            c = nc_ - 1;
+            r_[i][d] = L_;
+            --image_[i][d];
+        } else if (c >= nc_) {
+            c = 0;
+            r_[i][d] = 0.0;
+            ++image_[i][d];
+        } else {
+            r_[i][d] = dir > 0 ? c * cw_ : (c + 1) * cw_;
+        }
+        cc[d] = c;
+        remove(i);
+        insert(i, (cc[2] * nc_ + cc[1]) * nc_ + cc[0]);
+        if (p.partner >= 0 && count_[p.partner] != p.partner_count) {
+            predict_full(i);
+            return;
+        }
+        // Only the layer of 9 cells that entered the neighbourhood is new.
+        int lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
+        lo[d] = hi[d] = dir;
+        scan_block(i, r_[i], lo, hi, p);
+        predict_crossing(i, p);
+        schedule(i);
+    }
+
+    // ---------------------------------------------------- rescaling and collapse detection
+    void after_collision() {
+        if (opt_.rescale_threshold > 0 && energy_ < opt_.rescale_threshold * energy_ref_ && energy_ > 0)
+            rescale();
+        const std::uint64_t window = std::max<std::uint64_t>(10 * n_, 10000);
+        if (stats_.collisions - window_start_ >= window) check_collapse(window);
+    }
+
+    void rescale() {
+        for (std::size_t i = 0; i < n_; ++i) stream(static_cast<int>(i));
+        energy_ = translational_energy();
+        const double s = std::sqrt(energy0_ / energy_);
+        for (auto& v : v_) v *= s;
+        if constexpr (Rule::kRotation)
+            for (auto& w : w_) w *= s;
+        if constexpr (Rule::kTc)
+            for (auto& l : last_) l = (l - now_) / s;
+        t_off_ = phys(now_);
+        lambda_ *= s;
+        inv_lambda_ = 1.0 / lambda_;
+        now_ = 0.0;
+        std::fill(t_.begin(), t_.end(), 0.0);
+        energy_ = translational_energy();
+        energy_ref_ = energy_;
+        update_tc_clock();
+        for (std::size_t i = 0; i < n_; ++i) predict_full(static_cast<int>(i));
+        ++stats_.rescalings;
+        window_start_ = stats_.collisions;
+        window_time_ = 0.0;
+        window_counts_ = count_;
+        window_sqrt_t_ = std::sqrt(2.0 * energy_ / (3.0 * n_));
+    }
+
+    void check_collapse(std::uint64_t window) {
+        const double elapsed = now_ - window_time_;
+        const double sqrt_t = std::sqrt(std::max(2.0 * energy_ / (3.0 * n_), 0.0));
+        const double mean_sqrt_t = 0.5 * (sqrt_t + window_sqrt_t_);
+        const double enskog = theory::enskog_rate(nu_, 1.0, 1.0, mean_sqrt_t * mean_sqrt_t);
+        const double expected = 0.5 * static_cast<double>(n_) * enskog * elapsed;
+        const double ratio = expected > 0 ? static_cast<double>(window) / expected : kNever;
+        if (ratio > opt_.collapse_rate_ratio) {
+            std::vector<std::pair<std::uint64_t, int>> busy(n_);
+            for (std::size_t i = 0; i < n_; ++i) busy[i] = {count_[i] - window_counts_[i], static_cast<int>(i)};
+            std::partial_sort(busy.begin(), busy.begin() + std::min<std::size_t>(4, n_), busy.end(),
+                              std::greater<>());
+            std::string who;
+            for (std::size_t k = 0; k < std::min<std::size_t>(4, n_); ++k)
+                who += fmt::format("{}{} ({} collisions)", k ? ", " : "", busy[k].second, busy[k].first);
+            throw PhysicsError(fmt::format(
+                "inelastic collapse at t = {:.6g} (reduced time, units d/v0): {} collisions in the "
+                "last {:.3g}, {:.3g} times the Enskog rate at the current temperature (limit "
+                "edmd.collapse_rate_ratio = {}); busiest particles: {}. Use the TC model: set edmd.tc "
+                "to a contact duration, e.g. --set edmd.tc=<1e-4 x mean free time in s>",
+                phys(now_), window, elapsed * lambda_, ratio, opt_.collapse_rate_ratio, who));
+        }
+        window_start_ = stats_.collisions;
+        window_time_ = now_;
+        window_counts_ = count_;
+        window_sqrt_t_ = sqrt_t;
+    }
+
+    // ------------------------------------------------------------------------------- sampling
+    void fill_scratch(double t_int, std::vector<Vec3>& pos, std::vector<Vec3>& vel, std::vector<Vec3>& ang,
+                      std::vector<std::array<std::int32_t, 3>>& img) const {
+        pos.resize(n_);
+        vel.resize(n_);
+        img = image_;
+        for (std::size_t i = 0; i < n_; ++i) {
+            Vec3 x = r_[i] + v_[i] * (t_int - t_[i]);
+            for (int d = 0; d < 3; ++d) img[i][d] += box_.wrap(x[d]);
+            pos[i] = x;
+            vel[i] = v_[i] * inv_lambda_;
+        }
+        if constexpr (Rule::kRotation) {
+            ang.resize(n_);
+            for (std::size_t i = 0; i < n_; ++i) ang[i] = w_[i] * inv_lambda_;
+        } else {
+            ang = fixed_spin_;
+        }
+    }
+
+    void sample(RunSetup& setup, double t_phys, bool final_sample) {
+        fill_scratch(to_internal(t_phys), pos_s_, vel_s_, ang_s_, img_s_);
+        SampleContext ctx;
+        ctx.step = static_cast<std::int64_t>(stats_.events);
+        ctx.time = t_phys;
+        ctx.position = pos_s_;
+        ctx.velocity = vel_s_;
+        ctx.angular_velocity = ang_s_;
+        ctx.box_side = L_;
+        ctx.counters.events = stats_.events;
+        ctx.counters.collisions = stats_.collisions;
+        ctx.counters.dissipated_energy = stats_.dissipated;
+        ctx.counters.virial = virial_interval_;
+        setup.sampler.take(ctx, img_s_, final_sample);
+        virial_interval_ = 0.0;
+    }
+
+    Rule rule_;
+    Options opt_;
+    std::size_t n_;
+    PeriodicBox box_;
+    double L_, nu_;
+    std::vector<Vec3> r_, v_, w_, fixed_spin_;
+    std::vector<double> t_, last_;
+    std::vector<std::uint64_t> count_;
+    std::vector<std::array<std::int32_t, 3>> image_;
+    int nc_ = 1;
+    double cw_ = 1.0;
+    std::vector<int> cell_, head_, next_, prev_;
+    std::vector<Pending> ev_;
+    EventQueue queue_;
+    double now_ = 0.0, t_off_ = 0.0, lambda_ = 1.0, inv_lambda_ = 1.0;
+    double energy_ = 0.0, energy0_ = 0.0, energy_ref_ = 0.0;
+    double tc_phys_ = 0.0, tc_int_ = 0.0;
+    double virial_interval_ = 0.0;
+    Stats stats_;
+    std::vector<CollisionRecord>* log_ = nullptr;
+    std::uint64_t window_start_ = 0;
+    double window_time_ = 0.0, window_sqrt_t_ = 0.0;
+    std::vector<std::uint64_t> window_counts_;
+    std::vector<Vec3> pos_s_, vel_s_, ang_s_;
+    std::vector<std::array<std::int32_t, 3>> img_s_;
+};
+
+} // namespace gg::edmd

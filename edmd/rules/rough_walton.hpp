@@ -1,0 +1,52 @@
+#pragma once
+// Rough inelastic spheres, Walton's rule with Coulomb friction (Walton 1993, Mech. Mater. 16,
+// 239; PHYSICS.md 3.1-3.2). Equal solid spheres, I = q m a^2, q = 2/5, a = sigma/2.
+//   contact velocity g_c = g - a (w_i + w_j) x n,  g = v_i - v_j,  n from j to i;
+//   g_n = (g_c.n) n, g_t = g_c - g_n;
+//   beta = min(beta0, -1 + mu (1 + e)(1 + 1/q) |g_n|/|g_t|)  (sticking vs sliding);
+//   J = -(m/2)(1 + e) g_n - (m/2) q/(1 + q) (1 + beta) g_t  (impulse on i, -J on j);
+//   v_i += J/m, v_j -= J/m, and both w change by -(a/I) n x J.
+// Result: g_n' = -e g_n, g_t' = -beta g_t; angular momentum about the contact point conserved.
+// Parameters: e in (0, 1], mu >= 0, beta0 in [-1, 1].
+#include <cmath>
+
+#include "collision_rule.hpp"
+
+namespace gg::edmd {
+
+struct RoughWaltonRule {
+    static constexpr bool kRotation = true;
+    static constexpr bool kTc = false;
+    double restitution = 1.0;
+    double friction = 0.0;
+    double beta0 = -1.0;
+
+    static constexpr double kQ = 0.4;          // I / (m a^2)
+    static constexpr double kRadius = 0.5;     // a in diameters
+    static constexpr double kSpin = kRadius / (kQ * kRadius * kRadius); // a / I with m = 1
+
+    /// Tangential restitution for a given |g_n|, |g_t| (Walton's sticking/sliding switch).
+    double beta(double gn_abs, double gt_abs) const {
+        if (gt_abs <= 0.0) return beta0;
+        const double sliding = -1.0 + friction * (1.0 + restitution) * (1.0 + 1.0 / kQ) * gn_abs / gt_abs;
+        return std::min(beta0, sliding);
+    }
+
+    Outcome collide(Vec3& vi, Vec3& vj, Vec3* wi, Vec3* wj, const Vec3& n) const {
+        const double before = pair_energy(vi, vj, wi, wj);
+        const Vec3 g = vi - vj;
+        const Vec3 gc = g - cross((*wi + *wj) * kRadius, n);
+        const double gn = dot(gc, n);
+        const Vec3 gt = gc - n * gn;
+        const double b = beta(std::abs(gn), norm(gt));
+        const Vec3 J = n * (-0.5 * (1.0 + restitution) * gn) + gt * (-0.5 * kQ / (1.0 + kQ) * (1.0 + b));
+        vi += J;
+        vj -= J;
+        const Vec3 dw = cross(n, J) * (-kSpin);
+        *wi += dw;
+        *wj += dw;
+        return {before - pair_energy(vi, vj, wi, wj), -0.5 * (1.0 + restitution) * gn, -gn};
+    }
+};
+
+} // namespace gg::edmd

@@ -1,0 +1,27 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(gg_test_support INTERFACE)
+target_include_directories(gg_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(gg_test_support INTERFACE GTest::gtest_main)
+
+# Fast unit and conformance tests: label "unit".
+add_executable(unit_tests
+  unit/test_scene.cpp unit/test_initial_conditions.cpp unit/test_theory.cpp unit/test_fits.cpp
+  unit/test_h5md.cpp unit/test_event_queue.cpp unit/test_rules.cpp unit/test_contact_time.cpp
+  unit/test_observers.cpp unit/test_edmd.cpp)
+target_link_libraries(unit_tests PRIVATE gg_edmd gg_test_support ${HDF5_C_LIBRARIES})
+target_include_directories(unit_tests PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(unit_tests PRIVATE GG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# Validation against theory: label "validation" (and "long" for the slow ones).
+add_executable(validation_tests validation/test_edmd_validation.cpp)
+target_link_libraries(validation_tests PRIVATE gg_edmd gg_test_support)
+gtest_discover_tests(validation_tests PROPERTIES LABELS "validation" DISCOVERY_TIMEOUT 60)
+
+# Command-line contract tests (exit codes, messages, files): label "cli".
+add_test(NAME cli_contract
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_cli.py
+                 $<TARGET_FILE:edmd> ${CMAKE_SOURCE_DIR})
+set_tests_properties(cli_contract PROPERTIES LABELS cli TIMEOUT 600)

@@ -1,0 +1,96 @@
+#!/usr/bin/python3
+"""Command-line contract of an engine: exit codes, error messages, files (docs/cli.md).
+
+Usage: test_cli.py ENGINE_BINARY SOURCE_DIR. Prints 'N passed, N failed' and exits non-zero on failure.
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+import h5py
+import numpy as np
+
+engine, source = sys.argv[1], sys.argv[2]
+name = os.path.basename(engine)
+scene = os.path.join(source, "studies", "scenes", "default.toml")
+tmp = tempfile.mkdtemp(prefix=f"gg_cli_{name}_")
+passed = failed = 0
+
+
+def run(*args):
+    return subprocess.run([engine, *args], capture_output=True, text=True, timeout=300)
+
+
+def check(label, cond, detail=""):
+    global passed, failed
+    if cond:
+        passed += 1
+    else:
+        failed += 1
+        print(f"FAIL {label}: {detail}")
+
+
+# check prints the resolved scene and derived quantities
+r = run("check", scene)
+check("check exit 0", r.returncode == 0, r.stderr)
+check("check box side", "0.0173647 m = 17.365 diameters" in r.stdout, r.stdout[-2000:])
+check("check Haff tau", "tau   = 0.0122534 s" in r.stdout, r.stdout[-2000:])
+
+# bad input: exit 2 with key, value and range
+bad = {
+    "contact.restitution=1.5": ["contact.restitution", "1.5", "(0.0, 1.0]"],
+    "box.solid_fraction=0.9": ["box.solid_fraction", "0.9"],
+    "particles.count=1": ["particles.count", "[2, 100000000]"],
+    "contact.restitutoin=0.5": ["unknown key", "contact.restitution"],
+    "softdem.dt=-1": ["softdem.dt", "-1"],
+}
+for assignment, fragments in bad.items():
+    r = run("run", scene, "--set", assignment, "--output", os.path.join(tmp, "bad.h5"))
+    check(f"{assignment} exit 2", r.returncode == 2, f"rc={r.returncode} {r.stderr}")
+    for f in fragments:
+        check(f"{assignment} names {f}", f in r.stderr, r.stderr)
+    check(f"{assignment} runs nothing", not os.path.exists(os.path.join(tmp, "bad.h5")))
+with open(os.path.join(tmp, "bad.toml"), "w") as fh:
+    fh.write("[contact]\nrestitution = 1.5\n")
+r = run("check", os.path.join(tmp, "bad.toml"))
+check("file restitution 1.5 exit 2", r.returncode == 2 and "contact.restitution" in r.stderr and "1.5" in r.stderr, r.stderr)
+r = run("run", "/nonexistent.toml")
+check("missing scene exit 2", r.returncode == 2 and "/nonexistent.toml" in r.stderr, r.stderr)
+r = run("run", scene, "--output", "/nonexistent-dir/out.h5")
+check("unwritable output exit 2", r.returncode == 2 and "output.file" in r.stderr, r.stderr)
+r = run("frobnicate")
+check("bad subcommand exit 2", r.returncode == 2, r.stderr)
+
+# a short real run: summary fields and a readable H5MD file
+out = os.path.join(tmp, "run.h5")
+r = run("run", scene, "--set", "run.duration=0.05", "--set", "particles.count=300", "--output", out,
+        "--summary", "-", "--quiet")
+check("run exit 0", r.returncode == 0, r.stderr)
+try:
+    summary = json.loads(r.stdout)
+except json.JSONDecodeError:
+    summary = {}
+for key in ["engine", "status", "particles", "solid_fraction", "restitution", "friction", "t_end", "events",
+            "collisions", "collisions_per_particle", "steps", "wall_seconds", "energy_initial", "energy_final",
+            "translational_energy_final", "rotational_energy_final", "haff_tau_theory", "haff_tau_fit",
+            "cooling_exponent", "output"]:
+    check(f"summary has {key}", key in summary, str(summary)[:300])
+check("summary status ok", summary.get("status") == "ok")
+with h5py.File(out, "r") as f:
+    check("h5md version", list(f["h5md"].attrs["version"]) == [1, 1])
+    t = f["observables/kinetic_energy_translational/time"][:]
+    e = f["observables/kinetic_energy_translational/value"][:]
+    check("energy series", len(t) > 10 and np.all(np.diff(t) > 0) and abs(t[-1] - 0.05) < 1e-12, str(t[-3:]))
+    check("energy decays", e[-1] < e[0])
+    check("initial energy", abs(e[0] - 1.5 * 300 * 1.308e-6) < 1e-12 * e[0], str(e[0]))
+    check("positions in box", f["particles/all/position/value"].shape == (2, 300, 3))
+    check("scene stored", "particles" in f["parameters/scene_verbatim"][()].decode())
+    check("status stored", f["parameters/status"][()].decode() == "ok")
+    b = f["observables/energy_balance/value"][:]
+    tol = 1e-10 if name == "edmd" else 2e-2
+    check("energy balance", np.max(np.abs(b / b[0] - 1)) < tol, str(np.max(np.abs(b / b[0] - 1))))
+
+print(f"{passed} passed, {failed} failed")
+sys.exit(1 if failed else 0)

@@ -1,0 +1,140 @@
+// The edmd engine against its all-pairs twin, and the invariances it promises: sampling and
+// rescaling do not change the trajectory.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "engine.hpp"
+#include "initial_conditions.hpp"
+#include "io/h5.hpp"
+#include "reference_edmd.hpp"
+#include "rules/rough_walton.hpp"
+#include "rules/smooth.hpp"
+#include "test_support.hpp"
+
+using namespace gg;
+
+namespace {
+
+struct Case {
+    const char* name;
+    long n;
+    double phi, e, mu;
+};
+
+template <class Rule>
+void compare_with_reference(const Scene& sc, Rule rule, int collisions) {
+    const ParticleState init = make_initial_state(sc);
+    test::ReferenceEdmd<Rule> ref(init, rule);
+    edmd::Options opt;
+    opt.rescale_threshold = 0;
+    auto sim = edmd::make_simulation(sc, init, opt);
+    std::vector<edmd::CollisionRecord> log;
+    sim->record_collisions(&log);
+    sim->advance_collisions(static_cast<std::uint64_t>(collisions));
+    ASSERT_EQ(log.size(), static_cast<std::size_t>(collisions));
+    for (int k = 0; k < collisions; ++k) {
+        const auto hit = ref.step();
+        const int a = std::min(log[k].i, log[k].j), b = std::max(log[k].i, log[k].j);
+        ASSERT_EQ(a, hit.i) << "collision " << k;
+        ASSERT_EQ(b, hit.j) << "collision " << k;
+        ASSERT_NEAR(log[k].time, hit.t, 1e-9 * (1 + hit.t)) << "collision " << k;
+    }
+}
+
+} // namespace
+
+TEST(EdmdVsReference, SmoothCellMode) {
+    // N = 80 at phi 0.15: L = 6.1 diameters, 6 cells per side.
+    const auto sc = test::gas(80, 0.15, 0.8);
+    compare_with_reference(sc, edmd::SmoothRule{0.8}, 400);
+}
+
+TEST(EdmdVsReference, SmoothSingleCellMode) {
+    // N = 10 at phi 0.3: L = 2.6 diameters < 3, the engine scans 27 images of one cell.
+    const auto sc = test::gas(10, 0.3, 0.9);
+    compare_with_reference(sc, edmd::SmoothRule{0.9}, 100); // 10 per particle: before chaos amplifies round-off to 1e-9
+}
+
+TEST(EdmdVsReference, RoughWalton) {
+    const auto sc = test::gas(60, 0.2, 0.7, 0.2);
+    compare_with_reference(sc, edmd::RoughWaltonRule{0.7, 0.2, 0.33}, 300);
+}
+
+TEST(Edmd, NoOverlapAfterManyCollisions) {
+    const auto sc = test::gas(500, 0.4, 0.9);
+    auto sim = edmd::make_simulation(sc, make_initial_state(sc));
+    sim->advance_collisions(50000);
+    // Contacts are at distance 1 up to round-off; nothing may sink deeper.
+    EXPECT_GT(minimum_pair_distance(sim->state()), 1.0 - 1e-9);
+}
+
+TEST(Edmd, RescalingLeavesTrajectoryUnchanged) {
+    // Frequent rescaling (every factor 0.9 of energy) against none: same collision sequence and
+    // the same state in physical units, to round-off. 300 collisions keep chaotic growth of
+    // round-off below 1e-8.
+    for (const bool tc : {false, true}) {
+        auto sc = test::gas(100, 0.2, 0.5);
+        if (tc) sc = test::scene("[particles]\ncount = 100\n[box]\nsolid_fraction = 0.2\n[contact]\n"
+                                 "restitution = 0.5\nfriction = 0\n[edmd]\ntc = 2e-5\n[initial]\nseed = 7\n");
+        const auto init = make_initial_state(sc);
+        edmd::Options plain, scaled;
+        plain.rescale_threshold = 0;
+        scaled.rescale_threshold = 0.9;
+        auto a = edmd::make_simulation(sc, init, plain), b = edmd::make_simulation(sc, init, scaled);
+        std::vector<edmd::CollisionRecord> la, lb;
+        a->record_collisions(&la);
+        b->record_collisions(&lb);
+        a->advance_collisions(300);
+        b->advance_collisions(300);
+        EXPECT_GT(b->stats().rescalings, 5u);
+        for (std::size_t k = 0; k < la.size(); ++k) {
+            // The same pair; which partner's event popped first may differ for simultaneous
+            // predictions.
+            ASSERT_EQ(std::minmax(la[k].i, la[k].j), std::minmax(lb[k].i, lb[k].j))
+                << "collision " << k << " tc " << tc;
+            ASSERT_NEAR(la[k].time, lb[k].time, 1e-10 * la[k].time);
+        }
+        const double t = a->time();
+        b->advance_to(t);
+        a->advance_to(t);
+        const auto sa = a->state(), sb = b->state();
+        for (std::size_t i = 0; i < sa.size(); ++i)
+            for (int d = 0; d < 3; ++d) {
+                ASSERT_NEAR(sa.position[i][d], sb.position[i][d], 1e-8);
+                ASSERT_NEAR(sa.velocity[i][d], sb.velocity[i][d], 1e-8 * norm(sa.velocity[i]) + 1e-300);
+            }
+        EXPECT_NEAR(a->stats().dissipated, b->stats().dissipated, 1e-10 * a->stats().dissipated);
+    }
+}
+
+TEST(Edmd, SamplingLeavesTrajectoryUnchanged) {
+    namespace fs = std::filesystem;
+    const auto dir = fs::temp_directory_path() / "gg_sampling_test";
+    fs::create_directories(dir);
+    std::vector<std::vector<double>> finals;
+    for (const char* samples : {"3", "500"}) {
+        auto sc = test::scene("[particles]\ncount = 300\n[contact]\nfriction = 0.1\n[run]\nduration = 0.05\n",
+                              {std::string("output.energy_samples=") + samples});
+        sc.output.file = (dir / (std::string("s") + samples + ".h5")).string();
+        H5mdWriter writer(sc.output.file, sc, "edmd");
+        ObserverSet obs(sc);
+        Sampler sampler(sc, obs, writer);
+        Progress progress(true, "events");
+        EngineResult result;
+        ParticleState st = make_initial_state(sc);
+        RunSetup setup{sc, st, obs, sampler, progress, result};
+        edmd::run(setup);
+        auto f = h5::open_file_readonly(sc.output.file);
+        std::vector<std::uint64_t> dims;
+        auto pos = h5::read_doubles(f, "/particles/all/position/value", &dims);
+        auto vel = h5::read_doubles(f, "/particles/all/velocity/value");
+        const std::size_t frame = dims[1] * dims[2];
+        std::vector<double> last(pos.end() - frame, pos.end());
+        last.insert(last.end(), vel.end() - frame, vel.end());
+        finals.push_back(last);
+    }
+    ASSERT_EQ(finals[0].size(), finals[1].size());
+    for (std::size_t k = 0; k < finals[0].size(); ++k) ASSERT_EQ(finals[0][k], finals[1][k]) << k;
+}

@@ -1,0 +1,64 @@
+// Fits recover tau and n from synthetic Haff curves (PHYSICS.md 7).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "analysis/fits.hpp"
+#include "analysis/theory.hpp"
+#include "rng.hpp"
+
+namespace an = gg::analysis;
+
+namespace {
+std::vector<double> log_times(double lo, double hi, int n) {
+    std::vector<double> t(n);
+    for (int k = 0; k < n; ++k) t[k] = lo * std::pow(hi / lo, k / double(n - 1));
+    return t;
+}
+} // namespace
+
+TEST(Fits, PowerLawExact) {
+    const auto t = log_times(1, 1e4, 50);
+    std::vector<double> e(t.size());
+    for (std::size_t k = 0; k < t.size(); ++k) e[k] = 3.0 * std::pow(t[k], -1.7);
+    const auto f = an::fit_power_law(t, e, 0, 1e9);
+    EXPECT_NEAR(f.exponent, 1.7, 1e-12);
+    EXPECT_NEAR(f.prefactor, 3.0, 1e-10);
+    EXPECT_EQ(f.points, 50u);
+}
+
+TEST(Fits, PaperWindowsOnPureHaff) {
+    // PHYSICS.md 7 table: LSQ on log-spaced points, window 0.1-10 tau gives n = 1.00,
+    // 1-100 tau gives 1.75, 10-1000 tau gives 1.97.
+    const double tau = 2.0;
+    const auto t = log_times(1e-3, 1e4, 2000);
+    std::vector<double> e(t.size());
+    for (std::size_t k = 0; k < t.size(); ++k) e[k] = gg::theory::haff_energy_ratio(t[k], tau);
+    EXPECT_NEAR(an::fit_power_law(t, e, 0.1 * tau, 10 * tau).exponent, 1.00, 0.01);
+    EXPECT_NEAR(an::fit_power_law(t, e, 1 * tau, 100 * tau).exponent, 1.75, 0.01);
+    EXPECT_NEAR(an::fit_power_law(t, e, 10 * tau, 1000 * tau).exponent, 1.97, 0.01);
+}
+
+TEST(Fits, LocalExponentOfHaff) {
+    const double tau = 0.5;
+    const auto t = log_times(1e-3, 1e3, 4000);
+    std::vector<double> e(t.size());
+    for (std::size_t k = 0; k < t.size(); ++k) e[k] = gg::theory::haff_energy_ratio(t[k], tau);
+    const auto n = an::local_exponent(t, e);
+    for (std::size_t k = 1; k + 1 < t.size(); k += 97) EXPECT_NEAR(n[k], 2 * t[k] / (t[k] + tau), 2e-4);
+}
+
+TEST(Fits, HaffTauFromNoisyCurve) {
+    // 1 % multiplicative noise on 300 log-spaced points over 1e-2..1e2 tau: the fitted tau
+    // has a standard error well below 0.5 %; we allow 1 %.
+    const double tau = 3.7;
+    const auto t = log_times(1e-2 * tau, 1e2 * tau, 300);
+    gg::Rng rng(11);
+    std::vector<double> r(t.size());
+    for (std::size_t k = 0; k < t.size(); ++k)
+        r[k] = gg::theory::haff_energy_ratio(t[k], tau) * std::exp(0.01 * rng.normal());
+    const auto f = an::fit_haff(t, r, 1e9);
+    ASSERT_TRUE(f.ok());
+    EXPECT_NEAR(f.tau / tau, 1.0, 0.01);
+    EXPECT_NEAR(f.rms_log_residual, 0.01, 0.002);
+}

@@ -1,0 +1,174 @@
+// Conformance of every collision rule (typed), plus the rough rule's own physics.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "rng.hpp"
+#include "rules/rough_walton.hpp"
+#include "rules/smooth.hpp"
+#include "rules/tc_model.hpp"
+
+using namespace gg;
+using namespace gg::edmd;
+
+namespace {
+
+struct Pair {
+    Vec3 ri, rj, vi, vj, wi, wj;
+};
+
+// A random approaching pair at contact (sigma = 1).
+Pair random_pair(Rng& rng) {
+    Pair p;
+    Vec3 n;
+    do n = {rng.normal(), rng.normal(), rng.normal()};
+    while (norm2(n) < 1e-6);
+    n *= 1.0 / norm(n);
+    p.rj = {0.3, -0.2, 0.1};
+    p.ri = p.rj + n;
+    do {
+        p.vi = {rng.normal(), rng.normal(), rng.normal()};
+        p.vj = {rng.normal(), rng.normal(), rng.normal()};
+    } while (dot(p.vi - p.vj, n) >= 0);
+    p.wi = {rng.normal(), rng.normal(), rng.normal()};
+    p.wj = {rng.normal(), rng.normal(), rng.normal()};
+    return p;
+}
+
+template <class R> Outcome apply(const R& r, Pair& p, bool recent = false) {
+    const Vec3 n = p.ri - p.rj;
+    Vec3* wi = R::kRotation ? &p.wi : nullptr;
+    Vec3* wj = R::kRotation ? &p.wj : nullptr;
+    if constexpr (R::kTc) return r.collide(p.vi, p.vj, wi, wj, n, recent);
+    else return r.collide(p.vi, p.vj, wi, wj, n);
+}
+
+template <class R> R make(double e);
+template <> SmoothRule make(double e) { return {e}; }
+template <> RoughWaltonRule make(double e) { return {e, 0.3, 0.33}; }
+template <> TcModel<SmoothRule> make(double e) { return {make<SmoothRule>(e)}; }
+template <> TcModel<RoughWaltonRule> make(double e) { return {make<RoughWaltonRule>(e)}; }
+
+double energy(const Pair& p, bool rot) {
+    return pair_energy(p.vi, p.vj, rot ? &p.wi : nullptr, rot ? &p.wj : nullptr);
+}
+
+Vec3 angular_momentum(const Pair& p) {
+    // About the origin: r x m v + I w for both spheres (m = 1, I = 1/10).
+    return cross(p.ri, p.vi) + cross(p.rj, p.vj) + (p.wi + p.wj) * 0.1;
+}
+
+} // namespace
+
+template <class R> class RuleConformance : public ::testing::Test {};
+using Rules = ::testing::Types<SmoothRule, RoughWaltonRule, TcModel<SmoothRule>, TcModel<RoughWaltonRule>>;
+TYPED_TEST_SUITE(RuleConformance, Rules);
+
+TYPED_TEST(RuleConformance, MomentumConservedAndEnergyNeverGained) {
+    Rng rng(5);
+    const auto rule = make<TypeParam>(0.7);
+    for (int k = 0; k < 1000; ++k) {
+        Pair p = random_pair(rng);
+        const Vec3 before = p.vi + p.vj;
+        const double e0 = energy(p, TypeParam::kRotation);
+        const Outcome o = apply(rule, p);
+        const Vec3 after = p.vi + p.vj;
+        for (int d = 0; d < 3; ++d) EXPECT_NEAR(after[d], before[d], 1e-13);
+        EXPECT_GE(o.energy_loss, -1e-13);
+        EXPECT_NEAR(e0 - energy(p, TypeParam::kRotation), o.energy_loss, 1e-12);
+    }
+}
+
+TYPED_TEST(RuleConformance, NormalRestitutionAndSymmetry) {
+    Rng rng(6);
+    const double e = 0.6;
+    const auto rule = make<TypeParam>(e);
+    for (int k = 0; k < 500; ++k) {
+        Pair p = random_pair(rng);
+        Pair q{p.rj, p.ri, p.vj, p.vi, p.wj, p.wi}; // i <-> j swapped
+        const Vec3 n = p.ri - p.rj;
+        const double gn0 = dot(p.vi - p.vj, n);
+        apply(rule, p);
+        apply(rule, q);
+        EXPECT_NEAR(dot(p.vi - p.vj, n), -e * gn0, 1e-12);
+        for (int d = 0; d < 3; ++d) {
+            EXPECT_NEAR(p.vi[d], q.vj[d], 1e-13);
+            EXPECT_NEAR(p.vj[d], q.vi[d], 1e-13);
+            if (TypeParam::kRotation) EXPECT_NEAR(p.wi[d], q.wj[d], 1e-12);
+        }
+    }
+}
+
+TYPED_TEST(RuleConformance, ElasticConservesEnergy) {
+    Rng rng(7);
+    auto rule = make<TypeParam>(1.0);
+    if constexpr (TypeParam::kRotation) {
+        // Walton's rule is energy conserving for e = 1 only with perfectly rough sticking.
+        if constexpr (TypeParam::kTc) rule.rule = {1.0, 1e9, 1.0};
+        else rule = {1.0, 1e9, 1.0};
+    }
+    for (int k = 0; k < 500; ++k) {
+        Pair p = random_pair(rng);
+        const double e0 = energy(p, TypeParam::kRotation);
+        apply(rule, p);
+        EXPECT_NEAR(energy(p, TypeParam::kRotation), e0, 1e-12 * e0);
+    }
+}
+
+TYPED_TEST(RuleConformance, AngularMomentumConserved) {
+    Rng rng(8);
+    const auto rule = make<TypeParam>(0.8);
+    for (int k = 0; k < 500; ++k) {
+        Pair p = random_pair(rng);
+        const Vec3 l0 = angular_momentum(p);
+        apply(rule, p);
+        const Vec3 l1 = angular_momentum(p);
+        for (int d = 0; d < 3; ++d) EXPECT_NEAR(l1[d], l0[d], 1e-12);
+    }
+}
+
+TEST(SmoothRule, EnergyLossFormula) {
+    // (1 - e^2) m_red g_n^2 / 2 with m_red = 1/2.
+    Pair p{{1, 0, 0}, {0, 0, 0}, {-1.5, 0.2, 0}, {0.5, 0, 0.1}, {}, {}};
+    const double gn = dot(p.vi - p.vj, p.ri - p.rj);
+    const Outcome o = SmoothRule{0.49}.collide(p.vi, p.vj, nullptr, nullptr, p.ri - p.rj);
+    EXPECT_NEAR(o.energy_loss, (1 - 0.49 * 0.49) * 0.5 * gn * gn / 2, 1e-14);
+}
+
+TEST(RoughWalton, TangentialRestitutionStickingAndSliding) {
+    // Sticking (large mu): g_t' = -beta0 g_t. Sliding (small mu): beta from the Coulomb limit.
+    for (double mu : {100.0, 0.05}) {
+        const RoughWaltonRule rule{0.9, mu, 0.33};
+        Pair p{{0, 0, 1}, {0, 0, 0}, {0.8, 0.3, -1.0}, {0, 0, 0}, {0.2, -0.4, 0.3}, {0, 0.1, 0}};
+        const Vec3 n{0, 0, 1};
+        auto tangential = [&](const Pair& q) {
+            const Vec3 gc = q.vi - q.vj - cross((q.wi + q.wj) * 0.5, n);
+            return gc - n * dot(gc, n);
+        };
+        const Vec3 gt0 = tangential(p);
+        const double gn0 = std::abs(dot(p.vi - p.vj, n));
+        rule.collide(p.vi, p.vj, &p.wi, &p.wj, n);
+        const Vec3 gt1 = tangential(p);
+        const double expected = rule.beta(gn0, norm(gt0));
+        if (mu > 1) EXPECT_DOUBLE_EQ(expected, 0.33);
+        else EXPECT_LT(expected, 0.33);
+        for (int d = 0; d < 3; ++d) EXPECT_NEAR(gt1[d], -expected * gt0[d], 1e-13);
+        // Sliding: the tangential impulse is exactly mu times the normal impulse.
+        if (mu < 1) {
+            const double jn = 0.5 * (1 + 0.9) * gn0;
+            const double jt = 0.5 * (0.4 / 1.4) * (1 + expected) * norm(gt0);
+            EXPECT_NEAR(jt, mu * jn, 1e-13);
+        }
+    }
+}
+
+TEST(TcModel, RecentCollisionIsElasticAndSmooth) {
+    const TcModel<RoughWaltonRule> rule{{0.5, 0.5, 0.33}};
+    Pair p{{1, 0, 0}, {0, 0, 0}, {-1, 0.5, 0}, {0, 0, 0}, {0, 0, 1}, {0, 0, 0}};
+    const Vec3 w0 = p.wi;
+    const Outcome o = rule.collide(p.vi, p.vj, &p.wi, &p.wj, p.ri - p.rj, true);
+    EXPECT_NEAR(o.energy_loss, 0.0, 1e-15);
+    EXPECT_EQ(p.wi.z, w0.z); // no tangential impulse
+    EXPECT_NEAR(p.vi.x, 0.0, 1e-15);
+    EXPECT_NEAR(p.vj.x, -1.0, 1e-15);
+}

@@ -1,0 +1,121 @@
+// Scene parsing, overrides, derived quantities, and one test per validation rule.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "error.hpp"
+#include "test_support.hpp"
+
+using gg::ConfigError;
+using gg::test::scene;
+
+namespace {
+
+std::string default_scene_path() { return std::string(GG_SOURCE_DIR) + "/studies/scenes/default.toml"; }
+
+// Expects a ConfigError whose message contains every fragment.
+void expect_error(const std::string& toml, std::initializer_list<std::string> fragments,
+                  const std::vector<std::string>& sets = {}) {
+    try {
+        scene(toml, sets);
+        FAIL() << "no error for:\n" << toml;
+    } catch (const ConfigError& e) {
+        const std::string msg = e.what();
+        for (const auto& f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << "message: " << msg << "\nmissing: " << f;
+    }
+}
+
+} // namespace
+
+TEST(Scene, DefaultSceneDerivedQuantities) {
+    const auto s = gg::load_scene(default_scene_path());
+    // Paper: L = 17.365 d for 1000 spheres at phi = 0.1.
+    EXPECT_NEAR(s.derived.box_side, 17.365e-3, 5e-7);
+    // PHYSICS.md 1.6: tau = 12.25 t0 at nu = 0.1, e = 0.85, t0 = d / v0 = 1 ms.
+    EXPECT_NEAR(s.derived.haff_tau / 1e-3, 12.25, 0.01);
+    // PHYSICS.md 2.2: omega_E t0 = 1.76454 at nu = 0.1.
+    EXPECT_NEAR(s.derived.enskog_rate * 1e-3, 1.76454, 1e-4);
+    EXPECT_DOUBLE_EQ(s.derived.unloading_stiffness, s.derived.loading_stiffness / (0.85 * 0.85));
+    EXPECT_DOUBLE_EQ(s.derived.time_step, 4e-7);
+}
+
+TEST(Scene, DefaultsFilledAndResolvedRoundTrips) {
+    const auto s = scene("");
+    EXPECT_EQ(s.particles.count, 1000);
+    EXPECT_DOUBLE_EQ(s.contact.restitution, 0.85);
+    EXPECT_FALSE(s.softdem.dt.has_value());
+    EXPECT_NEAR(s.derived.time_step, s.derived.contact_duration / 50, 1e-20);
+    // The resolved scene is itself a valid scene that resolves to the same text.
+    const auto again = scene(s.resolved_toml());
+    EXPECT_EQ(again.resolved_toml(), s.resolved_toml());
+}
+
+TEST(Scene, OverridesByDottedKey) {
+    const auto s = scene("[contact]\nrestitution = 0.5\n",
+                         {"contact.restitution=0.97", "particles.count=64", "output.file=run.h5",
+                          "observers.pressure=false"});
+    EXPECT_DOUBLE_EQ(s.contact.restitution, 0.97);
+    EXPECT_EQ(s.particles.count, 64);
+    EXPECT_EQ(s.output.file, "run.h5");
+    EXPECT_FALSE(s.observers.pressure);
+    ASSERT_EQ(s.overrides.size(), 4u);
+}
+
+TEST(Scene, StopConditionPrecedence) {
+    EXPECT_NE(scene("").stop_description().find("run.duration"), std::string::npos);
+    EXPECT_NE(scene("[run]\nenergy_ratio = 1e-20\n").stop_description().find("ignored"), std::string::npos);
+}
+
+TEST(SceneValidation, RestitutionOutOfRange) {
+    expect_error("[contact]\nrestitution = 1.5\n", {"contact.restitution", "1.5", "(0.0, 1.0]"});
+    expect_error("[contact]\nrestitution = 0\n", {"contact.restitution", "(0.0, 1.0]"});
+}
+TEST(SceneValidation, NegativeFriction) { expect_error("[contact]\nfriction = -0.1\n", {"contact.friction", "-0.1", "[0.0, 10.0]"}); }
+TEST(SceneValidation, TangentialRestitution) {
+    expect_error("[contact]\ntangential_restitution = 1.2\n", {"contact.tangential_restitution", "1.2"});
+}
+TEST(SceneValidation, SolidFraction) {
+    expect_error("[box]\nsolid_fraction = 0\n", {"box.solid_fraction", "(0.0, 0.7]"});
+    expect_error("[box]\nsolid_fraction = 0.75\n", {"box.solid_fraction", "0.75"});
+}
+TEST(SceneValidation, CountBelowTwo) { expect_error("[particles]\ncount = 1\n", {"particles.count", "1", "[2, 100000000]"}); }
+TEST(SceneValidation, CountNotInteger) { expect_error("[particles]\ncount = 10.5\n", {"particles.count", "an integer", "10.5"}); }
+TEST(SceneValidation, NonPositiveDiameterMassDuration) {
+    expect_error("[particles]\ndiameter = 0.0\n", {"particles.diameter", "> 0.0"});
+    expect_error("[particles]\nmass = -1.0\n", {"particles.mass", "-1.0"});
+    expect_error("[run]\nduration = 0\n", {"run.duration", "> 0.0"});
+    expect_error("[initial]\nvelocity_std = 0\n", {"initial.velocity_std"});
+}
+TEST(SceneValidation, NonPositiveTimeStepAndStiffness) {
+    expect_error("[softdem]\ndt = 0\n", {"softdem.dt", "0.0", "> 0.0"});
+    expect_error("[softdem]\ndt = -1e-7\n", {"softdem.dt", "-1e-07"});
+    expect_error("[softdem]\nloading_stiffness = 0\n", {"softdem.loading_stiffness"});
+}
+TEST(SceneValidation, WrongType) {
+    expect_error("[contact]\nrestitution = \"high\"\n", {"contact.restitution", "a number", "\"high\""});
+    expect_error("[observers]\npressure = 1\n", {"observers.pressure", "true or false"});
+}
+TEST(SceneValidation, UnknownKeySuggestsNearest) {
+    expect_error("[contact]\nrestitusion = 0.9\n", {"unknown key", "contact.restitusion", "contact.restitution"});
+    expect_error("[contac]\nrestitution = 0.9\n", {"unknown key", "contac"});
+}
+TEST(SceneValidation, StringChoices) {
+    expect_error("[output]\nsampling = \"geometric\"\n", {"output.sampling", "\"log\"", "\"geometric\""});
+}
+TEST(SceneValidation, EnergyRatioNeedsDissipation) {
+    expect_error("[contact]\nrestitution = 1.0\n[run]\nenergy_ratio = 1e-3\n", {"run.energy_ratio", "restitution"});
+}
+TEST(SceneValidation, SyntaxErrorNamesLine) { expect_error("[contact\nrestitution = 0.9\n", {"test:1"}); }
+TEST(SceneValidation, BadOverride) {
+    expect_error("", {"--set", "KEY=VALUE"}, {"contact.restitution"});
+    expect_error("", {"unknown key", "contact.restitutio", "contact.restitution"}, {"contact.restitutio=0.9"});
+    expect_error("", {"contact.restitution", "1.5"}, {"contact.restitution=1.5"});
+}
+TEST(SceneValidation, MissingFile) {
+    try {
+        gg::load_scene("/nonexistent/scene.toml");
+        FAIL();
+    } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("/nonexistent/scene.toml"), std::string::npos);
+    }
+}

@@ -1,0 +1,138 @@
+// edmd against kinetic theory (PHYSICS.md sections 1, 2, 4). Fixed seeds; each tolerance says
+// where it comes from.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "analysis/fits.hpp"
+#include "analysis/theory.hpp"
+#include "engine.hpp"
+#include "error.hpp"
+#include "initial_conditions.hpp"
+#include "test_support.hpp"
+
+using namespace gg;
+
+namespace {
+struct Moments {
+    double mean = 0, se = 0;
+};
+Moments moments(const std::vector<double>& x) {
+    Moments m;
+    for (double v : x) m.mean += v;
+    m.mean /= static_cast<double>(x.size());
+    double s2 = 0;
+    for (double v : x) s2 += (v - m.mean) * (v - m.mean);
+    m.se = std::sqrt(s2 / static_cast<double>(x.size() - 1) / static_cast<double>(x.size()));
+    return m;
+}
+} // namespace
+
+class ElasticGas : public ::testing::TestWithParam<double> {};
+
+// Elastic hard spheres in equilibrium: energy conserved to round-off over 1e6 collisions; the
+// collision rate and the virial pressure against Enskog + Carnahan-Starling; the exact relation
+// Z - 1 = (omega sigma / 6) sqrt(pi m / T), which holds for any equation of state.
+TEST_P(ElasticGas, RateAndPressureAgainstEnskogCarnahanStarling) {
+    const double phi = GetParam();
+    const long n = 2000;
+    const auto sc = test::gas(n, phi, 1.0, 0.0, 11);
+    edmd::Options opt;
+    opt.rescale_threshold = 0;
+    auto sim = edmd::make_simulation(sc, make_initial_state(sc), opt);
+    const double e0 = 1.5 * n;
+    sim->advance_collisions(40 * n); // melt the lattice memory: 40 collisions per particle
+    const int blocks = 12;
+    const std::uint64_t per_block = 80000;
+    std::vector<double> omega, z, exact;
+    for (int b = 0; b < blocks; ++b) {
+        const auto c0 = sim->stats().collisions;
+        const double v0 = sim->stats().virial_total, t0 = sim->time();
+        sim->advance_collisions(per_block);
+        const double dt = sim->time() - t0;
+        const double w = 2.0 * static_cast<double>(sim->stats().collisions - c0) / (n * dt);
+        const double zz = 1.0 + (sim->stats().virial_total - v0) / (3.0 * n * 1.0 * dt); // T = 1
+        omega.push_back(w / theory::enskog_rate(phi, 1, 1, 1));
+        z.push_back(zz / theory::z_cs(phi));
+        exact.push_back((zz - 1.0) / (w / 6.0 * std::sqrt(std::numbers::pi)));
+    }
+    EXPECT_GE(sim->stats().collisions, 1000000u);
+    const auto st = sim->state();
+    EXPECT_NEAR(st.translational_energy(), e0, 1e-12 * e0);
+    // Tolerance: 4 standard errors of the block means plus the known bias of Carnahan-Starling
+    // against simulation, +0.3 % at phi = 0.4 and < 0.1 % below 0.3 (PHYSICS.md 2.3).
+    const double cs_bias = phi >= 0.35 ? 0.004 : 0.0015;
+    const auto mo = moments(omega), mz = moments(z), me = moments(exact);
+    EXPECT_NEAR(mo.mean, 1.0, 4 * mo.se + cs_bias) << "omega/omega_E, se " << mo.se;
+    EXPECT_NEAR(mz.mean, 1.0, 4 * mz.se + cs_bias) << "Z/Z_CS, se " << mz.se;
+    EXPECT_NEAR(me.mean, 1.0, 4 * me.se + 1e-4) << "exact relation, se " << me.se;
+    EXPECT_LT(me.se, 0.002); // the sample is large enough to make the check sharp
+}
+INSTANTIATE_TEST_SUITE_P(Densities, ElasticGas, ::testing::Values(0.1, 0.4));
+
+// Homogeneous cooling in a shear-stable box (phi = 0.1, e = 0.85: L/L_c = 0.74, PHYSICS.md 6.1)
+// through twenty decades of energy: no stall, Haff's law with tau close to Enskog theory, the
+// collision count 6/(1 - e^2) ln(1 + t/tau), and the local exponent tending to 2.
+TEST(HomogeneousCooling, TwentyDecadesFollowHaff) {
+    const long n = 1000;
+    const auto sc = test::gas(n, 0.1, 0.85, 0.0, 5);
+    auto sim = edmd::make_simulation(sc, make_initial_state(sc));
+    const double tau_theory = theory::haff_tau_sonine(0.1, 0.85, 1, 1, 1);
+    std::vector<double> t, e, c;
+    for (double x = 1e-2; x < 1e12; x *= 1.3) {
+        sim->advance_to(x * tau_theory);
+        t.push_back(sim->time());
+        e.push_back(sim->state().translational_energy() / (1.5 * n));
+        c.push_back(2.0 * static_cast<double>(sim->stats().collisions) / n);
+        if (e.back() < 1e-20) break;
+    }
+    ASSERT_LT(e.back(), 1e-20) << "did not reach 1e-20";
+    EXPECT_GT(sim->stats().rescalings, 2u);
+    const auto fit = analysis::fit_haff(t, e, 1e300);
+    // Enskog theory neglects velocity correlations, which speed cooling up by a few % at
+    // phi = 0.1 (PHYSICS.md 1.5); single-run fluctuations of tau are ~1 % for N = 1000.
+    EXPECT_NEAR(fit.tau / tau_theory, 1.0, 0.05);
+    for (std::size_t k = 0; k < t.size(); ++k) {
+        // Energy fluctuations of a 1000-sphere gas, ~ sqrt(2/(3N)) = 2.6 % (4 sigma ~ 10 %).
+        EXPECT_NEAR(e[k] / theory::haff_energy_ratio(t[k], fit.tau), 1.0, 0.11) << "t/tau " << t[k] / fit.tau;
+        const double c_theory = theory::haff_collisions_per_particle(t[k], fit.tau, 0.85);
+        if (c_theory > 20) {
+            EXPECT_NEAR(c[k] / c_theory, 1.0, 0.03);
+        }
+    }
+    const auto neff = analysis::local_exponent(t, e);
+    double late = 0;
+    int count = 0;
+    for (std::size_t k = 0; k + 1 < t.size(); ++k)
+        if (t[k] > 1e6 * fit.tau) {
+            late += neff[k];
+            ++count;
+        }
+    ASSERT_GT(count, 5);
+    EXPECT_NEAR(late / count, 2.0, 0.02);
+}
+
+// Inelastic collapse (PHYSICS.md 4.3): e = 0.3 at phi = 0.4 collapses without the TC model
+// (the engine must stop with a diagnosis, never hang) and runs through with it.
+TEST(InelasticCollapse, DetectedWithoutTcAndPreventedWithTc) {
+    const auto base = std::string("[particles]\ncount = 1000\n[box]\nsolid_fraction = 0.4\n"
+                                  "[contact]\nrestitution = 0.3\nfriction = 0\n[initial]\nseed = 2\n");
+    {
+        const auto sc = test::scene(base);
+        auto sim = edmd::make_simulation(sc, make_initial_state(sc));
+        try {
+            sim->advance_collisions(20000000);
+            FAIL() << "no collapse detected in 2e7 collisions";
+        } catch (const PhysicsError& e) {
+            EXPECT_NE(std::string(e.what()).find("edmd.tc"), std::string::npos);
+        }
+    }
+    {
+        // tc = 1e-4 mean free times at T0 (the mean free time is d / (v0 w_E t0) = 0.05 ms here).
+        const auto sc = test::scene(base + "[edmd]\ntc = 5e-9\n");
+        auto sim = edmd::make_simulation(sc, make_initial_state(sc));
+        EXPECT_NO_THROW(sim->advance_collisions(2000000));
+        EXPECT_LT(sim->state().translational_energy(), 1e-3 * 1500);
+    }
+}
