@@ -31,6 +31,7 @@ struct EngineCounters {
     std::uint64_t events = 0;     // edmd events or softdem steps
     std::uint64_t collisions = 0; // binary collisions (edmd) or contacts begun (softdem)
     double dissipated_energy = 0; // cumulative
+    double contact_energy = 0;    // recoverable elastic energy stored in contacts (softdem)
     double virial = 0;            // sum of r_ij . impulse_ij (edmd) or dt r_ij . F_ij (softdem)
                                   // since the previous sample; reset by the engine after sampling
 };

@@ -39,7 +39,9 @@ public:
         sink.scalar("temperature_translational", c.step, t, t_tr, "J");
         sink.scalar("temperature_rotational", c.step, t, t_rot, "J");
         sink.scalar("dissipated_energy", c.step, t, diss, "J");
-        sink.scalar("energy_balance", c.step, t, e_tr + e_rot + diss, "J");
+        const double stored = c.counters.contact_energy * e_unit;
+        sink.scalar("contact_energy", c.step, t, stored, "J");
+        sink.scalar("energy_balance", c.step, t, e_tr + e_rot + stored + diss, "J");
         sink.scalar("sonine_a2", c.step, t, a2, "");
     }
 

@@ -89,7 +89,8 @@ with h5py.File(out, "r") as f:
     check("scene stored", "particles" in f["parameters/scene_verbatim"][()].decode())
     check("status stored", f["parameters/status"][()].decode() == "ok")
     b = f["observables/energy_balance/value"][:]
-    tol = 1e-10 if name == "edmd" else 2e-2
+    # edmd: round-off; softdem: integration error at the paper's dt = t_c/7.8 (measured 9e-4)
+    tol = 1e-10 if name == "edmd" else 5e-3
     check("energy balance", np.max(np.abs(b / b[0] - 1)) < tol, str(np.max(np.abs(b / b[0] - 1))))
 
 print(f"{passed} passed, {failed} failed")

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "engine.hpp"
+#include "edmd/engine.hpp"
 #include "initial_conditions.hpp"
 #include "io/h5.hpp"
 #include "reference_edmd.hpp"

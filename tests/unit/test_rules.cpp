@@ -104,8 +104,11 @@ TYPED_TEST(RuleConformance, ElasticConservesEnergy) {
     auto rule = make<TypeParam>(1.0);
     if constexpr (TypeParam::kRotation) {
         // Walton's rule is energy conserving for e = 1 only with perfectly rough sticking.
-        if constexpr (TypeParam::kTc) rule.rule = {1.0, 1e9, 1.0};
-        else rule = {1.0, 1e9, 1.0};
+        if constexpr (TypeParam::kTc) {
+            rule.rule = {1.0, 1e9, 1.0};
+        } else {
+            rule = {1.0, 1e9, 1.0};
+        }
     }
     for (int k = 0; k < 500; ++k) {
         Pair p = random_pair(rng);

@@ -7,7 +7,7 @@
 
 #include "analysis/fits.hpp"
 #include "analysis/theory.hpp"
-#include "engine.hpp"
+#include "edmd/engine.hpp"
 #include "error.hpp"
 #include "initial_conditions.hpp"
 #include "test_support.hpp"

@@ -1,0 +1,69 @@
+#include "engine.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+
+#include "engine_impl.hpp"
+#include "error.hpp"
+
+namespace gg::softdem {
+
+namespace {
+ContactModel model_of(const Scene& s) {
+    const Units u = s.units();
+    const double k1 = s.derived.loading_stiffness / u.stiffness();
+    const double e = s.contact.restitution;
+    ContactModel m;
+    m.normal = {k1, k1 / (e * e), 1.0 - e * e};
+    m.tangential = {s.derived.tangential_stiffness / u.stiffness(), s.contact.friction};
+    return m;
+}
+} // namespace
+
+namespace {
+// The minimum image needs side > 2 (1 + skin).
+double max_skin(const Scene& s) { return 0.99 * (0.5 * s.derived.box_side / s.particles.diameter - 1.0); }
+} // namespace
+
+double effective_skin(const Scene& s) { return std::min(s.softdem.skin, max_skin(s)); }
+
+void validate(const Scene& s) {
+    const double side = s.derived.box_side / s.particles.diameter;
+    if (side <= 2.02)
+        throw ConfigError(fmt::format(
+            "softdem: the box side is {:.4g} diameters (particles.count = {}, box.solid_fraction = {}); "
+            "softdem needs more than 2.02 diameters (minimum-image contacts); use more particles or a lower "
+            "solid fraction",
+            side, s.particles.count, s.box.solid_fraction));
+}
+
+std::string describe(const Scene& s) {
+    return fmt::format("softdem loop                   : {} (Verlet skin {:.3g} diameters)\n",
+                       s.rough() ? "walton-braun + cundall-strack, rotation" : "walton-braun, no rotation",
+                       effective_skin(s));
+}
+
+std::unique_ptr<Simulation> make_simulation(const Scene& s, ParticleState initial, Options o) {
+    validate(s);
+    const Units u = s.units();
+    const double dt = o.dt > 0 ? o.dt : s.derived.time_step / u.time();
+    const double skin = o.skin > 0 ? std::min(o.skin, max_skin(s)) : effective_skin(s);
+    const double max_ov = o.max_overlap > 0 ? o.max_overlap : s.softdem.max_overlap;
+    const ContactModel model = model_of(s);
+    const double dt_si = dt * u.time();
+    // The one place where the loop is chosen: with or without friction.
+    if (s.rough())
+        return std::make_unique<Loop<true>>(s, std::move(initial), model, dt, skin, max_ov,
+                                            s.derived.contact_duration, dt_si);
+    return std::make_unique<Loop<false>>(s, std::move(initial), model, dt, skin, max_ov,
+                                         s.derived.contact_duration, dt_si);
+}
+
+void run(RunSetup& setup) {
+    Options o;
+    o.max_overlap = setup.scene.softdem.max_overlap;
+    auto sim = make_simulation(setup.scene, std::move(setup.state), o);
+    sim->run(setup);
+}
+
+} // namespace gg::softdem

@@ -1,0 +1,49 @@
+#pragma once
+// The soft-sphere DEM engine: Walton-Braun normal + Cundall-Strack tangential contacts,
+// velocity Verlet for translation and rotation, Verlet list with skin. One templated loop
+// (engine_impl.hpp) on whether the scene has friction.
+#include <cstdint>
+#include <memory>
+
+#include "driver.hpp"
+#include "particle_state.hpp"
+#include "scene.hpp"
+
+namespace gg::softdem {
+
+/// Counters and accumulators in reduced units.
+struct Stats {
+    std::uint64_t steps = 0, contacts = 0, rebuilds = 0;
+    double dissipated = 0;      // cumulative
+    double contact_energy = 0;  // recoverable elastic energy now
+    double virial_total = 0;    // sum over steps of dt * sum_pairs r_ij . F_ij
+    double max_overlap = 0;     // largest overlap seen (diameters)
+};
+
+struct Options {
+    double dt = 0.0;           // reduced; 0 = from the scene
+    double skin = 0.0;         // diameters; 0 = from the scene
+    double max_overlap = 0.05; // diameters
+};
+
+class Simulation {
+public:
+    virtual ~Simulation() = default;
+    virtual void advance_steps(std::uint64_t n) = 0;
+    virtual double time() const = 0;                 // reduced
+    virtual ParticleState state() const = 0;
+    virtual const Stats& stats() const = 0;
+    virtual double time_step() const = 0;            // reduced
+    virtual void run(RunSetup& setup) = 0;
+};
+
+std::unique_ptr<Simulation> make_simulation(const Scene& scene, ParticleState initial, Options options = {});
+
+/// The Verlet skin actually used (shrunk for boxes smaller than 2 (1 + skin) diameters).
+double effective_skin(const Scene& scene);
+
+void run(RunSetup& setup);
+void validate(const Scene& scene);
+std::string describe(const Scene& scene);
+
+} // namespace gg::softdem

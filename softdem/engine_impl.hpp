@@ -1,0 +1,306 @@
+#pragma once
+// The time-stepping loop. kFriction = false compiles without angular velocities, torques and
+// tangential history. Reduced units: sigma = m = 1, I = 1/10, velocities in v0.
+//
+// Step (velocity Verlet): v += F dt/2m, w += T dt/2I; x += v dt; rebuild the Verlet list if any
+// particle moved more than skin/2 since the last build; forces; v += F dt/2m, w += T dt/2I.
+// Sampling at a time inside a step interpolates linearly between the states at the ends of
+// that step, so sampling never changes the trajectory and both engines sample at the same times.
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <type_traits>
+
+#include "box.hpp"
+#include "contact_model.hpp"
+#include "engine.hpp"
+#include "error.hpp"
+#include "neighbor_list.hpp"
+
+namespace gg::softdem {
+
+struct NoHistory {};
+
+template <bool kFriction> class Loop final : public Simulation {
+    struct History {
+        NormalHistory normal;
+        [[no_unique_address]] std::conditional_t<kFriction, TangentialHistory, NoHistory> tangential;
+    };
+
+public:
+    Loop(const Scene& sc, ParticleState st, const ContactModel& model, double dt, double skin, double max_overlap,
+         double tc_si, double dt_si)
+        : model_(model), dt_(dt), skin_(skin), max_overlap_(max_overlap), tc_si_(tc_si), dt_si_(dt_si),
+          n_(st.size()), box_{st.box_side}, list_(st.box_side, 1.0 + skin, st.size()) {
+        (void)sc;
+        x_ = std::move(st.position);
+        v_ = std::move(st.velocity);
+        image_ = std::move(st.image);
+        if constexpr (kFriction) {
+            w_ = std::move(st.angular_velocity);
+            if (w_.size() != n_) w_.assign(n_, Vec3{});
+            torque_.assign(n_, Vec3{});
+        } else {
+            fixed_spin_ = std::move(st.angular_velocity);
+        }
+        f_.assign(n_, Vec3{});
+        disp_.assign(n_, Vec3{});
+        list_.build(x_);
+        ++stats_.rebuilds;
+        compute_forces();
+        energy0_ = kinetic() + stats_.contact_energy;
+        tr0_ = translational();
+    }
+
+    void advance_steps(std::uint64_t k) override {
+        for (std::uint64_t s = 0; s < k; ++s) step();
+    }
+    double time() const override { return static_cast<double>(stats_.steps) * dt_; }
+    double time_step() const override { return dt_; }
+    const Stats& stats() const override { return stats_; }
+    ParticleState state() const override {
+        ParticleState s;
+        s.box_side = box_.side;
+        s.position = x_;
+        s.velocity = v_;
+        s.image = image_;
+        if constexpr (kFriction) s.angular_velocity = w_;
+        else s.angular_velocity = fixed_spin_;
+        return s;
+    }
+
+    void run(RunSetup& setup) override {
+        const Scene& sc = setup.scene;
+        const Units u = sc.units();
+        const bool by_duration = sc.run.collisions_per_particle <= 0 && sc.run.energy_ratio <= 0;
+        const double t_stop = by_duration ? u.to_reduced_time(sc.run.duration) : std::numeric_limits<double>::infinity();
+        const double contact_stop = sc.run.collisions_per_particle > 0
+                                        ? sc.run.collisions_per_particle * 0.5 * static_cast<double>(n_)
+                                        : std::numeric_limits<double>::infinity();
+        const double e_stop = sc.run.energy_ratio > 0 ? sc.run.energy_ratio * tr0_ : -1.0;
+        auto publish = [&](double t) {
+            setup.result.steps = stats_.steps;
+            setup.result.events = stats_.steps;
+            setup.result.collisions = stats_.contacts;
+            setup.result.t_end = u.to_si_time(t);
+        };
+        // The sample at t = 0.
+        sample_now(setup, 0.0, x_, v_, spins(), false);
+        double t_end = -1;
+        try {
+            while (t_end < 0) {
+                const double t0 = time();
+                const bool due = setup.sampler.next_time() <= t0 + dt_ || t_stop <= t0 + dt_;
+                if (due) {
+                    prev_x_ = x_;
+                    prev_v_ = v_;
+                    prev_img_ = image_;
+                    if constexpr (kFriction) prev_w_ = w_;
+                }
+                step();
+                const double t1 = time();
+                if (due) {
+                    while (setup.sampler.next_time() <= std::min(t1, t_stop)) interpolate_sample(setup, t0, setup.sampler.next_time());
+                    if (t_stop <= t1) {
+                        t_end = t_stop;
+                        if (setup.sampler.last_time() < t_stop) interpolate_sample(setup, t0, t_stop, true);
+                    }
+                }
+                if (t_end < 0 && (static_cast<double>(stats_.contacts) >= contact_stop ||
+                                  (e_stop > 0 && (stats_.steps & 63) == 0 && translational() < e_stop))) {
+                    t_end = t1;
+                    sample_now(setup, t1, x_, v_, spins(), true);
+                }
+                if ((stats_.steps & 1023) == 0) {
+                    check_energy();
+                    publish(t1);
+                    const double frac = by_duration ? t1 / t_stop
+                                        : e_stop > 0 ? std::log(tr0_ / translational()) / std::log(tr0_ / e_stop)
+                                                     : static_cast<double>(stats_.contacts) / contact_stop;
+                    setup.progress.update(u.to_si_time(t1), stats_.steps, (kinetic()) / energy0_,
+                                          std::clamp(frac, 0.0, 1.0));
+                }
+            }
+        } catch (const PhysicsError&) {
+            publish(time());
+            throw;
+        }
+        publish(t_end);
+    }
+
+private:
+    double translational() const {
+        double e = 0;
+        for (const auto& v : v_) e += norm2(v);
+        return 0.5 * e;
+    }
+    double kinetic() const {
+        double e = translational();
+        if constexpr (kFriction)
+            for (const auto& w : w_) e += 0.5 * ParticleState::kInertia * norm2(w);
+        return e;
+    }
+    const std::vector<Vec3>& spins() const {
+        if constexpr (kFriction) return w_;
+        else return fixed_spin_;
+    }
+
+    void step() {
+        const double half = 0.5 * dt_;
+        double max_disp2 = 0.0;
+        for (std::size_t i = 0; i < n_; ++i) {
+            v_[i] += f_[i] * half;
+            const Vec3 dx = v_[i] * dt_;
+            x_[i] += dx;
+            disp_[i] += dx;
+            max_disp2 = std::max(max_disp2, norm2(disp_[i]));
+            for (int d = 0; d < 3; ++d)
+                if (x_[i][d] < 0.0 || x_[i][d] >= box_.side) image_[i][d] += box_.wrap(x_[i][d]);
+        }
+        if constexpr (kFriction)
+            for (std::size_t i = 0; i < n_; ++i) w_[i] += torque_[i] * (half / ParticleState::kInertia);
+        if (max_disp2 > 0.25 * skin_ * skin_) {
+            list_.build(x_);
+            ++stats_.rebuilds;
+            std::fill(disp_.begin(), disp_.end(), Vec3{});
+        }
+        compute_forces();
+        for (std::size_t i = 0; i < n_; ++i) v_[i] += f_[i] * half;
+        if constexpr (kFriction)
+            for (std::size_t i = 0; i < n_; ++i) w_[i] += torque_[i] * (half / ParticleState::kInertia);
+        ++stats_.steps;
+        if (step_max_overlap_ > max_overlap_) fail_overlap();
+    }
+
+    void compute_forces() {
+        std::fill(f_.begin(), f_.end(), Vec3{});
+        if constexpr (kFriction) std::fill(torque_.begin(), torque_.end(), Vec3{});
+        const auto& start = list_.start();
+        const auto& partner = list_.partners();
+        auto& hist = list_.history();
+        double stored = 0.0, virial = 0.0, max_ov = 0.0, lost = 0.0;
+        std::uint64_t begun = 0;
+        for (std::size_t i = 0; i < n_; ++i) {
+            const Vec3 xi = x_[i];
+            Vec3 fi{};
+            for (int k = start[i]; k < start[i + 1]; ++k) {
+                const int j = partner[k];
+                const Vec3 d = box_.minimum_image(x_[j] - xi);
+                const double r2 = norm2(d);
+                History& h = hist[k];
+                if (r2 >= 1.0) {
+                    if (h.normal.touching) h = History{};
+                    continue;
+                }
+                const double r = std::sqrt(r2);
+                const double overlap = 1.0 - r;
+                const Vec3 n = d * (-1.0 / r); // from j to i
+                if (!h.normal.touching) {
+                    h.normal.touching = true;
+                    ++begun;
+                }
+                const auto nf = model_.normal.force(overlap, h.normal.max_overlap);
+                lost += nf.dissipated;
+                stored += model_.normal.recoverable(overlap, h.normal.max_overlap);
+                Vec3 force = n * nf.force;
+                if constexpr (kFriction) {
+                    // Lever arm r/2 (the contact point halfway between the centres) makes the
+                    // torques conserve angular momentum exactly, overlap or not.
+                    const double arm = 0.5 * r;
+                    const Vec3 gc = v_[i] - v_[j] - cross((w_[i] + w_[j]) * arm, n);
+                    const Vec3 gt = gc - n * dot(gc, n);
+                    const auto tf = model_.tangential.force(h.tangential.xi, n, gt, nf.force, dt_);
+                    lost += tf.dissipated;
+                    stored += model_.tangential.energy(h.tangential.xi);
+                    force += tf.force;
+                    const Vec3 tq = cross(n * -arm, tf.force);
+                    torque_[i] += tq;
+                    torque_[j] += tq;
+                }
+                fi += force;
+                f_[j] -= force;
+                virial += r * nf.force;
+                max_ov = std::max(max_ov, overlap);
+            }
+            f_[i] += fi;
+        }
+        stats_.contacts += begun;
+        stats_.dissipated += lost;
+        stats_.contact_energy = stored;
+        stats_.virial_total += virial * dt_;
+        virial_interval_ += virial * dt_;
+        step_max_overlap_ = max_ov;
+        stats_.max_overlap = std::max(stats_.max_overlap, max_ov);
+    }
+
+    [[noreturn]] void fail_overlap() const {
+        throw PhysicsError(fmt::format(
+            "unstable time step: overlap {:.3g} diameters exceeds softdem.max_overlap = {} at t = {:.6g} "
+            "(reduced); the contact duration is t_c = {:.4g} s and dt = {:.4g} s resolves it with only {:.3g} "
+            "steps; use dt <= t_c/50 = {:.4g} s (omit softdem.dt) or softer springs",
+            step_max_overlap_, max_overlap_, time(), tc_si_, dt_si_, tc_si_ / dt_si_, tc_si_ / 50));
+    }
+
+    void check_energy() const {
+        const double e = kinetic() + stats_.contact_energy;
+        if (!(e <= 1.01 * energy0_))
+            throw PhysicsError(fmt::format(
+                "unstable time step: the energy grew to {:.4g} times its initial value at t = {:.6g} (reduced), "
+                "which no contact model allows; t_c = {:.4g} s, dt = {:.4g} s ({:.3g} steps per contact); use dt <= "
+                "t_c/50 = {:.4g} s",
+                e / energy0_, time(), tc_si_, dt_si_, tc_si_ / dt_si_, tc_si_ / 50));
+    }
+
+    void interpolate_sample(RunSetup& setup, double t0, double ts, bool final_sample = false) {
+        const double f = (ts - t0) / dt_;
+        s_x_.resize(n_);
+        s_v_.resize(n_);
+        s_img_ = prev_img_;
+        for (std::size_t i = 0; i < n_; ++i) {
+            Vec3 p = prev_x_[i] + box_.minimum_image(x_[i] - prev_x_[i]) * f;
+            for (int d = 0; d < 3; ++d) s_img_[i][d] += box_.wrap(p[d]);
+            s_x_[i] = p;
+            s_v_[i] = prev_v_[i] + (v_[i] - prev_v_[i]) * f;
+        }
+        if constexpr (kFriction) {
+            s_w_.resize(n_);
+            for (std::size_t i = 0; i < n_; ++i) s_w_[i] = prev_w_[i] + (w_[i] - prev_w_[i]) * f;
+            sample_now(setup, ts, s_x_, s_v_, s_w_, final_sample, &s_img_);
+        } else {
+            sample_now(setup, ts, s_x_, s_v_, fixed_spin_, final_sample, &s_img_);
+        }
+    }
+
+    void sample_now(RunSetup& setup, double t, const std::vector<Vec3>& x, const std::vector<Vec3>& v,
+                    const std::vector<Vec3>& w, bool final_sample,
+                    const std::vector<std::array<std::int32_t, 3>>* img = nullptr) {
+        SampleContext ctx;
+        ctx.step = static_cast<std::int64_t>(stats_.steps);
+        ctx.time = t;
+        ctx.position = x;
+        ctx.velocity = v;
+        ctx.angular_velocity = w;
+        ctx.box_side = box_.side;
+        ctx.counters.events = stats_.steps;
+        ctx.counters.collisions = stats_.contacts;
+        ctx.counters.dissipated_energy = stats_.dissipated;
+        ctx.counters.contact_energy = stats_.contact_energy;
+        ctx.counters.virial = virial_interval_;
+        setup.sampler.take(ctx, img ? *img : image_, final_sample);
+        virial_interval_ = 0.0;
+    }
+
+    ContactModel model_;
+    double dt_, skin_, max_overlap_, tc_si_, dt_si_;
+    std::size_t n_;
+    PeriodicBox box_;
+    NeighborList<History> list_;
+    std::vector<Vec3> x_, v_, w_, f_, torque_, disp_, fixed_spin_;
+    std::vector<std::array<std::int32_t, 3>> image_;
+    std::vector<Vec3> prev_x_, prev_v_, prev_w_, s_x_, s_v_, s_w_;
+    std::vector<std::array<std::int32_t, 3>> s_img_, prev_img_;
+    double energy0_ = 0, tr0_ = 0, virial_interval_ = 0, step_max_overlap_ = 0;
+    Stats stats_;
+};
+
+} // namespace gg::softdem

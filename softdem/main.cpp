@@ -1,0 +1,8 @@
+// softdem: soft-sphere DEM engine (Walton-Braun + Cundall-Strack). See docs/cli.md.
+#include "driver.hpp"
+#include "engine.hpp"
+
+int main(int argc, char** argv) {
+    const gg::EngineInfo info{"softdem", gg::softdem::run, gg::softdem::validate, gg::softdem::describe};
+    return gg::cli_main(argc, argv, info);
+}

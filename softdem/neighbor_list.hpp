@@ -1,0 +1,81 @@
+#pragma once
+// Verlet list over a cell grid: all pairs i < j closer than cutoff = sigma + skin, in CSR form
+// (for each i its partners j > i, sorted). Per-pair contact history lives beside the pair list
+// and survives rebuilds: the new list is merged with the old one per i. The engine rebuilds when
+// any particle has moved more than skin/2 since the last build. Positions are wrapped; pairs use
+// the minimum image, which needs a box side > 2 cutoff (checked by the engine set-up).
+// The slow twin for the tests is all_pairs_within().
+#include <algorithm>
+#include <vector>
+
+#include "box.hpp"
+#include "cell_list.hpp"
+#include "vec3.hpp"
+
+namespace gg::softdem {
+
+template <class History> class NeighborList {
+public:
+    NeighborList(double side, double cutoff, std::size_t n) : box_{side}, cutoff_(cutoff), n_(n) {
+        start_.assign(n + 1, 0);
+    }
+
+    void build(const std::vector<Vec3>& x) {
+        CellList cells(box_.side, n_, cutoff_);
+        cells.insert_all(x);
+        const double rc2 = cutoff_ * cutoff_;
+        std::vector<int> start(n_ + 1, 0), nbr;
+        std::vector<History> hist;
+        nbr.reserve(j_.size() + n_);
+        hist.reserve(j_.size() + n_);
+        std::vector<int> mine;
+        for (std::size_t i = 0; i < n_; ++i) {
+            mine.clear();
+            cells.for_neighbors(x[i], static_cast<int>(i), x, [&](int j, const Vec3& d) {
+                if (static_cast<std::size_t>(j) > i && norm2(d) < rc2) mine.push_back(j);
+            });
+            std::sort(mine.begin(), mine.end());
+            // Merge with the old sorted partners of i to carry the history over.
+            int k = start_[i];
+            const int k_end = start_[i + 1];
+            for (int j : mine) {
+                while (k < k_end && j_[k] < j) ++k;
+                nbr.push_back(j);
+                hist.push_back(k < k_end && j_[k] == j ? hist_[k] : History{});
+            }
+            start[i + 1] = static_cast<int>(nbr.size());
+        }
+        start_ = std::move(start);
+        j_ = std::move(nbr);
+        hist_ = std::move(hist);
+        ++builds_;
+    }
+
+    std::size_t pairs() const { return j_.size(); }
+    std::size_t builds() const { return builds_; }
+    const std::vector<int>& start() const { return start_; }
+    const std::vector<int>& partners() const { return j_; }
+    std::vector<History>& history() { return hist_; }
+    const std::vector<History>& history() const { return hist_; }
+
+private:
+    PeriodicBox box_;
+    double cutoff_;
+    std::size_t n_;
+    std::vector<int> start_, j_;
+    std::vector<History> hist_;
+    std::size_t builds_ = 0;
+};
+
+/// All pairs i < j within the cutoff, by brute force (the twin of NeighborList::build).
+inline std::vector<std::pair<int, int>> all_pairs_within(const std::vector<Vec3>& x, double side, double cutoff) {
+    const PeriodicBox box{side};
+    std::vector<std::pair<int, int>> out;
+    for (std::size_t i = 0; i < x.size(); ++i)
+        for (std::size_t j = i + 1; j < x.size(); ++j)
+            if (norm2(box.minimum_image(x[j] - x[i])) < cutoff * cutoff)
+                out.emplace_back(static_cast<int>(i), static_cast<int>(j));
+    return out;
+}
+
+} // namespace gg::softdem

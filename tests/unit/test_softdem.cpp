@@ -1,0 +1,224 @@
+// softdem: contact models on binary collisions, the Verlet list against its twin, history
+// across rebuilds and wrapping, energy drift order, and the stability guard.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "softdem/engine.hpp"
+#include "error.hpp"
+#include "initial_conditions.hpp"
+#include "models/walton_braun.hpp"
+#include "neighbor_list.hpp"
+#include "test_support.hpp"
+
+using namespace gg;
+
+namespace {
+
+// Two spheres in a large box, approaching along x (offset b along y), reduced units.
+ParticleState two_spheres(double side, double speed, double b, Vec3 spin = {}) {
+    ParticleState s;
+    s.box_side = side;
+    const double c = 0.5 * side;
+    s.position = {{c - 0.55, c - 0.5 * b, c}, {c + 0.55, c + 0.5 * b, c}};
+    s.velocity = {{0.5 * speed, 0, 0}, {-0.5 * speed, 0, 0}};
+    s.angular_velocity = {spin, {}};
+    s.image.assign(2, {0, 0, 0});
+    return s;
+}
+
+Scene two_body_scene(double e, double mu) {
+    // Solid fraction 1e-4 with 2 spheres: box of ~22 diameters; K1 matched to Hertz at 1 m/s.
+    return test::scene("[particles]\ncount = 2\n[box]\nsolid_fraction = 1e-4\n[contact]\nrestitution = " +
+                       std::to_string(e) + "\nfriction = " + std::to_string(mu) + "\n");
+}
+
+struct Collision {
+    double restitution, duration, beta;
+    Vec3 l0, l1;
+};
+
+// Runs one binary collision to separation; measures e, the time with non-zero force and beta.
+Collision collide(double e, double mu, double speed, double b, double steps_per_contact, Vec3 spin = {}) {
+    const Scene sc = two_body_scene(e, mu);
+    const double tc = sc.derived.contact_duration / sc.units().time();
+    softdem::Options o;
+    o.dt = tc / steps_per_contact;
+    o.max_overlap = 0.5;
+    auto sim = softdem::make_simulation(sc, two_spheres(sc.derived.box_side / sc.particles.diameter, speed, b, spin), o);
+    auto angular = [](const ParticleState& s) {
+        Vec3 l{};
+        for (std::size_t i = 0; i < 2; ++i) {
+            const Vec3 r = s.position[i] + Vec3{s.image[i][0] * s.box_side, s.image[i][1] * s.box_side, s.image[i][2] * s.box_side};
+            l += cross(r, s.velocity[i]);
+            if (!s.angular_velocity.empty()) l += s.angular_velocity[i] * 0.1;
+        }
+        return l;
+    };
+    const auto s0 = sim->state();
+    // Normal and tangential contact velocity about the normal n (from 2 to 1).
+    auto contact_velocity = [&](const ParticleState& s, const Vec3& nn) {
+        Vec3 g = s.velocity[0] - s.velocity[1];
+        if (!s.angular_velocity.empty()) g -= cross((s.angular_velocity[0] + s.angular_velocity[1]) * 0.5, nn);
+        return std::pair{dot(g, nn), g - nn * dot(g, nn)};
+    };
+    // The spheres fly along x, so they meet with the normal (-sqrt(1 - b^2), -b, 0).
+    const auto [gn0, gt0] = contact_velocity(s0, Vec3{-std::sqrt(1 - b * b), -b, 0});
+    int with_force = 0;
+    double max_overlap = 0;
+    bool touched = false;
+    for (int k = 0; k < 10000000; ++k) {
+        sim->advance_steps(1);
+        const auto s = sim->state();
+        const double overlap = 1.0 - norm(s.position[1] - s.position[0]);
+        if (overlap > 0) {
+            touched = true;
+            max_overlap = std::max(max_overlap, overlap);
+            if (overlap > max_overlap * (1 - e * e) + 1e-15) ++with_force;
+        } else if (touched) {
+            break;
+        }
+    }
+    const auto s1 = sim->state();
+    const Vec3 d1 = s1.position[0] - s1.position[1];
+    const auto [gn1, gt1] = contact_velocity(s1, d1 * (1.0 / norm(d1)));
+    return {-gn1 / gn0, with_force * o.dt / tc, norm(gt0) > 0 ? -dot(gt1, gt0) / norm2(gt0) : 0.0, angular(s0), angular(s1)};
+}
+
+} // namespace
+
+TEST(WaltonBraun, LoadingUnloadingReloading) {
+    const double k1 = 2.0, e = 0.5;
+    const softdem::WaltonBraun wb{k1, k1 / (e * e), 1 - e * e};
+    double hist = 0;
+    EXPECT_DOUBLE_EQ(wb.force(0.1, hist).force, 0.2); // loading K1
+    EXPECT_DOUBLE_EQ(hist, 0.1);
+    const double delta0 = 0.1 * (1 - e * e);
+    EXPECT_DOUBLE_EQ(wb.force(0.09, hist).force, 8.0 * (0.09 - delta0)); // unloading K2
+    EXPECT_DOUBLE_EQ(wb.force(0.095, hist).force, 8.0 * (0.095 - delta0)); // reloading on K2
+    EXPECT_DOUBLE_EQ(hist, 0.1);
+    EXPECT_DOUBLE_EQ(wb.force(0.05, hist).force, 0.0); // below the permanent overlap
+    EXPECT_DOUBLE_EQ(wb.force(0.12, hist).force, 0.24); // beyond the old maximum: K1 line again
+    EXPECT_DOUBLE_EQ(hist, 0.12);
+    // Lost + recoverable = loading work.
+    double h2 = 0;
+    const double lost = wb.force(0.1, h2).dissipated;
+    EXPECT_NEAR(lost + wb.recoverable(0.1, h2), 0.5 * k1 * 0.01, 1e-15);
+}
+
+TEST(SoftdemBinary, RestitutionAndDurationAtAllSpeeds) {
+    // 200 steps per contact: velocity Verlet's error on the restitution is O((pi/200)^2) ~ 2e-4.
+    for (double e : {0.3, 0.49, 0.85, 0.97, 1.0})
+        for (double v : {0.01, 0.1, 1.0, 10.0}) {
+            const auto c = collide(e, 0.0, v, 0.0, 200);
+            EXPECT_NEAR(c.restitution, e, 1e-3) << "e " << e << " v " << v;
+            // Duration counted in whole steps: resolution 1/200 = 0.5 %; 1 % tolerance.
+            EXPECT_NEAR(c.duration, 1.0, 0.01) << "e " << e << " v " << v;
+        }
+}
+
+TEST(SoftdemBinary, ObliqueStickingAndSliding) {
+    // Large mu, k_t/K1 = 2/7: beta0 = -cos((pi/2)(1 + e)) (PHYSICS.md 5.3); the end of contact
+    // (F_n -> 0) forces some sliding, so we allow 0.03.
+    for (double e : {0.49, 0.85}) {
+        const auto c = collide(e, 10.0, 1.0, 0.5, 400);
+        EXPECT_NEAR(c.beta, -std::cos(0.5 * std::numbers::pi * (1 + e)), 0.03) << "e " << e;
+        for (int d = 0; d < 3; ++d) EXPECT_NEAR(c.l1[d], c.l0[d], 1e-12);
+    }
+    // Small mu: the contact slides; the tangential impulse is capped at mu times the normal one,
+    // so beta stays far below the sticking value and angular momentum is still conserved.
+    const auto s = collide(0.85, 0.05, 1.0, 0.8, 400, {0, 0, 3.0});
+    EXPECT_LT(s.beta, 0.0);
+    for (int d = 0; d < 3; ++d) EXPECT_NEAR(s.l1[d], s.l0[d], 1e-12);
+}
+
+TEST(SoftdemNeighborList, MatchesBruteForce) {
+    const auto sc = test::gas(500, 0.3, 0.9);
+    const auto st = make_initial_state(sc);
+    softdem::NeighborList<int> list(st.box_side, 1.3, st.size());
+    list.build(st.position);
+    std::vector<std::pair<int, int>> pairs;
+    for (std::size_t i = 0; i < st.size(); ++i)
+        for (int k = list.start()[i]; k < list.start()[i + 1]; ++k) pairs.emplace_back(static_cast<int>(i), list.partners()[k]);
+    EXPECT_EQ(pairs, softdem::all_pairs_within(st.position, st.box_side, 1.3));
+}
+
+TEST(SoftdemNeighborList, SkinDoesNotChangeTheTrajectory) {
+    // Contact history must survive list rebuilds and periodic wrapping: two skins rebuild at
+    // different steps, yet the force sums visit pairs in the same order, so the results agree
+    // bit for bit.
+    const auto sc = test::gas(300, 0.3, 0.7, 0.3);
+    const auto init = make_initial_state(sc);
+    softdem::Options a, b;
+    a.skin = 0.05;
+    b.skin = 0.6;
+    auto sa = softdem::make_simulation(sc, init, a), sb = softdem::make_simulation(sc, init, b);
+    sa->advance_steps(20000);
+    sb->advance_steps(20000);
+    EXPECT_GT(sa->stats().rebuilds, 5 * sb->stats().rebuilds);
+    EXPECT_GT(sa->stats().contacts, 300u);
+    const auto x = sa->state(), y = sb->state();
+    for (std::size_t i = 0; i < x.size(); ++i)
+        for (int d = 0; d < 3; ++d) {
+            ASSERT_EQ(x.position[i][d], y.position[i][d]);
+            ASSERT_EQ(x.angular_velocity[i][d], y.angular_velocity[i][d]);
+        }
+}
+
+TEST(SoftdemElasticGas, EnergyDriftIsSecondOrder) {
+    // e = 1, mu = 0: velocity Verlet conserves E_kin + E_contact up to O(dt^2). Over a short run
+    // (0.3 reduced time units, ~100 contacts, before chaos separates the trajectories of
+    // different dt) the largest deviation must fall with a least-squares order in [1.7, 2.5]
+    // over 20 to 160 steps per contact.
+    const auto sc = test::gas(200, 0.2, 1.0);
+    const auto init = make_initial_state(sc);
+    const double tc = sc.derived.contact_duration / sc.units().time();
+    std::vector<double> x, y;
+    for (double spc : {20.0, 40.0, 80.0, 160.0}) {
+        softdem::Options o;
+        o.dt = tc / spc;
+        auto sim = softdem::make_simulation(sc, init, o);
+        const double e0 = sim->state().translational_energy();
+        double worst = 0;
+        const auto steps = static_cast<std::uint64_t>(0.3 / o.dt);
+        for (std::uint64_t k = 0; k < steps; ++k) {
+            sim->advance_steps(1);
+            worst = std::max(worst, std::abs(sim->state().translational_energy() + sim->stats().contact_energy - e0) / e0);
+        }
+        EXPECT_GT(sim->stats().contacts, 50u);
+        x.push_back(std::log(o.dt));
+        y.push_back(std::log(worst));
+    }
+    double mx = 0, my = 0;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+        mx += x[k] / x.size();
+        my += y[k] / y.size();
+    }
+    double sxy = 0, sxx = 0;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+        sxy += (x[k] - mx) * (y[k] - my);
+        sxx += (x[k] - mx) * (x[k] - mx);
+    }
+    const double order = sxy / sxx;
+    EXPECT_GT(order, 1.7);
+    EXPECT_LT(order, 2.5);
+}
+
+TEST(SoftdemStability, TooLargeTimeStepStops) {
+    const auto sc = test::scene("[particles]\ncount = 500\n[box]\nsolid_fraction = 0.3\n[softdem]\ndt = 1e-4\n");
+    auto sim = softdem::make_simulation(sc, make_initial_state(sc));
+    try {
+        sim->advance_steps(100000);
+        FAIL() << "no instability detected";
+    } catch (const PhysicsError& err) {
+        const std::string msg = err.what();
+        EXPECT_NE(msg.find("overlap"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("t_c"), std::string::npos) << msg;
+    }
+}
+
+TEST(SoftdemStability, TinyBoxIsRefused) {
+    EXPECT_THROW(softdem::validate(test::scene("[particles]\ncount = 2\n[box]\nsolid_fraction = 0.5\n")), ConfigError);
+}
