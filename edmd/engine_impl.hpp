@@ -32,8 +32,8 @@ public:
     Loop(const Scene& scene, ParticleState st, Rule rule, Options opt)
         : rule_(rule), opt_(opt), n_(st.size()), box_{st.box_side}, L_(st.box_side),
           nu_(scene.box.solid_fraction) {
-        r_ = std::move(st.position);
-        v_ = std::move(st.velocity);
+        body_.resize(n_);
+        for (std::size_t i = 0; i < n_; ++i) body_[i] = {st.position[i], 0.0, st.velocity[i]};
         image_ = std::move(st.image);
         if constexpr (Rule::kRotation) {
             w_ = std::move(st.angular_velocity);
@@ -45,7 +45,6 @@ public:
             tc_phys_ = scene.edmd.tc / scene.units().time();
             last_.assign(n_, -kNever);
         }
-        t_.assign(n_, 0.0);
         count_.assign(n_, 0);
         ev_.assign(n_, Pending{});
         nc_ = static_cast<int>(std::floor(L_));
@@ -57,7 +56,7 @@ public:
         cell_.assign(n_, 0);
         for (std::size_t i = 0; i < n_; ++i) {
             auto c = [&](double x) { return std::clamp(static_cast<int>(x / cw_), 0, nc_ - 1); };
-            insert(static_cast<int>(i), (c(r_[i].z) * nc_ + c(r_[i].y)) * nc_ + c(r_[i].x));
+            insert(static_cast<int>(i), (c(body_[i].r.z) * nc_ + c(body_[i].r.y)) * nc_ + c(body_[i].r.x));
         }
         energy_ = translational_energy();
         energy0_ = energy_;
@@ -114,7 +113,7 @@ public:
             setup.result.rescalings = stats_.rescalings;
             setup.result.t_end = u.to_si_time(phys(now_));
         };
-        std::uint64_t tick = 0;
+        std::uint64_t tick = 0, last_collisions = 0, last_collision_event = 0;
         try {
             while (true) {
                 const double t_sample = to_internal(setup.sampler.next_time());
@@ -130,6 +129,16 @@ public:
                     break;
                 }
                 process_one();
+                if (stats_.collisions != last_collisions) {
+                    last_collisions = stats_.collisions;
+                    last_collision_event = stats_.events;
+                } else if (!by_duration && stats_.events - last_collision_event > 1000 * n_ + 1000000) {
+                    throw PhysicsError(fmt::format(
+                        "the gas has stopped colliding: {} events without a collision at t = {:.6g} s "
+                        "(the spheres no longer approach each other), so the stop condition ({}) cannot be "
+                        "met; use run.duration",
+                        stats_.events - last_collision_event, u.to_si_time(phys(now_)), sc.stop_description()));
+                }
                 if (static_cast<double>(stats_.collisions) >= coll_stop) break;
                 if (e_stop > 0 && phys_energy() < e_stop) break;
                 if ((++tick & 0x3fff) == 0) {
@@ -156,6 +165,8 @@ private:
         std::uint64_t partner_count = 0;
         double cross_t = kNever;
         int cross_dim = 0, cross_dir = 0;
+        double face_t[3] = {kNever, kNever, kNever}; // next face crossing per dimension
+        int face_dir[3] = {0, 0, 0};
     };
 
     double phys(double t_int) const { return t_off_ + lambda_ * t_int; }
@@ -163,7 +174,7 @@ private:
     double phys_energy() const { return energy_ * inv_lambda_ * inv_lambda_; }
     double translational_energy() const {
         double e = 0;
-        for (const auto& v : v_) e += norm2(v);
+        for (const auto& b : body_) e += norm2(b.v);
         return 0.5 * e;
     }
     void update_tc_clock() {
@@ -201,16 +212,16 @@ private:
         out[2] = c / (nc_ * nc_);
     }
     void stream(int i) {
-        r_[i] += v_[i] * (now_ - t_[i]);
-        t_[i] = now_;
+        body_[i].r += body_[i].v * (now_ - body_[i].t);
+        body_[i].t = now_;
     }
 
     // ------------------------------------------------------------------------------ prediction
     void scan_cell(int i, const Vec3& ri, int c, const Vec3& shift, int shift_code, Pending& p) const {
         for (int j = head_[c]; j >= 0; j = next_[j]) {
             if (j == i) continue;
-            const Vec3 dr = r_[j] + v_[j] * (now_ - t_[j]) + shift - ri;
-            const double dt = contact_time(dr, v_[j] - v_[i], 1.0);
+            const Vec3 dr = body_[j].r + body_[j].v * (now_ - body_[j].t) + shift - ri;
+            const double dt = contact_time(dr, body_[j].v - body_[i].v, 1.0);
             if (dt == kNever) continue;
             const double t = now_ + dt;
             if (t < p.coll_t) {
@@ -237,28 +248,31 @@ private:
             }
         }
     }
+    void face(int i, int d, int cell_coord, Pending& p) const {
+        const double lo = nc_ == 1 ? 0.0 : cell_coord * cw_, hi = nc_ == 1 ? L_ : (cell_coord + 1) * cw_;
+        p.face_t[d] = body_[i].t + face_time(body_[i].r[d], body_[i].v[d], lo, hi, p.face_dir[d]);
+    }
+    void pick_crossing(Pending& p) const {
+        int d = 0;
+        if (p.face_t[1] < p.face_t[d]) d = 1;
+        if (p.face_t[2] < p.face_t[d]) d = 2;
+        p.cross_t = p.face_t[d];
+        p.cross_dim = d;
+        p.cross_dir = p.face_dir[d];
+    }
+    /// All three face times (after a velocity change).
     void predict_crossing(int i, Pending& p) const {
         int cc[3];
         coords(cell_[i], cc);
-        p.cross_t = kNever;
-        for (int d = 0; d < 3; ++d) {
-            int dir;
-            const double lo = nc_ == 1 ? 0.0 : cc[d] * cw_, hi = nc_ == 1 ? L_ : (cc[d] + 1) * cw_;
-            const double dt = face_time(r_[i][d], v_[i][d], lo, hi, dir);
-            const double t = t_[i] + dt;
-            if (t < p.cross_t) {
-                p.cross_t = t;
-                p.cross_dim = d;
-                p.cross_dir = dir;
-            }
-        }
+        for (int d = 0; d < 3; ++d) face(i, d, cc[d], p);
+        pick_crossing(p);
     }
     void schedule(int i) { queue_.update(i, std::min(ev_[i].coll_t, ev_[i].cross_t)); }
     void predict_full(int i) {
         Pending& p = ev_[i];
         p.coll_t = kNever;
         p.partner = -1;
-        const Vec3 ri = r_[i] + v_[i] * (now_ - t_[i]);
+        const Vec3 ri = body_[i].r + body_[i].v * (now_ - body_[i].t);
         static constexpr int lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
         scan_block(i, ri, lo, hi, p);
         predict_crossing(i, p);
@@ -291,9 +305,9 @@ private:
         Vec3 dr;
         if (nc_ == 1) {
             const Vec3 s{((shift_code % 3) - 1) * L_, (((shift_code / 3) % 3) - 1) * L_, ((shift_code / 9) - 1) * L_};
-            dr = r_[j] + s - r_[i];
+            dr = body_[j].r + s - body_[i].r;
         } else {
-            dr = box_.minimum_image(r_[j] - r_[i]);
+            dr = box_.minimum_image(body_[j].r - body_[i].r);
         }
         const Vec3 n = dr * (-1.0 / norm(dr));
         Vec3* wi = nullptr;
@@ -302,21 +316,21 @@ private:
             wi = &w_[i];
             wj = &w_[j];
         }
-        [[maybe_unused]] const double tr_before = 0.5 * (norm2(v_[i]) + norm2(v_[j]));
+        [[maybe_unused]] const double tr_before = 0.5 * (norm2(body_[i].v) + norm2(body_[j].v));
         Outcome o;
         if constexpr (Rule::kTc) {
             const bool recent = now_ - last_[i] < tc_int_ || now_ - last_[j] < tc_int_;
-            o = rule_.collide(v_[i], v_[j], wi, wj, n, recent);
+            o = rule_.collide(body_[i].v, body_[j].v, wi, wj, n, recent);
             last_[i] = now_;
             last_[j] = now_;
         } else {
-            o = rule_.collide(v_[i], v_[j], wi, wj, n);
+            o = rule_.collide(body_[i].v, body_[j].v, wi, wj, n);
         }
         ++count_[i];
         ++count_[j];
         ++stats_.collisions;
         // energy_ tracks the translational energy (it sets the time scale for rescaling).
-        if constexpr (Rule::kRotation) energy_ += 0.5 * (norm2(v_[i]) + norm2(v_[j])) - tr_before;
+        if constexpr (Rule::kRotation) energy_ += 0.5 * (norm2(body_[i].v) + norm2(body_[j].v)) - tr_before;
         else energy_ -= o.energy_loss;
         stats_.dissipated += o.energy_loss * inv_lambda_ * inv_lambda_;
         if (opt_.virial) {
@@ -339,10 +353,10 @@ private:
             // Single cell: the crossing is a wrap. It counts as a state change so that pending
             // predictions made with the old image are discarded.
             if (dir > 0) {
-                r_[i][d] = 0.0;
+                body_[i].r[d] = 0.0;
                 ++image_[i][d];
             } else {
-                r_[i][d] = L_;
+                body_[i].r[d] = L_;
                 --image_[i][d];
             }
             ++count_[i];
@@ -354,14 +368,14 @@ private:
         int c = cc[d] + dir;
         if (c < 0) {
             c = nc_ - 1;
-            r_[i][d] = L_;
+            body_[i].r[d] = L_;
             --image_[i][d];
         } else if (c >= nc_) {
             c = 0;
-            r_[i][d] = 0.0;
+            body_[i].r[d] = 0.0;
             ++image_[i][d];
         } else {
-            r_[i][d] = dir > 0 ? c * cw_ : (c + 1) * cw_;
+            body_[i].r[d] = dir > 0 ? c * cw_ : (c + 1) * cw_;
         }
         cc[d] = c;
         remove(i);
@@ -373,8 +387,10 @@ private:
         // Only the layer of 9 cells that entered the neighbourhood is new.
         int lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
         lo[d] = hi[d] = dir;
-        scan_block(i, r_[i], lo, hi, p);
-        predict_crossing(i, p);
+        scan_block(i, body_[i].r, lo, hi, p);
+        // The velocity is unchanged: only the face time in the crossed dimension is new.
+        face(i, d, c, p);
+        pick_crossing(p);
         schedule(i);
     }
 
@@ -388,9 +404,17 @@ private:
 
     void rescale() {
         for (std::size_t i = 0; i < n_; ++i) stream(static_cast<int>(i));
+        // The total momentum is zero exactly but carries round-off, ~1e-16 of the initial thermal
+        // momentum, which collisions conserve while the thermal speed decays: after ~30 decades of
+        // energy the centre-of-mass motion would dominate and the gas would stop colliding.
+        // Removing it here changes velocities at the round-off level only.
+        Vec3 mean{};
+        for (const auto& b : body_) mean += b.v;
+        mean *= 1.0 / static_cast<double>(n_);
+        for (auto& b : body_) b.v -= mean;
         energy_ = translational_energy();
         const double s = std::sqrt(energy0_ / energy_);
-        for (auto& v : v_) v *= s;
+        for (auto& b : body_) b.v *= s;
         if constexpr (Rule::kRotation)
             for (auto& w : w_) w *= s;
         if constexpr (Rule::kTc)
@@ -399,7 +423,7 @@ private:
         lambda_ *= s;
         inv_lambda_ = 1.0 / lambda_;
         now_ = 0.0;
-        std::fill(t_.begin(), t_.end(), 0.0);
+        for (auto& b : body_) b.t = 0.0;
         energy_ = translational_energy();
         energy_ref_ = energy_;
         update_tc_clock();
@@ -446,10 +470,10 @@ private:
         vel.resize(n_);
         img = image_;
         for (std::size_t i = 0; i < n_; ++i) {
-            Vec3 x = r_[i] + v_[i] * (t_int - t_[i]);
+            Vec3 x = body_[i].r + body_[i].v * (t_int - body_[i].t);
             for (int d = 0; d < 3; ++d) img[i][d] += box_.wrap(x[d]);
             pos[i] = x;
-            vel[i] = v_[i] * inv_lambda_;
+            vel[i] = body_[i].v * inv_lambda_;
         }
         if constexpr (Rule::kRotation) {
             ang.resize(n_);
@@ -481,8 +505,16 @@ private:
     std::size_t n_;
     PeriodicBox box_;
     double L_, nu_;
-    std::vector<Vec3> r_, v_, w_, fixed_spin_;
-    std::vector<double> t_, last_;
+    // Position (at the particle's own time stamp t), time stamp and velocity side by side: one
+    // cache line per particle in the pair scans.
+    struct Body {
+        Vec3 r;
+        double t;
+        Vec3 v;
+    };
+    std::vector<Body> body_;
+    std::vector<Vec3> w_, fixed_spin_;
+    std::vector<double> last_;
     std::vector<std::uint64_t> count_;
     std::vector<std::array<std::int32_t, 3>> image_;
     int nc_ = 1;

@@ -6,6 +6,7 @@
 //
 // Measured against Boost.Heap's mutable d_ary_heap (which keeps values in a std::list) in
 // tests/bench/bench_queue.cpp: see docs/benchmarks.md.
+#include <algorithm>
 #include <limits>
 #include <vector>
 
@@ -18,45 +19,52 @@ public:
     void reset(std::size_t n) {
         heap_.resize(n);
         pos_.resize(n);
-        key_.assign(n, std::numeric_limits<double>::infinity());
         for (std::size_t k = 0; k < n; ++k) {
-            heap_[k] = static_cast<int>(k);
+            heap_[k] = {std::numeric_limits<double>::infinity(), static_cast<int>(k)};
             pos_[k] = static_cast<int>(k);
         }
     }
     std::size_t size() const { return heap_.size(); }
-    int top() const { return heap_[0]; }
-    double top_time() const { return key_[heap_[0]]; }
-    double time(int i) const { return key_[i]; }
+    int top() const { return heap_[0].id; }
+    double top_time() const { return heap_[0].time; }
+    double time(int i) const { return heap_[pos_[i]].time; }
 
     /// Sets particle i's event time.
     void update(int i, double t) {
-        const double old = key_[i];
-        key_[i] = t;
-        if (t < old) sift_up(pos_[i]);
-        else sift_down(pos_[i]);
+        const int slot = pos_[i];
+        const double old = heap_[slot].time;
+        heap_[slot].time = t;
+        if (t < old) sift_up(slot);
+        else sift_down(slot);
     }
 
 private:
+    // Keys live in the heap array itself (no indirection per comparison).
+    struct Entry {
+        double time;
+        int id;
+    };
     static constexpr int kArity = 4;
-    bool before(int a, int b) const { return key_[a] < key_[b] || (key_[a] == key_[b] && a < b); }
-    void place(int slot, int i) {
-        heap_[slot] = i;
-        pos_[i] = slot;
+    static bool before(const Entry& a, const Entry& b) {
+        return a.time < b.time || (a.time == b.time && a.id < b.id);
+    }
+    void place(int slot, const Entry& e) {
+        heap_[slot] = e;
+        pos_[e.id] = slot;
     }
     void sift_up(int slot) {
-        const int i = heap_[slot];
+        const Entry e = heap_[slot];
         while (slot > 0) {
             const int parent = (slot - 1) / kArity;
-            if (!before(i, heap_[parent])) break;
+            if (!before(e, heap_[parent])) break;
             place(slot, heap_[parent]);
             slot = parent;
         }
-        place(slot, i);
+        place(slot, e);
     }
     void sift_down(int slot) {
         const int n = static_cast<int>(heap_.size());
-        const int i = heap_[slot];
+        const Entry e = heap_[slot];
         while (true) {
             const int first = kArity * slot + 1;
             if (first >= n) break;
@@ -64,14 +72,14 @@ private:
             const int last = std::min(first + kArity, n);
             for (int c = first + 1; c < last; ++c)
                 if (before(heap_[c], heap_[best])) best = c;
-            if (!before(heap_[best], i)) break;
+            if (!before(heap_[best], e)) break;
             place(slot, heap_[best]);
             slot = best;
         }
-        place(slot, i);
+        place(slot, e);
     }
-    std::vector<int> heap_, pos_;
-    std::vector<double> key_;
+    std::vector<Entry> heap_;
+    std::vector<int> pos_;
 };
 
 } // namespace gg::edmd

@@ -31,3 +31,11 @@ add_test(NAME engines_same_layout
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_engines.py
                  $<TARGET_FILE:edmd> $<TARGET_FILE:softdem> ${CMAKE_SOURCE_DIR})
 set_tests_properties(engines_same_layout PROPERTIES LABELS cli TIMEOUT 900)
+
+# Benchmarks (not tests): docs/benchmarks.md.
+if(GG_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(bench_edmd bench/bench_edmd.cpp)
+  target_link_libraries(bench_edmd PRIVATE gg_edmd benchmark::benchmark)
+  target_include_directories(bench_edmd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+endif()

@@ -138,3 +138,14 @@ TEST(Edmd, SamplingLeavesTrajectoryUnchanged) {
     ASSERT_EQ(finals[0].size(), finals[1].size());
     for (std::size_t k = 0; k < finals[0].size(); ++k) ASSERT_EQ(finals[0][k], finals[1][k]) << k;
 }
+
+TEST(Edmd, CoolsFarBeyondRoundOffOfTheTotalMomentum) {
+    // Round-off leaves a total momentum ~1e-16 of the thermal one; without its removal at
+    // rescaling, the centre-of-mass motion dominates below E/E0 ~ 1e-32 and collisions stop.
+    const auto sc = test::gas(200, 0.1, 0.5);
+    auto sim = edmd::make_simulation(sc, make_initial_state(sc));
+    sim->advance_collisions(200 * 500); // 1000 collisions per particle: E/E0 ~ exp(-250)
+    const auto st = sim->state();
+    EXPECT_LT(st.translational_energy() / 300.0, 1e-60);
+    EXPECT_LT(static_cast<double>(sim->stats().events), 20.0 * static_cast<double>(sim->stats().collisions));
+}
