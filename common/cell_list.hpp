@@ -34,6 +34,10 @@ public:
         if (head_[cell] >= 0) prev_[head_[cell]] = i;
         head_[cell] = i;
     }
+    /// Empties every cell (keeps the memory).
+    void clear() {
+        std::fill(head_.begin(), head_.end(), -1);
+    }
     void insert_all(const std::vector<Vec3>& pos) {
         for (std::size_t i = 0; i < pos.size(); ++i) insert(static_cast<int>(i), cell_index(pos[i]));
     }

@@ -46,6 +46,8 @@ public:
             last_.assign(n_, -kNever);
         }
         count_.assign(n_, 0);
+        id_.resize(n_);
+        std::iota(id_.begin(), id_.end(), 0);
         ev_.assign(n_, Pending{});
         nc_ = static_cast<int>(std::floor(L_));
         if (nc_ < 3) nc_ = 1;
@@ -54,18 +56,14 @@ public:
         next_.assign(n_, -1);
         prev_.assign(n_, -1);
         cell_.assign(n_, 0);
-        for (std::size_t i = 0; i < n_; ++i) {
-            auto c = [&](double x) { return std::clamp(static_cast<int>(x / cw_), 0, nc_ - 1); };
-            insert(static_cast<int>(i), (c(body_[i].r.z) * nc_ + c(body_[i].r.y)) * nc_ + c(body_[i].r.x));
-        }
         energy_ = translational_energy();
         energy0_ = energy_;
         energy_ref_ = energy_;
         update_tc_clock();
         queue_.reset(n_);
-        for (std::size_t i = 0; i < n_; ++i) predict_full(static_cast<int>(i));
         window_counts_ = count_;
         window_sqrt_t_ = std::sqrt(2.0 * energy_ / (3.0 * n_));
+        reorder();
     }
 
     // ------------------------------------------------------------------ Simulation interface
@@ -338,7 +336,7 @@ private:
             virial_interval_ += vir;
             stats_.virial_total += vir;
         }
-        if (log_) log_->push_back({phys(now_), i, j});
+        if (log_) log_->push_back({phys(now_), id_[i], id_[j]});
         predict_full(i);
         predict_full(j);
         after_collision();
@@ -399,7 +397,42 @@ private:
         if (opt_.rescale_threshold > 0 && energy_ < opt_.rescale_threshold * energy_ref_ && energy_ > 0)
             rescale();
         const std::uint64_t window = std::max<std::uint64_t>(10 * n_, 10000);
-        if (stats_.collisions - window_start_ >= window) check_collapse(window);
+        if (stats_.collisions - window_start_ >= window) {
+            check_collapse(window);
+            if (n_ >= kReorderThreshold && stats_.collisions % (2 * window) < window) reorder();
+        }
+    }
+
+    int cell_of(const Vec3& r) const {
+        auto c = [&](double x) { return std::clamp(static_cast<int>(x / cw_), 0, nc_ - 1); };
+        return (c(r.z) * nc_ + c(r.y)) * nc_ + c(r.x);
+    }
+
+    /// Renumbers the particles internally in cell order, so that neighbours sit close in
+    /// memory (large systems are otherwise bound by cache misses); id_ maps back to the user's
+    /// numbering for every output. Streams everyone to now and predicts all events afresh.
+    void reorder() {
+        for (std::size_t i = 0; i < n_; ++i) stream(static_cast<int>(i));
+        std::vector<int> key(n_), order(n_);
+        for (std::size_t i = 0; i < n_; ++i) key[i] = cell_of(body_[i].r);
+        std::iota(order.begin(), order.end(), 0);
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
+        auto permute = [&](auto& v) {
+            if (v.size() != n_) return;
+            auto copy = v;
+            for (std::size_t k = 0; k < n_; ++k) v[k] = copy[order[k]];
+        };
+        permute(body_);
+        permute(image_);
+        permute(count_);
+        permute(window_counts_);
+        permute(id_);
+        permute(w_);
+        permute(last_);
+        permute(fixed_spin_);
+        std::fill(head_.begin(), head_.end(), -1);
+        for (std::size_t i = 0; i < n_; ++i) insert(static_cast<int>(i), cell_of(body_[i].r));
+        for (std::size_t i = 0; i < n_; ++i) predict_full(static_cast<int>(i));
     }
 
     void rescale() {
@@ -444,7 +477,7 @@ private:
         const double ratio = expected > 0 ? static_cast<double>(window) / expected : kNever;
         if (ratio > opt_.collapse_rate_ratio) {
             std::vector<std::pair<std::uint64_t, int>> busy(n_);
-            for (std::size_t i = 0; i < n_; ++i) busy[i] = {count_[i] - window_counts_[i], static_cast<int>(i)};
+            for (std::size_t i = 0; i < n_; ++i) busy[i] = {count_[i] - window_counts_[i], id_[i]};
             std::partial_sort(busy.begin(), busy.begin() + std::min<std::size_t>(4, n_), busy.end(),
                               std::greater<>());
             std::string who;
@@ -468,18 +501,21 @@ private:
                       std::vector<std::array<std::int32_t, 3>>& img) const {
         pos.resize(n_);
         vel.resize(n_);
-        img = image_;
+        img.resize(n_);
         for (std::size_t i = 0; i < n_; ++i) {
+            const int id = id_[i];
             Vec3 x = body_[i].r + body_[i].v * (t_int - body_[i].t);
-            for (int d = 0; d < 3; ++d) img[i][d] += box_.wrap(x[d]);
-            pos[i] = x;
-            vel[i] = body_[i].v * inv_lambda_;
+            img[id] = image_[i];
+            for (int d = 0; d < 3; ++d) img[id][d] += box_.wrap(x[d]);
+            pos[id] = x;
+            vel[id] = body_[i].v * inv_lambda_;
         }
         if constexpr (Rule::kRotation) {
             ang.resize(n_);
-            for (std::size_t i = 0; i < n_; ++i) ang[i] = w_[i] * inv_lambda_;
+            for (std::size_t i = 0; i < n_; ++i) ang[id_[i]] = w_[i] * inv_lambda_;
         } else {
-            ang = fixed_spin_;
+            ang.resize(fixed_spin_.size());
+            for (std::size_t i = 0; i < fixed_spin_.size(); ++i) ang[id_[i]] = fixed_spin_[i];
         }
     }
 
@@ -500,6 +536,7 @@ private:
         virial_interval_ = 0.0;
     }
 
+    static constexpr std::size_t kReorderThreshold = 20000; // below, everything is in cache
     Rule rule_;
     Options opt_;
     std::size_t n_;
@@ -516,6 +553,7 @@ private:
     std::vector<Vec3> w_, fixed_spin_;
     std::vector<double> last_;
     std::vector<std::uint64_t> count_;
+    std::vector<int> id_; // internal index -> user's particle id
     std::vector<std::array<std::int32_t, 3>> image_;
     int nc_ = 1;
     double cw_ = 1.0;

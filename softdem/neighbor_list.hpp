@@ -16,38 +16,38 @@ namespace gg::softdem {
 
 template <class History> class NeighborList {
 public:
-    NeighborList(double side, double cutoff, std::size_t n) : box_{side}, cutoff_(cutoff), n_(n) {
+    NeighborList(double side, double cutoff, std::size_t n)
+        : box_{side}, cutoff_(cutoff), n_(n), cells_(side, n, cutoff) {
         start_.assign(n + 1, 0);
+        new_start_.assign(n + 1, 0);
     }
 
     void build(const std::vector<Vec3>& x) {
-        CellList cells(box_.side, n_, cutoff_);
-        cells.insert_all(x);
+        cells_.clear();
+        cells_.insert_all(x);
         const double rc2 = cutoff_ * cutoff_;
-        std::vector<int> start(n_ + 1, 0), nbr;
-        std::vector<History> hist;
-        nbr.reserve(j_.size() + n_);
-        hist.reserve(j_.size() + n_);
-        std::vector<int> mine;
+        new_j_.clear();
+        new_hist_.clear();
         for (std::size_t i = 0; i < n_; ++i) {
-            mine.clear();
-            cells.for_neighbors(x[i], static_cast<int>(i), x, [&](int j, const Vec3& d) {
-                if (static_cast<std::size_t>(j) > i && norm2(d) < rc2) mine.push_back(j);
+            mine_.clear();
+            cells_.for_neighbors(x[i], static_cast<int>(i), x, [&](int j, const Vec3& d) {
+                if (static_cast<std::size_t>(j) > i && norm2(d) < rc2) mine_.push_back(j);
             });
-            std::sort(mine.begin(), mine.end());
+            std::sort(mine_.begin(), mine_.end());
             // Merge with the old sorted partners of i to carry the history over.
             int k = start_[i];
             const int k_end = start_[i + 1];
-            for (int j : mine) {
+            for (int j : mine_) {
                 while (k < k_end && j_[k] < j) ++k;
-                nbr.push_back(j);
-                hist.push_back(k < k_end && j_[k] == j ? hist_[k] : History{});
+                new_j_.push_back(j);
+                new_hist_.push_back(k < k_end && j_[k] == j ? hist_[k] : History{});
             }
-            start[i + 1] = static_cast<int>(nbr.size());
+            new_start_[i + 1] = static_cast<int>(new_j_.size());
         }
-        start_ = std::move(start);
-        j_ = std::move(nbr);
-        hist_ = std::move(hist);
+        // Swap rather than reallocate: the old buffers are reused by the next build.
+        std::swap(start_, new_start_);
+        std::swap(j_, new_j_);
+        std::swap(hist_, new_hist_);
         ++builds_;
     }
 
@@ -62,8 +62,9 @@ private:
     PeriodicBox box_;
     double cutoff_;
     std::size_t n_;
-    std::vector<int> start_, j_;
-    std::vector<History> hist_;
+    CellList cells_;
+    std::vector<int> start_, j_, new_start_, new_j_, mine_;
+    std::vector<History> hist_, new_hist_;
     std::size_t builds_ = 0;
 };
 

@@ -1,0 +1,55 @@
+// softdem speed: particle-steps per CPU second on the seed paper's scene (N = 1000, e = 0.85,
+// mu = 0.1, dt = 4e-7 s) at solid fraction 0.05-0.4, and at N = 32000 and 256000 for phi = 0.2;
+// frictional and frictionless (docs/benchmarks.md). Not a test: run build/tests/bench_softdem.
+#include <benchmark/benchmark.h>
+
+#include <ctime>
+
+#include "initial_conditions.hpp"
+#include "softdem/engine.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+double cpu_seconds() {
+    timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+void BM_Softdem(benchmark::State& state) {
+    const long n = state.range(0);
+    const double phi = static_cast<double>(state.range(1)) / 100.0;
+    const double mu = static_cast<double>(state.range(2)) / 100.0;
+    auto sc = gg::test::scene("[particles]\ncount = " + std::to_string(n) + "\n[box]\nsolid_fraction = " +
+                              std::to_string(phi) + "\n[contact]\nrestitution = 0.85\nfriction = " +
+                              std::to_string(mu) + "\n[softdem]\ndt = 4e-7\n[initial]\nmelt_sweeps = 20\n");
+    const auto init = gg::make_initial_state(sc);
+    // About 2e8 particle-steps per case (at least 200 steps).
+    const auto steps = static_cast<std::uint64_t>(std::max(200.0, 2e8 / static_cast<double>(n)));
+    double work = 0, cpu = 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        auto sim = gg::softdem::make_simulation(sc, init);
+        sim->advance_steps(100);
+        state.ResumeTiming();
+        const double c0 = cpu_seconds();
+        sim->advance_steps(steps);
+        cpu += cpu_seconds() - c0;
+        work += static_cast<double>(steps) * static_cast<double>(n);
+        state.counters["contacts_per_particle"] = 2.0 * static_cast<double>(sim->stats().contacts) / n;
+    }
+    state.counters["particle_steps_per_cpu_s"] = work / cpu;
+}
+
+void cases(benchmark::internal::Benchmark* b) {
+    for (long phi : {5L, 10L, 20L, 40L})
+        for (long mu : {10L, 0L}) b->Args({1000, phi, mu});
+    for (long n : {32000L, 256000L})
+        for (long mu : {10L, 0L}) b->Args({n, 20, mu});
+}
+
+} // namespace
+
+BENCHMARK(BM_Softdem)->Apply(cases)->ArgNames({"N", "phi%", "mu%"})->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();
