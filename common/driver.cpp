@@ -180,15 +180,16 @@ int do_run(const Options& o, const EngineInfo& engine) {
                    result.t_end, scene.output.file);
         return code;
     }
-    if (!o.quiet || o.summary != "-") {
+    if (!o.quiet) {
         const auto& n = summary.cooling_exponent;
         fmt::print(stderr,
-                   "{}: done: t = {:.4g} s, {} collisions ({:.1f} per particle), E/E0 = {:.4g}, n = {:.3f} "
-                   "(fit over [{:.3g}, {:.3g}] s), tau_fit = {:.4g} s vs Haff {:.4g} s; output {}\n",
+                   "{}: done: t = {:.4g} s, {} collisions ({:.1f} per particle), E/E0 = {:.4g}, n = {} "
+                   "(fit over [{:.3g}, {:.3g}] s), tau_fit = {} s vs Haff {:.4g} s; output {}\n",
                    engine.name, result.t_end, result.collisions, summary.collisions_per_particle,
                    summary.energy_initial > 0 ? summary.energy_final / summary.energy_initial : 0.0,
-                   n.exponent, n.t_lo, n.t_hi, summary.haff_fit.tau, scene.derived.haff_tau,
-                   scene.output.file);
+                   n.ok() ? fmt::format("{:.3f}", n.exponent) : "n/a (window too short)", n.t_lo, n.t_hi,
+                   summary.haff_fit.ok() ? fmt::format("{:.4g}", summary.haff_fit.tau) : "n/a",
+                   scene.derived.haff_tau, scene.output.file);
     }
     return kExitOk;
 }

@@ -44,7 +44,6 @@ public:
             fixed_spin_ = std::move(st.angular_velocity);
         }
         f_.assign(n_, Vec3{});
-        disp_.assign(n_, Vec3{});
         list_.build(x_);
         ++stats_.rebuilds;
         compute_forces();
@@ -147,27 +146,40 @@ private:
 
     void step() {
         const double half = 0.5 * dt_;
-        double max_disp2 = 0.0;
+        const double L = box_.side;
+        double vmax2 = 0.0;
         for (std::size_t i = 0; i < n_; ++i) {
-            v_[i] += f_[i] * half;
-            const Vec3 dx = v_[i] * dt_;
-            x_[i] += dx;
-            disp_[i] += dx;
-            max_disp2 = std::max(max_disp2, norm2(disp_[i]));
-            for (int d = 0; d < 3; ++d)
-                if (x_[i][d] < 0.0 || x_[i][d] >= box_.side) image_[i][d] += box_.wrap(x_[i][d]);
+            Vec3& v = v_[i];
+            Vec3& x = x_[i];
+            v += f_[i] * half;
+            if constexpr (kFriction) w_[i] += torque_[i] * (half / ParticleState::kInertia);
+            x += v * dt_;
+            vmax2 = std::max(vmax2, norm2(v));
+            for (int d = 0; d < 3; ++d) {
+                // One step moves far less than a box length.
+                if (x[d] < 0.0) {
+                    x[d] += L;
+                    --image_[i][d];
+                    if (x[d] >= L) x[d] = 0.0;
+                } else if (x[d] >= L) {
+                    x[d] -= L;
+                    ++image_[i][d];
+                }
+            }
         }
-        if constexpr (kFriction)
-            for (std::size_t i = 0; i < n_; ++i) w_[i] += torque_[i] * (half / ParticleState::kInertia);
-        if (max_disp2 > 0.25 * skin_ * skin_) {
+        // No particle has moved further than the sum over steps of the largest speed times dt:
+        // rebuild before that bound exceeds half the skin.
+        drift_bound_ += std::sqrt(vmax2) * dt_;
+        if (drift_bound_ > 0.5 * skin_) {
             list_.build(x_);
             ++stats_.rebuilds;
-            std::fill(disp_.begin(), disp_.end(), Vec3{});
+            drift_bound_ = 0.0;
         }
         compute_forces();
-        for (std::size_t i = 0; i < n_; ++i) v_[i] += f_[i] * half;
-        if constexpr (kFriction)
-            for (std::size_t i = 0; i < n_; ++i) w_[i] += torque_[i] * (half / ParticleState::kInertia);
+        for (std::size_t i = 0; i < n_; ++i) {
+            v_[i] += f_[i] * half;
+            if constexpr (kFriction) w_[i] += torque_[i] * (half / ParticleState::kInertia);
+        }
         ++stats_.steps;
         if (step_max_overlap_ > max_overlap_) fail_overlap();
     }
@@ -295,11 +307,11 @@ private:
     std::size_t n_;
     PeriodicBox box_;
     NeighborList<History> list_;
-    std::vector<Vec3> x_, v_, w_, f_, torque_, disp_, fixed_spin_;
+    std::vector<Vec3> x_, v_, w_, f_, torque_, fixed_spin_;
     std::vector<std::array<std::int32_t, 3>> image_;
     std::vector<Vec3> prev_x_, prev_v_, prev_w_, s_x_, s_v_, s_w_;
     std::vector<std::array<std::int32_t, 3>> s_img_, prev_img_;
-    double energy0_ = 0, tr0_ = 0, virial_interval_ = 0, step_max_overlap_ = 0;
+    double energy0_ = 0, tr0_ = 0, virial_interval_ = 0, step_max_overlap_ = 0, drift_bound_ = 0;
     Stats stats_;
 };
 

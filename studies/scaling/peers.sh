@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# softdem against LAMMPS (pair gran/hooke/history) and LIGGGHTS (gran model hooke/stiffness,
+# tangential history) on the same initial configuration: particle-steps per second, one core.
+# The peers use a linear spring with a dashpot tuned to the same restitution (they have no
+# Walton-Braun model in their Debian builds); softdem runs the exact Walton-Braun model.
+# Needs: apt-get install lammps liggghts. Usage: studies/scaling/peers.sh [BUILD_DIR] > table.md
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+build="${1:-$here/build}"
+work="$(mktemp -d)"
+scene="$here/studies/scenes/default.toml"
+py=/usr/bin/python3
+
+# Hooke spring with the Walton-Braun loading stiffness K1 and a dashpot for e = 0.85:
+# zeta = -ln e / sqrt(pi^2 + ln^2 e), gamma_n = 2 zeta sqrt(K1 / m_eff).
+k1=$("$build/edmd/edmd" check "$scene" | sed -n 's/^Walton-Braun K1 = \([0-9.e+-]*\) N\/m.*/\1/p')
+gamma=$($py -c "import math; e=0.85; z=-math.log(e)/math.sqrt(math.pi**2+math.log(e)**2); print(2*z*math.sqrt($k1/(1.308e-6/2)))")
+
+echo "| N | phi | mu | steps | softdem | LAMMPS | LIGGGHTS | softdem/LAMMPS | softdem/LIGGGHTS |"
+echo "|---|---|---|---|---|---|---|---|---|"
+# CASES="N PHI MU;N PHI MU;..." overrides the list.
+IFS=';' read -ra cases <<< "${CASES:-1000 0.05 0.1;1000 0.1 0.1;1000 0.2 0.1;1000 0.4 0.1;1000 0.1 0;32000 0.2 0.1;256000 0.2 0.1}"
+for case in "${cases[@]}"; do
+  set -- $case
+  n=$1; phi=$2; mu=$3
+  steps=$($py -c "print(max(200, int(4e7 / $n)))")
+  sets=(--set particles.count=$n --set box.solid_fraction=$phi --set contact.friction=$mu --set initial.melt_sweeps=20
+        --set output.energy_samples=2 --set output.snapshots=2 --set observers.velocity_distribution=false
+        --set observers.pair_correlation=false --set observers.structure=false --set observers.pressure=false)
+  "$build/edmd/edmd" run "$scene" "${sets[@]}" --set run.duration=1e-12 --output "$work/init.h5" --quiet
+  $py "$here/studies/scaling/export_lammps.py" "$work/init.h5" "$work/init.data" >/dev/null
+  duration=$($py -c "print($steps * 4e-7)")
+  "$build/softdem/softdem" run "$scene" "${sets[@]}" --set run.duration=$duration --output "$work/dem.h5" \
+      --summary "$work/dem.json" --quiet
+  ours=$($py -c "import json; s=json.load(open('$work/dem.json')); print(s['steps'] * $n / s['wall_seconds'])")
+  skin=0.0002
+  cat > "$work/in.lammps" <<IN
+units si
+atom_style sphere
+boundary p p p
+newton off
+comm_modify vel yes
+read_data $work/init.data
+pair_style gran/hooke/history $k1 NULL $gamma 0.0 $mu 0
+pair_coeff * *
+neighbor $skin bin
+neigh_modify delay 0 every 1 check yes
+fix 1 all nve/sphere
+timestep 4e-7
+thermo $steps
+run $steps
+IN
+  lmp_rate=$( (cd "$work" && lmp -in in.lammps -log log.lmp -screen none >/dev/null 2>&1; \
+      sed -n 's/^Loop time of \([0-9.e+-]*\) on 1 procs for \([0-9]*\) steps with \([0-9]*\) atoms.*/\1 \2 \3/p' log.lmp) \
+      | awk '{print $2 * $3 / $1}')
+  lig_rate=NA
+  if command -v liggghts >/dev/null; then
+    cat > "$work/in.liggghts" <<IN
+atom_style granular
+atom_modify map array
+boundary p p p
+newton off
+communicate single vel yes
+units si
+read_data $work/init.data
+neighbor $skin bin
+neigh_modify delay 0
+fix m1 all property/global kn peratomtypepair 1 $k1
+fix m2 all property/global kt peratomtypepair 1 $($py -c "print(2/7*$k1)")
+fix m3 all property/global gamman peratomtypepair 1 $gamma
+fix m4 all property/global gammat peratomtypepair 1 0
+fix m5 all property/global coefficientFriction peratomtypepair 1 $mu
+pair_style gran model hooke/stiffness tangential history
+pair_coeff * *
+fix integr all nve/sphere
+timestep 4e-7
+thermo $steps
+run $steps
+IN
+    lig_rate=$( (cd "$work" && liggghts -in in.liggghts -log log.lig -screen none >/dev/null 2>&1; \
+        sed -n 's/^Loop time of \([0-9.e+-]*\) on 1 procs for \([0-9]*\) steps with \([0-9]*\) atoms.*/\1 \2 \3/p' log.lig) \
+        | awk '{print $2 * $3 / $1}')
+  fi
+  $py - "$n" "$phi" "$mu" "$steps" "$ours" "$lmp_rate" "${lig_rate:-NA}" <<'PY'
+import sys
+n, phi, mu, steps, ours, lmp, lig = sys.argv[1:]
+f = lambda x: f"{float(x):.3g}" if x not in ("", "NA") else "n/a"
+r = lambda a, b: f"{float(a) / float(b):.2f}" if b not in ("", "NA") else "n/a"
+print(f"| {n} | {phi} | {mu} | {steps} | {f(ours)} | {f(lmp)} | {f(lig)} | {r(ours, lmp)} | {r(ours, lig)} |")
+PY
+done
+rm -rf "$work"
