@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <sstream>
 
 #include "analysis/fits.hpp"
 #include "error.hpp"
@@ -66,6 +68,65 @@ void Sampler::take(SampleContext ctx, std::span<const std::array<std::int32_t, 3
     next_ = units_.to_reduced_time(schedule_.time(index_));
 }
 
+void Sampler::save(CheckpointWriter& w) const {
+    w.put("sampler.index", static_cast<std::uint64_t>(index_));
+    w.put("sampler.last", last_);
+}
+
+void Sampler::load(const CheckpointReader& r) {
+    index_ = static_cast<std::size_t>(r.get<std::uint64_t>("sampler.index"));
+    last_ = r.get<double>("sampler.last");
+    std::size_t k = index_;
+    while (index_ > 0 && units_.to_reduced_time(schedule_.time(k)) <= last_) ++k;
+    next_ = units_.to_reduced_time(schedule_.time(k));
+    index_ = k;
+}
+
+// ------------------------------------------------------------------------------ Checkpointer
+
+namespace {
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int sig) { g_signal = sig; }
+} // namespace
+
+void Checkpointer::install_signal_handlers() {
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+}
+
+bool Checkpointer::signalled() { return g_signal != 0; }
+
+Checkpointer::Checkpointer(std::string path, double every_reduced, double every_wall_s, std::string_view engine,
+                           const Scene& scene, ObserverSet& observers, Sampler& sampler, H5mdWriter& writer)
+    : path_(std::move(path)), every_(every_reduced), every_wall_(every_wall_s), next_(every_reduced),
+      engine_(engine), scene_(scene), observers_(observers), sampler_(sampler), writer_(writer) {}
+
+bool Checkpointer::due(double t) const {
+    if (signalled()) return true;
+    if (every_ > 0 && t >= next_) return true;
+    return every_wall_ > 0 &&
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - last_wall_).count() >= every_wall_;
+}
+
+void Checkpointer::write_common(CheckpointWriter& w, double t) {
+    w.put_string("engine", engine_);
+    w.put_string("scene", scene_.resolved_toml());
+    w.put_string("output", writer_.path());
+    w.put("time", t);
+    sampler_.save(w);
+    observers_.save(w);
+    writer_.flush();
+    writer_.save(w);
+    w.commit(path_);
+    ++written_;
+    if (every_ > 0)
+        while (next_ <= t) next_ += every_;
+    last_wall_ = std::chrono::steady_clock::now();
+    if (signalled())
+        throw Interrupted(fmt::format("interrupted by signal {}; checkpoint written to {}", static_cast<int>(g_signal),
+                                      path_));
+}
+
 // ------------------------------------------------------------------------------- the command
 
 namespace {
@@ -73,9 +134,46 @@ namespace {
 struct Options {
     std::string scene;
     std::vector<std::string> sets;
-    std::string output, summary;
+    std::string output, summary, checkpoint, resume;
+    double checkpoint_every = 0, checkpoint_wall = 0;
     bool quiet = false;
 };
+
+// key -> value of a resolved scene (comments stripped).
+std::map<std::string, std::string> resolved_map(const std::string& toml) {
+    std::map<std::string, std::string> m;
+    std::string section, line;
+    std::istringstream in(toml);
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#') continue;
+        if (line[0] == '[') {
+            section = line.substr(1, line.find(']') - 1);
+            continue;
+        }
+        const auto eq = line.find(" = ");
+        if (eq == std::string::npos) continue;
+        std::string value = line.substr(eq + 3);
+        if (value.front() != '"') value = value.substr(0, value.find(' '));
+        m[section + "." + line.substr(0, eq)] = value;
+    }
+    return m;
+}
+
+// A resumed run may extend its stop condition; everything else must match the checkpoint.
+void check_resume_scene(const std::string& saved, const Scene& now, const std::string& ckpt) {
+    const auto a = resolved_map(saved), b = resolved_map(now.resolved_toml());
+    std::string changed;
+    for (const auto& [k, v] : a) {
+        if (k.starts_with("run.")) continue;
+        const auto it = b.find(k);
+        const std::string w = it == b.end() ? "(absent)" : it->second;
+        if (w != v) changed += fmt::format("{}{} ({} -> {})", changed.empty() ? "" : ", ", k, v, w);
+    }
+    if (!changed.empty())
+        throw ConfigError(fmt::format("resume: the scene differs from checkpoint '{}' in {}; only run.duration, "
+                                      "run.collisions_per_particle and run.energy_ratio may change on resume",
+                                      ckpt, changed));
+}
 
 RunSummary summarize(const Scene& scene, std::string_view engine, const EngineResult& r,
                      const ObserverSet& obs, double wall, const std::string& output) {
@@ -138,13 +236,29 @@ int do_check(const Options& o, const EngineInfo& engine) {
 }
 
 int do_run(const Options& o, const EngineInfo& engine) {
-    Scene scene = load_scene(o.scene, o.sets);
-    if (!o.output.empty()) scene.output.file = o.output;
+    std::unique_ptr<CheckpointReader> resume;
+    Scene scene;
+    if (!o.resume.empty()) {
+        resume = std::make_unique<CheckpointReader>(o.resume);
+        const std::string by = resume->get_string("engine");
+        if (by != engine.name)
+            throw ConfigError(fmt::format("resume: checkpoint '{}' was written by {}, not {}", o.resume, by, engine.name));
+        const std::string saved = resume->get_string("scene");
+        scene = o.scene.empty() ? parse_scene(saved, o.resume, o.sets) : load_scene(o.scene, o.sets);
+        check_resume_scene(saved, scene, o.resume);
+        scene.output.file = o.output.empty() ? resume->get_string("output") : o.output;
+    } else {
+        if (o.scene.empty()) throw ConfigError("run: give a scene file (or --resume CHECKPOINT)");
+        scene = load_scene(o.scene, o.sets);
+        if (!o.output.empty()) scene.output.file = o.output;
+    }
     engine.validate(scene);
     std::unique_ptr<H5mdWriter> writer;
     try {
-        writer = std::make_unique<H5mdWriter>(scene.output.file, scene, engine.name);
-    } catch (const IoError&) {
+        writer = resume ? std::make_unique<H5mdWriter>(scene.output.file, scene, *resume)
+                        : std::make_unique<H5mdWriter>(scene.output.file, scene, engine.name);
+    } catch (const IoError& e) {
+        if (resume) throw ConfigError(fmt::format("resume: {}", e.what()));
         throw ConfigError(fmt::format("output.file: cannot create '{}' (directory missing or not writable)",
                                       scene.output.file));
     }
@@ -155,9 +269,19 @@ int do_run(const Options& o, const EngineInfo& engine) {
     ParticleState state = make_initial_state(scene);
     ObserverSet observers(scene);
     Sampler sampler(scene, observers, *writer);
+    if (resume) {
+        observers.load(*resume);
+        sampler.load(*resume);
+    }
     Progress progress(o.quiet, engine.name == "edmd" ? "events" : "steps");
     EngineResult result;
-    RunSetup setup{scene, state, observers, sampler, progress, result};
+    const std::string ckpt_path = !o.checkpoint.empty() ? o.checkpoint
+                                  : !o.resume.empty()   ? o.resume
+                                                        : scene.output.file + ".ckpt";
+    Checkpointer checkpointer(ckpt_path, scene.units().to_reduced_time(o.checkpoint_every), o.checkpoint_wall,
+                              engine.name, scene, observers, sampler, *writer);
+    Checkpointer::install_signal_handlers();
+    RunSetup setup{scene, state, observers, sampler, progress, result, &checkpointer, resume.get()};
     std::string status = "ok";
     int code = kExitOk;
     std::string message;
@@ -167,6 +291,10 @@ int do_run(const Options& o, const EngineInfo& engine) {
         status = "failed";
         message = err.what();
         code = kExitPhysics;
+    } catch (const Interrupted& err) {
+        status = "interrupted";
+        message = err.what();
+        code = kExitOther;
     }
     progress.done();
     writer->parameter("status", status == "ok" ? "ok" : status + ": " + message);
@@ -178,6 +306,8 @@ int do_run(const Options& o, const EngineInfo& engine) {
     if (code != kExitOk) {
         fmt::print(stderr, "{}: run stopped: {}\n  output up to t = {:.6g} s is in {}\n", engine.name, message,
                    result.t_end, scene.output.file);
+        if (status == "interrupted")
+            fmt::print(stderr, "  continue with: {} run --resume {}\n", engine.name, ckpt_path);
         return code;
     }
     if (!o.quiet) {
@@ -200,17 +330,24 @@ int cli_main(int argc, char** argv, const EngineInfo& engine) {
     CLI::App app{fmt::format("{}: homogeneous cooling of granular gases (granular-gas toolkit)", engine.name)};
     app.require_subcommand(1);
     Options o;
-    auto add_common = [&](CLI::App* cmd) {
-        cmd->add_option("scene", o.scene, "scene file (TOML, SI units)")->required();
+    auto add_common = [&](CLI::App* cmd, bool required) {
+        auto* opt = cmd->add_option("scene", o.scene, "scene file (TOML, SI units)");
+        if (required) opt->required();
         cmd->add_option("--set", o.sets, "override a scene key, e.g. --set contact.restitution=0.97");
     };
     auto* run = app.add_subcommand("run", "run a scene");
-    add_common(run);
+    add_common(run, false);
+    run->add_option("--resume", o.resume, "continue the run saved in this checkpoint (appends to its output)");
+    run->add_option("--checkpoint", o.checkpoint, "checkpoint file (default: OUTPUT.ckpt, or the --resume file)");
+    run->add_option("--checkpoint-every", o.checkpoint_every, "write a checkpoint every this many simulated seconds")
+        ->check(CLI::PositiveNumber);
+    run->add_option("--checkpoint-wall", o.checkpoint_wall, "write a checkpoint every this many wall-clock seconds")
+        ->check(CLI::PositiveNumber);
     run->add_option("--output", o.output, "H5MD output file (overrides output.file)");
     run->add_option("--summary", o.summary, "write the run summary JSON to FILE, or - for stdout");
     run->add_flag("--quiet", o.quiet, "no progress on stderr");
     auto* check = app.add_subcommand("check", "validate a scene and print resolved and derived values");
-    add_common(check);
+    add_common(check, true);
     auto* keys = app.add_subcommand("keys", "print every scene key (Markdown table)");
     try {
         app.parse(argc, argv);

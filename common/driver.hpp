@@ -5,10 +5,12 @@
 //   ENGINE keys                             print every scene key as a Markdown table
 // Exit codes: 0 done, 2 bad input, 3 physical/numerical failure, 1 anything else.
 #include <chrono>
+#include <csignal>
 #include <cstdint>
 #include <string>
 #include <string_view>
 
+#include "io/checkpoint.hpp"
 #include "io/h5md_writer.hpp"
 #include "observer.hpp"
 #include "particle_state.hpp"
@@ -51,6 +53,10 @@ public:
     void take(SampleContext ctx, std::span<const std::array<std::int32_t, 3>> image, bool final_sample = false);
     std::size_t taken() const { return index_; }
     double last_time() const { return last_; }
+    void save(CheckpointWriter& w) const;
+    /// Continues after the last sample taken before the checkpoint (the schedule may have a
+    /// new horizon when run.duration was extended).
+    void load(const CheckpointReader& r);
 
 private:
     const Scene& scene_;
@@ -63,6 +69,42 @@ private:
     bool last_was_snapshot_ = false;
 };
 
+/// The run was stopped by SIGINT/SIGTERM after writing a checkpoint.
+struct Interrupted : Error {
+    using Error::Error;
+};
+
+/// Writes checkpoints on a simulated-time or wall-clock schedule and on SIGINT/SIGTERM.
+/// Engines call due() every few thousand events or steps (cheap) and, when it says so, write()
+/// with their own part of the state; after a signal write() throws Interrupted.
+class Checkpointer {
+public:
+    Checkpointer(std::string path, double every_reduced, double every_wall_s, std::string_view engine,
+                 const Scene& scene, ObserverSet& observers, Sampler& sampler, H5mdWriter& writer);
+    bool due(double t_reduced) const;
+    template <class F> void write(double t_reduced, F&& engine_part) {
+        CheckpointWriter w;
+        engine_part(w);
+        write_common(w, t_reduced);
+    }
+    std::size_t written() const { return written_; }
+    const std::string& path() const { return path_; }
+    static void install_signal_handlers();
+    static bool signalled();
+
+private:
+    void write_common(CheckpointWriter& w, double t_reduced);
+    std::string path_;
+    double every_ = 0, every_wall_ = 0, next_ = 0;
+    std::string engine_;
+    const Scene& scene_;
+    ObserverSet& observers_;
+    Sampler& sampler_;
+    H5mdWriter& writer_;
+    std::chrono::steady_clock::time_point last_wall_ = std::chrono::steady_clock::now();
+    std::size_t written_ = 0;
+};
+
 struct RunSetup {
     const Scene& scene;
     ParticleState& state;
@@ -70,6 +112,8 @@ struct RunSetup {
     Sampler& sampler;
     Progress& progress;
     EngineResult& result;
+    Checkpointer* checkpointer = nullptr;   // null: no checkpoints
+    const CheckpointReader* resume = nullptr; // non-null: continue from this checkpoint
 };
 
 struct EngineInfo {

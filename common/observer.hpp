@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "io/checkpoint.hpp"
 #include "scene.hpp"
 #include "units.hpp"
 #include "vec3.hpp"
@@ -67,6 +68,9 @@ public:
     virtual std::string_view name() const = 0;
     virtual Needs needs() const { return {}; }
     virtual void sample(const SampleContext& ctx, ObservableSink& sink) = 0;
+    /// Accumulators that a resumed run needs (prefix: "observer.<name>.").
+    virtual void save(CheckpointWriter&) const {}
+    virtual void load(const CheckpointReader&) {}
 };
 
 /// Every observer of a run; the factory reads the scene's [observers] switches.
@@ -81,6 +85,8 @@ public:
     const std::vector<double>& rotational() const { return e_rot_; }
     const std::vector<double>& collisions_per_particle() const { return coll_; }
     std::size_t size() const { return observers_.size(); }
+    void save(CheckpointWriter& w) const;
+    void load(const CheckpointReader& r);
 
 private:
     std::vector<std::unique_ptr<Observer>> observers_;

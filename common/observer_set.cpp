@@ -46,3 +46,23 @@ void ObserverSet::sample(const SampleContext& ctx, ObservableSink& sink) {
 }
 
 } // namespace gg
+
+namespace gg {
+
+void ObserverSet::save(CheckpointWriter& w) const {
+    w.put_vector("observers.times", times_);
+    w.put_vector("observers.e_tr", e_tr_);
+    w.put_vector("observers.e_rot", e_rot_);
+    w.put_vector("observers.collisions", coll_);
+    for (const auto& o : observers_) o->save(w);
+}
+
+void ObserverSet::load(const CheckpointReader& r) {
+    times_ = r.get_vector<double>("observers.times");
+    e_tr_ = r.get_vector<double>("observers.e_tr");
+    e_rot_ = r.get_vector<double>("observers.e_rot");
+    coll_ = r.get_vector<double>("observers.collisions");
+    for (auto& o : observers_) o->load(r);
+}
+
+} // namespace gg

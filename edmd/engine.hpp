@@ -39,6 +39,9 @@ public:
     virtual void record_collisions(std::vector<CollisionRecord>* log) = 0;
     /// The full run with sampling, stop conditions, collapse detection and progress.
     virtual void run(RunSetup& setup) = 0;
+    /// The complete dynamic state: load() after save() continues bit for bit.
+    virtual void save(CheckpointWriter& w) const = 0;
+    virtual void load(const CheckpointReader& r) = 0;
 };
 
 struct Options {

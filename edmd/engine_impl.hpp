@@ -24,6 +24,7 @@
 #include "engine.hpp"
 #include "error.hpp"
 #include "event_queue.hpp"
+#include "io/checkpoint.hpp"
 
 namespace gg::edmd {
 
@@ -111,7 +112,8 @@ public:
             setup.result.rescalings = stats_.rescalings;
             setup.result.t_end = u.to_si_time(phys(now_));
         };
-        std::uint64_t tick = 0, last_collisions = 0, last_collision_event = 0;
+        if (setup.resume) load(*setup.resume);
+        std::uint64_t tick = 0, last_collisions = stats_.collisions, last_collision_event = stats_.events;
         try {
             while (true) {
                 const double t_sample = to_internal(setup.sampler.next_time());
@@ -139,13 +141,15 @@ public:
                 }
                 if (static_cast<double>(stats_.collisions) >= coll_stop) break;
                 if (e_stop > 0 && phys_energy() < e_stop) break;
-                if ((++tick & 0x3fff) == 0) {
+                if ((++tick & 0x3ff) == 0 && setup.checkpointer && setup.checkpointer->due(phys(now_)))
+                    setup.checkpointer->write(phys(now_), [&](CheckpointWriter& w) { save(w); });
+                if ((tick & 0x3fff) == 0) {
                     publish();
                     setup.progress.update(u.to_si_time(phys(now_)), stats_.events,
                                           phys_energy() / energy0_, fraction());
                 }
             }
-        } catch (const PhysicsError&) {
+        } catch (const Error&) {
             publish();
             throw;
         }
@@ -153,6 +157,52 @@ public:
         if (setup.sampler.taken() == 0 || setup.sampler.last_time() < phys(now_))
             sample(setup, phys(now_), true);
         publish();
+    }
+
+    /// The complete dynamic state, for bit-identical continuation.
+    void save(CheckpointWriter& w) const override {
+        w.put_vector("edmd.body", body_);
+        w.put_vector("edmd.spin", w_);
+        w.put_vector("edmd.fixed_spin", fixed_spin_);
+        w.put_vector("edmd.last", last_);
+        w.put_vector("edmd.count", count_);
+        w.put_vector("edmd.id", id_);
+        w.put_vector("edmd.image", image_);
+        w.put_vector("edmd.cell", cell_);
+        w.put_vector("edmd.head", head_);
+        w.put_vector("edmd.next", next_);
+        w.put_vector("edmd.prev", prev_);
+        w.put_vector("edmd.events", ev_);
+        const double clock[] = {now_, t_off_, lambda_, inv_lambda_, energy_, energy0_, energy_ref_, tc_int_,
+                                virial_interval_, window_time_, window_sqrt_t_};
+        w.put("edmd.clock", clock);
+        w.put("edmd.stats", stats_);
+        w.put("edmd.window_start", window_start_);
+        w.put_vector("edmd.window_counts", window_counts_);
+    }
+    void load(const CheckpointReader& r) override {
+        body_ = r.get_vector<Body>("edmd.body", n_);
+        w_ = r.get_vector<Vec3>("edmd.spin", w_.size());
+        fixed_spin_ = r.get_vector<Vec3>("edmd.fixed_spin", fixed_spin_.size());
+        last_ = r.get_vector<double>("edmd.last", last_.size());
+        count_ = r.get_vector<std::uint64_t>("edmd.count", n_);
+        id_ = r.get_vector<int>("edmd.id", n_);
+        image_ = r.get_vector<std::array<std::int32_t, 3>>("edmd.image", n_);
+        cell_ = r.get_vector<int>("edmd.cell", n_);
+        head_ = r.get_vector<int>("edmd.head", head_.size());
+        next_ = r.get_vector<int>("edmd.next", n_);
+        prev_ = r.get_vector<int>("edmd.prev", n_);
+        ev_ = r.get_vector<Pending>("edmd.events", n_);
+        using Clock = std::array<double, 11>;
+        const Clock c = r.get<Clock>("edmd.clock");
+        now_ = c[0], t_off_ = c[1], lambda_ = c[2], inv_lambda_ = c[3], energy_ = c[4], energy0_ = c[5];
+        energy_ref_ = c[6], tc_int_ = c[7], virial_interval_ = c[8], window_time_ = c[9], window_sqrt_t_ = c[10];
+        stats_ = r.get<Stats>("edmd.stats");
+        window_start_ = r.get<std::uint64_t>("edmd.window_start");
+        window_counts_ = r.get_vector<std::uint64_t>("edmd.window_counts", n_);
+        // The heap's layout may differ, but its pop order is fixed by the (time, id) order.
+        queue_.reset(n_);
+        for (std::size_t i = 0; i < n_; ++i) schedule(static_cast<int>(i));
     }
 
 private:

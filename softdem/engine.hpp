@@ -35,6 +35,9 @@ public:
     virtual const Stats& stats() const = 0;
     virtual double time_step() const = 0;            // reduced
     virtual void run(RunSetup& setup) = 0;
+    /// The complete dynamic state: load() after save() continues bit for bit.
+    virtual void save(CheckpointWriter& w) const = 0;
+    virtual void load(const CheckpointReader& r) = 0;
 };
 
 std::unique_ptr<Simulation> make_simulation(const Scene& scene, ParticleState initial, Options options = {});

@@ -15,6 +15,7 @@
 #include "contact_model.hpp"
 #include "engine.hpp"
 #include "error.hpp"
+#include "io/checkpoint.hpp"
 #include "neighbor_list.hpp"
 
 namespace gg::softdem {
@@ -83,8 +84,8 @@ public:
             setup.result.collisions = stats_.contacts;
             setup.result.t_end = u.to_si_time(t);
         };
-        // The sample at t = 0.
-        sample_now(setup, 0.0, x_, v_, spins(), false);
+        if (setup.resume) load(*setup.resume);
+        else sample_now(setup, 0.0, x_, v_, spins(), false); // the sample at t = 0
         double t_end = -1;
         try {
             while (t_end < 0) {
@@ -110,6 +111,8 @@ public:
                     t_end = t1;
                     sample_now(setup, t1, x_, v_, spins(), true);
                 }
+                if ((stats_.steps & 1023) == 0 && setup.checkpointer && setup.checkpointer->due(t1))
+                    setup.checkpointer->write(t1, [&](CheckpointWriter& w) { save(w); });
                 if ((stats_.steps & 1023) == 0) {
                     check_energy();
                     publish(t1);
@@ -120,11 +123,44 @@ public:
                                           std::clamp(frac, 0.0, 1.0));
                 }
             }
-        } catch (const PhysicsError&) {
+        } catch (const Error&) {
             publish(time());
             throw;
         }
         publish(t_end);
+    }
+
+    /// The complete dynamic state, for bit-identical continuation.
+    void save(CheckpointWriter& w) const override {
+        w.put_vector("softdem.x", x_);
+        w.put_vector("softdem.v", v_);
+        w.put_vector("softdem.w", w_);
+        w.put_vector("softdem.f", f_);
+        w.put_vector("softdem.torque", torque_);
+        w.put_vector("softdem.fixed_spin", fixed_spin_);
+        w.put_vector("softdem.image", image_);
+        w.put_vector("softdem.list.start", list_.start());
+        w.put_vector("softdem.list.partners", list_.partners());
+        w.put_vector("softdem.list.history", list_.history());
+        const double scalars[] = {energy0_, tr0_, virial_interval_, step_max_overlap_, drift_bound_};
+        w.put("softdem.scalars", scalars);
+        w.put("softdem.stats", stats_);
+    }
+    void load(const CheckpointReader& r) override {
+        x_ = r.get_vector<Vec3>("softdem.x", n_);
+        v_ = r.get_vector<Vec3>("softdem.v", n_);
+        w_ = r.get_vector<Vec3>("softdem.w", w_.size());
+        f_ = r.get_vector<Vec3>("softdem.f", n_);
+        torque_ = r.get_vector<Vec3>("softdem.torque", torque_.size());
+        fixed_spin_ = r.get_vector<Vec3>("softdem.fixed_spin", fixed_spin_.size());
+        image_ = r.get_vector<std::array<std::int32_t, 3>>("softdem.image", n_);
+        auto start = r.get_vector<int>("softdem.list.start", n_ + 1);
+        auto partners = r.get_vector<int>("softdem.list.partners");
+        auto history = r.get_vector<History>("softdem.list.history", partners.size());
+        list_.restore(std::move(start), std::move(partners), std::move(history));
+        const auto s = r.get<std::array<double, 5>>("softdem.scalars");
+        energy0_ = s[0], tr0_ = s[1], virial_interval_ = s[2], step_max_overlap_ = s[3], drift_bound_ = s[4];
+        stats_ = r.get<Stats>("softdem.stats");
     }
 
 private:

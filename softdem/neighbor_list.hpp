@@ -51,6 +51,12 @@ public:
         ++builds_;
     }
 
+    /// Replaces the list and its history (a resumed run).
+    void restore(std::vector<int> start, std::vector<int> partners, std::vector<History> history) {
+        start_ = std::move(start);
+        j_ = std::move(partners);
+        hist_ = std::move(history);
+    }
     std::size_t pairs() const { return j_.size(); }
     std::size_t builds() const { return builds_; }
     const std::vector<int>& start() const { return start_; }

@@ -9,7 +9,7 @@ target_link_libraries(gg_test_support INTERFACE GTest::gtest_main)
 add_executable(unit_tests
   unit/test_scene.cpp unit/test_initial_conditions.cpp unit/test_theory.cpp unit/test_fits.cpp
   unit/test_h5md.cpp unit/test_event_queue.cpp unit/test_rules.cpp unit/test_contact_time.cpp
-  unit/test_observers.cpp unit/test_edmd.cpp unit/test_softdem.cpp)
+  unit/test_observers.cpp unit/test_edmd.cpp unit/test_softdem.cpp unit/test_restart.cpp unit/test_fuzz_scene.cpp)
 target_link_libraries(unit_tests PRIVATE gg_edmd gg_softdem gg_test_support ${HDF5_C_LIBRARIES})
 target_include_directories(unit_tests PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(unit_tests PRIVATE GG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -26,6 +26,10 @@ foreach(engine edmd softdem)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_cli.py
                    $<TARGET_FILE:${engine}> ${CMAKE_SOURCE_DIR})
   set_tests_properties(cli_contract_${engine} PROPERTIES LABELS cli TIMEOUT 900)
+  add_test(NAME restart_${engine}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_restart_cli.py
+                   $<TARGET_FILE:${engine}> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(restart_${engine} PROPERTIES LABELS cli TIMEOUT 900)
 endforeach()
 add_test(NAME engines_same_layout
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_engines.py

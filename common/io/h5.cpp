@@ -71,6 +71,16 @@ Handle create_file(const std::string& path) {
     return Handle(f, Handle::Kind::File);
 }
 
+Handle open_file_readwrite(const std::string& path) {
+    const hid f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    if (f < 0) throw IoError(fmt::format("cannot open HDF5 file '{}' for appending", path));
+    return Handle(f, Handle::Kind::File);
+}
+
+void remove_link(const Handle& loc, const std::string& name) {
+    check_status(H5Ldelete(loc.id(), name.c_str(), H5P_DEFAULT), "remove " + name);
+}
+
 Handle open_file_readonly(const std::string& path) {
     const hid f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
     if (f < 0) throw IoError(fmt::format("cannot open HDF5 file '{}'", path));
@@ -236,6 +246,25 @@ Extendible::Extendible(const Handle& loc, const std::string& name, Type type,
                                     dcpl.id(), H5P_DEFAULT),
                          "create dataset " + name),
                    Handle::Kind::Dataset);
+}
+
+Extendible Extendible::reopen(const Handle& loc, const std::string& name, Type type,
+                              std::vector<std::uint64_t> shape, std::uint64_t frames) {
+    Extendible e;
+    e.type_ = type;
+    e.shape_ = std::move(shape);
+    e.dset_ = Handle(check(H5Dopen2(loc.id(), name.c_str(), H5P_DEFAULT), "open dataset " + name),
+                     Handle::Kind::Dataset);
+    Handle space(H5Dget_space(e.dset_.id()), Handle::Kind::Dataspace);
+    hsize_t have = 0;
+    std::vector<hsize_t> dims(e.shape_.size() + 1);
+    H5Sget_simple_extent_dims(space.id(), dims.data(), nullptr);
+    have = dims[0];
+    if (have < frames) throw IoError(fmt::format("HDF5: dataset {} has {} frames, the checkpoint expects {}", name, have, frames));
+    dims[0] = frames;
+    check_status(H5Dset_extent(e.dset_.id(), dims.data()), "truncate " + name);
+    e.frames_ = frames;
+    return e;
 }
 
 void Extendible::append(const void* data) {

@@ -32,6 +32,8 @@ private:
 };
 
 Handle create_file(const std::string& path);
+Handle open_file_readwrite(const std::string& path);
+void remove_link(const Handle& loc, const std::string& name);
 Handle open_file_readonly(const std::string& path);
 Handle create_group(const Handle& loc, const std::string& name);
 Handle open_group(const Handle& loc, const std::string& name);
@@ -63,9 +65,13 @@ public:
     enum class Type { Double, Int64, Int32 };
     Extendible() = default;
     Extendible(const Handle& loc, const std::string& name, Type type, std::vector<std::uint64_t> shape);
+    /// Opens an existing one and cuts it back to `frames` frames (a resumed run).
+    static Extendible reopen(const Handle& loc, const std::string& name, Type type,
+                             std::vector<std::uint64_t> shape, std::uint64_t frames);
     void append(const void* data); // one frame of prod(shape) elements
     const Handle& handle() const { return dset_; }
     std::uint64_t frames() const { return frames_; }
+    const std::vector<std::uint64_t>& shape() const { return shape_; }
 
 private:
     Handle dset_;

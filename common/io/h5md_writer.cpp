@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "error.hpp"
 #include "version.hpp"
 
 namespace gg {
@@ -83,6 +84,7 @@ void H5mdWriter::vector(std::string_view name, std::int64_t step, double time,
 
 void H5mdWriter::fixed(std::string_view name, std::span<const double> value, std::string_view unit) {
     const std::string n(name);
+    if (h5::exists(observables_, n)) return; // written before an interruption; identical data
     h5::write_doubles(observables_, n, value, {value.size()});
     if (!unit.empty()) h5::dataset_attr_vlstring(observables_, n, "unit", unit);
 }
@@ -90,7 +92,7 @@ void H5mdWriter::fixed(std::string_view name, std::span<const double> value, std
 void H5mdWriter::flush() { h5::flush(file_); }
 
 void H5mdWriter::parameter(const std::string& name, std::string_view value) {
-    if (h5::exists(parameters_, name)) return;
+    if (h5::exists(parameters_, name)) h5::remove_link(parameters_, name);
     h5::write_string(parameters_, name, value);
     flush();
 }
@@ -152,6 +154,73 @@ void H5mdWriter::snapshot(std::int64_t step, double time, std::span<const Vec3> 
     }
     s.img_value.append(image.data());
     flush();
+}
+
+} // namespace gg
+
+namespace gg {
+
+H5mdWriter::H5mdWriter(const std::string& path, const Scene& scene, const CheckpointReader& ck)
+    : path_(path), units_(scene.units()), n_(static_cast<std::size_t>(scene.particles.count)),
+      rotation_(scene.has_rotation()), box_side_(scene.derived.box_side) {
+    file_ = h5::open_file_readwrite(path);
+    particles_ = h5::open_group(file_, "particles");
+    observables_ = h5::open_group(file_, "observables");
+    parameters_ = h5::open_group(file_, "parameters");
+    const std::string names = ck.get_string("h5md.series");
+    const auto frames = ck.get_vector<std::uint64_t>("h5md.frames");
+    std::size_t k = 0, start = 0;
+    for (std::size_t pos = names.find('\n'); pos != std::string::npos; pos = names.find('\n', start)) {
+        const std::string name = names.substr(start, pos - start);
+        start = pos + 1;
+        if (k >= frames.size()) throw ConfigError("checkpoint: frame table does not match its series list");
+        const std::uint64_t f = frames[k++];
+        Series s;
+        s.group = h5::open_group(observables_, name);
+        const auto shape = ck.get_vector<std::uint64_t>("h5md.shape." + name);
+        s.step = h5::Extendible::reopen(s.group, "step", h5::Extendible::Type::Int64, {}, f);
+        s.time = h5::Extendible::reopen(s.group, "time", h5::Extendible::Type::Double, {}, f);
+        s.value = h5::Extendible::reopen(s.group, "value", h5::Extendible::Type::Double, shape, f);
+        series_.emplace(name, std::move(s));
+    }
+    const auto snaps = ck.get<std::uint64_t>("h5md.snapshots");
+    if (snaps > 0) open_snapshots(snaps);
+    flush();
+}
+
+void H5mdWriter::open_snapshots(std::uint64_t frames) {
+    auto& s = snaps_;
+    auto all = h5::open_group(particles_, "all");
+    auto box = h5::open_group(all, "box");
+    using T = h5::Extendible::Type;
+    s.position = h5::open_group(all, "position");
+    s.pos_step = h5::Extendible::reopen(s.position, "step", T::Int64, {}, frames);
+    s.pos_time = h5::Extendible::reopen(s.position, "time", T::Double, {}, frames);
+    s.pos_value = h5::Extendible::reopen(s.position, "value", T::Double, {n_, 3}, frames);
+    s.edges = h5::open_group(box, "edges");
+    s.box_value = h5::Extendible::reopen(s.edges, "value", T::Double, {3}, frames);
+    s.image = h5::open_group(all, "image");
+    s.img_value = h5::Extendible::reopen(s.image, "value", T::Int32, {n_, 3}, frames);
+    s.velocity = h5::open_group(all, "velocity");
+    s.vel_value = h5::Extendible::reopen(s.velocity, "value", T::Double, {n_, 3}, frames);
+    if (rotation_) {
+        s.angular = h5::open_group(all, "angular_velocity");
+        s.ang_value = h5::Extendible::reopen(s.angular, "value", T::Double, {n_, 3}, frames);
+    }
+    s.ready = true;
+}
+
+void H5mdWriter::save(CheckpointWriter& w) const {
+    std::string names;
+    std::vector<std::uint64_t> frames;
+    for (const auto& [name, s] : series_) {
+        names += name + "\n";
+        frames.push_back(s.value.frames());
+        w.put_vector("h5md.shape." + name, s.value.shape());
+    }
+    w.put_string("h5md.series", names);
+    w.put_vector("h5md.frames", frames);
+    w.put("h5md.snapshots", static_cast<std::uint64_t>(snaps_.ready ? snaps_.pos_value.frames() : 0));
 }
 
 } // namespace gg

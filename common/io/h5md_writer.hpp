@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 
+#include "io/checkpoint.hpp"
 #include "io/h5.hpp"
 #include "observer.hpp"
 #include "particle_state.hpp"
@@ -21,6 +22,11 @@ namespace gg {
 class H5mdWriter final : public ObservableSink {
 public:
     H5mdWriter(const std::string& path, const Scene& scene, std::string_view engine);
+    /// Reopens the file of an interrupted run and cuts every series back to the frame counts
+    /// recorded in its checkpoint, so that appending continues exactly where it stopped.
+    H5mdWriter(const std::string& path, const Scene& scene, const CheckpointReader& checkpoint);
+    /// Frame counts of every series, for the checkpoint.
+    void save(CheckpointWriter& w) const;
 
     void scalar(std::string_view name, std::int64_t step, double time, double value,
                 std::string_view unit) override;
@@ -43,6 +49,7 @@ private:
         h5::Extendible step, time, value;
     };
     Series& series(std::string_view name, std::vector<std::uint64_t> shape, std::string_view unit);
+    void open_snapshots(std::uint64_t frames);
 
     std::string path_;
     Units units_;

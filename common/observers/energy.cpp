@@ -77,6 +77,14 @@ public:
         sink.scalar("collision_rate_enskog_ratio", c.step, t, ratio, "");
         last_ = coll;
     }
+    void save(CheckpointWriter& w) const override {
+        w.put("observer.collisions.last", last_);
+        w.put("observer.collisions.last_sqrt_temp", last_sqrt_temp_);
+    }
+    void load(const CheckpointReader& r) override {
+        last_ = r.get<double>("observer.collisions.last");
+        last_sqrt_temp_ = r.get<double>("observer.collisions.last_sqrt_temp");
+    }
 
 private:
     Units units_;

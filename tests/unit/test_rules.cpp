@@ -94,7 +94,9 @@ TYPED_TEST(RuleConformance, NormalRestitutionAndSymmetry) {
         for (int d = 0; d < 3; ++d) {
             EXPECT_NEAR(p.vi[d], q.vj[d], 1e-13);
             EXPECT_NEAR(p.vj[d], q.vi[d], 1e-13);
-            if (TypeParam::kRotation) EXPECT_NEAR(p.wi[d], q.wj[d], 1e-12);
+            if (TypeParam::kRotation) {
+                EXPECT_NEAR(p.wi[d], q.wj[d], 1e-12);
+            }
         }
     }
 }

@@ -1,0 +1,144 @@
+#!/usr/bin/python3
+"""Long runs that survive (docs/cli.md): SIGKILL leaves a readable H5MD file; --resume from the
+last checkpoint gives observables and final state bit-identical to an uninterrupted run; SIGTERM
+writes a checkpoint and exits 1; bad checkpoints and changed physics are refused with exit 2.
+
+Usage: test_restart_cli.py ENGINE SOURCE_DIR. Prints 'N passed, N failed'.
+"""
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+import h5py
+import numpy as np
+
+engine, source = sys.argv[1], sys.argv[2]
+name = os.path.basename(engine)
+scene = os.path.join(source, "studies", "scenes", "default.toml")
+tmp = tempfile.mkdtemp(prefix=f"gg_restart_{name}_")
+passed = failed = 0
+if name == "edmd":
+    sets = ["--set", "contact.friction=0.1", "--set", "run.duration=3e7", "--set", "particles.count=4000"]
+    every = "1e3"  # simulated seconds (the run spans 1e-6 .. 3e7 s)
+else:
+    sets = ["--set", "run.duration=0.08", "--set", "particles.count=1000"]
+    every = "0.004"
+
+
+def check(label, cond, detail=""):
+    global passed, failed
+    if cond:
+        passed += 1
+    else:
+        failed += 1
+        print(f"FAIL {label}: {detail}")
+
+
+def run(*args, **kw):
+    return subprocess.run([engine, "run", *args], capture_output=True, text=True, timeout=600, **kw)
+
+
+def content(path):
+    """Every observable and the last snapshot, as arrays."""
+    out = {}
+    with h5py.File(path, "r") as f:
+        for k, g in f["observables"].items():
+            if isinstance(g, h5py.Group):
+                out[k] = (g["time"][:], g["value"][:])
+        out["position"] = f["particles/all/position/value"][-1]
+        out["velocity"] = f["particles/all/velocity/value"][-1]
+    return out
+
+
+def start_and_stop(out, ckpt, sig):
+    """Starts a run, waits for its first checkpoint, then sends `sig`."""
+    p = subprocess.Popen([engine, "run", scene, *sets, "--output", out, "--checkpoint", ckpt,
+                          "--checkpoint-every", every, "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True)
+    deadline = time.time() + 300
+    while not os.path.exists(ckpt) and p.poll() is None and time.time() < deadline:
+        time.sleep(0.005)
+    time.sleep(0.05)
+    finished_early = p.poll() is not None
+    if not finished_early:
+        p.send_signal(sig)
+    _, err = p.communicate(timeout=300)
+    return p.returncode, err, finished_early
+
+
+# The reference: uninterrupted (with checkpoints, which must not change anything) and without.
+ref = os.path.join(tmp, "ref.h5")
+r = run(scene, *sets, "--output", ref, "--quiet")
+check("reference run", r.returncode == 0, r.stderr)
+ref_ck = os.path.join(tmp, "ref_ck.h5")
+r = run(scene, *sets, "--output", ref_ck, "--checkpoint-every", every, "--quiet")
+check("checkpointing run", r.returncode == 0, r.stderr)
+a = content(ref)
+b = content(ref_ck)
+check("checkpoints change nothing", all(np.array_equal(a[k][0], b[k][0]) and np.array_equal(a[k][1], b[k][1])
+                                         if isinstance(a[k], tuple) else np.array_equal(a[k], b[k]) for k in a))
+
+# SIGKILL: readable file up to the last sample; resume gives the same result bit for bit.
+out, ckpt = os.path.join(tmp, "killed.h5"), os.path.join(tmp, "killed.ckpt")
+code, err, early = start_and_stop(out, ckpt, signal.SIGKILL)
+check("killed run was killed", early or code == -signal.SIGKILL, f"rc={code} {err}")
+with h5py.File(out, "r") as f:
+    t = f["observables/kinetic_energy_translational/time"][:]
+    check("killed file readable and monotone", len(t) > 1 and np.all(np.diff(t) > 0), str(t[:5]))
+    check("killed file is a prefix of the reference", np.array_equal(t, a["kinetic_energy_translational"][0][:len(t)]))
+check("no torn checkpoint", not os.path.exists(ckpt + ".tmp") or os.path.exists(ckpt))
+r = run("--resume", ckpt, "--quiet")
+check("resume after SIGKILL", r.returncode == 0, r.stderr)
+c = content(out)
+for k in a:
+    same = (np.array_equal(a[k][0], c[k][0]) and np.array_equal(a[k][1], c[k][1])) if isinstance(a[k], tuple) \
+        else np.array_equal(a[k], c[k])
+    check(f"resumed {k} identical", same)
+
+# SIGTERM: a checkpoint, status 'interrupted', exit 1; resuming finishes identically.
+out, ckpt = os.path.join(tmp, "term.h5"), os.path.join(tmp, "term.ckpt")
+code, err, early = start_and_stop(out, ckpt, signal.SIGTERM)
+if not early:
+    check("SIGTERM exit 1", code == 1 and "checkpoint written" in err, f"rc={code} {err}")
+    with h5py.File(out, "r") as f:
+        check("status interrupted", f["parameters/status"][()].decode().startswith("interrupted"))
+r = run("--resume", ckpt, "--quiet")
+check("resume after SIGTERM", r.returncode == 0, r.stderr)
+c = content(out)
+check("SIGTERM resume identical", np.array_equal(a["kinetic_energy_total"][1], c["kinetic_energy_total"][1])
+      and np.array_equal(a["position"], c["position"]))
+
+# Refusals: changed physics, another engine's checkpoint, a corrupt file.
+r = run(scene, *sets, "--set", "contact.restitution=0.5", "--resume", ckpt)
+check("changed physics exit 2", r.returncode == 2 and "contact.restitution" in r.stderr, r.stderr)
+other = os.path.join(tmp, "other.ckpt")
+with open(ckpt, "rb") as f:
+    data = f.read()
+with open(other, "wb") as f:
+    f.write(data[: len(data) // 2])
+r = run("--resume", other)
+check("truncated checkpoint exit 2", r.returncode == 2 and "corrupt" in r.stderr, r.stderr)
+with open(other, "wb") as f:
+    f.write(b"garbage")
+r = run("--resume", other)
+check("garbage checkpoint exit 2", r.returncode == 2 and "not a granular-gas checkpoint" in r.stderr, r.stderr)
+peer = os.path.join(os.path.dirname(engine), "..", "softdem" if name == "edmd" else "edmd",
+                    "softdem" if name == "edmd" else "edmd")
+if os.path.exists(peer):
+    r = subprocess.run([peer, "run", "--resume", ckpt], capture_output=True, text=True)
+    check("other engine's checkpoint exit 2", r.returncode == 2 and "was written by" in r.stderr, r.stderr)
+# Extending run.duration is allowed.
+longer = "6e7" if name == "edmd" else "0.1"
+r = run("--resume", ckpt, "--set", f"run.duration={longer}", "--quiet", "--summary", "-")
+try:
+    t_end = json.loads(r.stdout)["t_end"]
+except (json.JSONDecodeError, KeyError):
+    t_end = None
+check("extend duration on resume", r.returncode == 0 and t_end == float(longer), f"{r.stderr} t_end={t_end}")
+
+print(f"{passed} passed, {failed} failed")
+sys.exit(1 if failed else 0)

@@ -1,0 +1,117 @@
+// Restart equivalence: save the full state at several points, load it into a fresh engine, and
+// continue; the result must equal the continuous run bit for bit, for every rule and model.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "edmd/engine.hpp"
+#include "initial_conditions.hpp"
+#include "io/checkpoint.hpp"
+#include "softdem/engine.hpp"
+#include "test_support.hpp"
+
+using namespace gg;
+
+namespace {
+
+std::string tmp_file(const std::string& name) {
+    return (std::filesystem::temp_directory_path() / name).string();
+}
+
+void expect_identical(const ParticleState& a, const ParticleState& b) {
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i)
+        for (int d = 0; d < 3; ++d) {
+            ASSERT_EQ(a.position[i][d], b.position[i][d]) << i;
+            ASSERT_EQ(a.velocity[i][d], b.velocity[i][d]) << i;
+            if (!a.angular_velocity.empty()) {
+                ASSERT_EQ(a.angular_velocity[i][d], b.angular_velocity[i][d]) << i;
+            }
+            ASSERT_EQ(a.image[i][d], b.image[i][d]) << i;
+        }
+}
+
+} // namespace
+
+class EdmdRestart : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(EdmdRestart, SplitRunsEqualContinuous) {
+    const auto sc = test::scene(GetParam());
+    const auto init = make_initial_state(sc);
+    edmd::Options o;
+    o.rescale_threshold = 1e-2; // rescalings inside the run, too
+    auto continuous = edmd::make_simulation(sc, init, o);
+    continuous->advance_collisions(30000);
+    auto split = edmd::make_simulation(sc, init, o);
+    const std::string path = tmp_file("gg_edmd_restart.ckpt");
+    for (std::uint64_t done = 0; done < 30000; done += 7500) {
+        split->advance_collisions(7500);
+        CheckpointWriter w;
+        split->save(w);
+        w.commit(path);
+        split = edmd::make_simulation(sc, init, o); // a fresh engine, as after a crash
+        split->load(CheckpointReader(path));
+    }
+    EXPECT_GT(continuous->stats().rescalings, 0u);
+    EXPECT_EQ(continuous->stats().events, split->stats().events);
+    EXPECT_EQ(continuous->stats().dissipated, split->stats().dissipated);
+    expect_identical(continuous->state(), split->state());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Rules, EdmdRestart,
+    ::testing::Values("[particles]\ncount = 500\n[contact]\nfriction = 0\nrestitution = 0.7\n",
+                      "[particles]\ncount = 500\n[contact]\nfriction = 0.2\nrestitution = 0.7\n",
+                      "[particles]\ncount = 500\n[box]\nsolid_fraction = 0.3\n[contact]\nfriction = 0\n"
+                      "restitution = 0.5\n[edmd]\ntc = 1e-6\n",
+                      "[particles]\ncount = 500\n[box]\nsolid_fraction = 0.3\n[contact]\nfriction = 0.2\n"
+                      "restitution = 0.5\n[edmd]\ntc = 1e-6\n"));
+
+class SoftdemRestart : public ::testing::TestWithParam<double> {};
+
+TEST_P(SoftdemRestart, SplitRunsEqualContinuous) {
+    const auto sc = test::gas(300, 0.3, 0.7, GetParam());
+    const auto init = make_initial_state(sc);
+    auto continuous = softdem::make_simulation(sc, init);
+    continuous->advance_steps(6000);
+    auto split = softdem::make_simulation(sc, init);
+    const std::string path = tmp_file("gg_softdem_restart.ckpt");
+    for (int part = 0; part < 3; ++part) {
+        split->advance_steps(2000);
+        CheckpointWriter w;
+        split->save(w);
+        w.commit(path);
+        split = softdem::make_simulation(sc, init);
+        split->load(CheckpointReader(path));
+    }
+    EXPECT_GT(continuous->stats().contacts, 100u);
+    EXPECT_EQ(continuous->stats().dissipated, split->stats().dissipated);
+    expect_identical(continuous->state(), split->state());
+}
+
+INSTANTIATE_TEST_SUITE_P(Friction, SoftdemRestart, ::testing::Values(0.0, 0.3));
+
+TEST(Checkpoint, CorruptAndTruncatedFilesAreRefused) {
+    const std::string path = tmp_file("gg_corrupt.ckpt");
+    CheckpointWriter w;
+    w.put_string("engine", "edmd");
+    w.put_vector("data", std::vector<double>(100, 1.5));
+    w.commit(path);
+    EXPECT_NO_THROW(CheckpointReader{path});
+    std::string bytes;
+    {
+        std::ifstream in(path, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    auto write = [&](const std::string& b) { std::ofstream(path, std::ios::binary) << b; };
+    write(bytes.substr(0, bytes.size() / 2)); // truncated
+    EXPECT_THROW(CheckpointReader{path}, ConfigError);
+    std::string flipped = bytes;
+    flipped[flipped.size() / 2] ^= 0x40; // one damaged byte
+    write(flipped);
+    EXPECT_THROW(CheckpointReader{path}, ConfigError);
+    write("not a checkpoint at all");
+    EXPECT_THROW(CheckpointReader{path}, ConfigError);
+    EXPECT_THROW(CheckpointReader{tmp_file("gg_missing.ckpt")}, ConfigError);
+}
