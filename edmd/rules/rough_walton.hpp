@@ -34,15 +34,18 @@ struct RoughWaltonRule {
 
     Outcome collide(Vec3& vi, Vec3& vj, Vec3* wi, Vec3* wj, const Vec3& n) const {
         const double before = pair_energy(vi, vj, wi, wj);
+        // The spin term (w x n) is normal to n, so g_n comes from the translation alone; taking it
+        // from g_c would let round-off of fast spins (|w| >> |v| late in a cooling run) corrupt it.
         const Vec3 g = vi - vj;
-        const Vec3 gc = g - cross((*wi + *wj) * kRadius, n);
-        const double gn = dot(gc, n);
-        const Vec3 gt = gc - n * gn;
+        const double gn = dot(g, n);
+        const Vec3 gt = (g - n * gn) - cross((*wi + *wj) * kRadius, n);
         const double b = beta(std::abs(gn), norm(gt));
-        const Vec3 J = n * (-0.5 * (1.0 + restitution) * gn) + gt * (-0.5 * kQ / (1.0 + kQ) * (1.0 + b));
+        const Vec3 jt = gt * (-0.5 * kQ / (1.0 + kQ) * (1.0 + b));
+        const Vec3 J = n * (-0.5 * (1.0 + restitution) * gn) + jt;
         vi += J;
         vj -= J;
-        const Vec3 dw = cross(n, J) * (-kSpin);
+        // Only the tangential impulse exerts a torque (n x J_n = 0, exactly, not to round-off).
+        const Vec3 dw = cross(n, jt) * (-kSpin);
         *wi += dw;
         *wj += dw;
         return {before - pair_energy(vi, vj, wi, wj), -0.5 * (1.0 + restitution) * gn, -gn};

@@ -52,4 +52,35 @@ void cases(benchmark::internal::Benchmark* b) {
 } // namespace
 
 BENCHMARK(BM_Edmd)->Apply(cases)->ArgNames({"N", "phi%", "e%"})->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// What rotation costs: the smooth loop against the rough (Walton) loop with mu = 0, which
+// computes the same trajectory (no tangential impulse) but carries and updates spins.
+#include "edmd/engine_impl.hpp"
+#include "edmd/rules/rough_walton.hpp"
+#include "edmd/rules/smooth.hpp"
+
+namespace {
+void BM_RuleCost(benchmark::State& state) {
+    const bool rough = state.range(0) != 0;
+    auto sc = gg::test::gas(1372, 0.2, 0.85, 0.0, 1);
+    sc.initial.melt_sweeps = 20;
+    auto init = gg::make_initial_state(sc);
+    init.angular_velocity.assign(init.size(), gg::Vec3{});
+    gg::edmd::Options opt;
+    double collisions = 0, cpu = 0;
+    for (auto _ : state) {
+        std::unique_ptr<gg::edmd::Simulation> sim;
+        if (rough)
+            sim = std::make_unique<gg::edmd::Loop<gg::edmd::RoughWaltonRule>>(sc, init, gg::edmd::RoughWaltonRule{0.85, 0.0, -1.0}, opt);
+        else
+            sim = std::make_unique<gg::edmd::Loop<gg::edmd::SmoothRule>>(sc, init, gg::edmd::SmoothRule{0.85}, opt);
+        const double c0 = cpu_seconds();
+        sim->advance_collisions(2000000);
+        cpu += cpu_seconds() - c0;
+        collisions += 2e6;
+    }
+    state.counters["collisions_per_cpu_s"] = collisions / cpu;
+}
+} // namespace
+BENCHMARK(BM_RuleCost)->Arg(0)->Arg(1)->ArgNames({"rough_mu0"})->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -177,3 +177,20 @@ TEST(TcModel, RecentCollisionIsElasticAndSmooth) {
     EXPECT_NEAR(p.vi.x, 0.0, 1e-15);
     EXPECT_NEAR(p.vj.x, -1.0, 1e-15);
 }
+
+TEST(RoughWalton, FastSpinsDoNotCorruptTheNormalImpulse) {
+    // Late in a frictional cooling run the spins can exceed the velocities by many orders
+    // (rotation freezes, PHYSICS.md 3.4). g_n must still come out exact, and without friction
+    // no spin may appear from round-off.
+    const RoughWaltonRule rule{0.8, 0.1, 0.33};
+    Pair p{{0.6, 0.8, 0}, {0, 0, 0}, {-1e-12, -1e-12, 0}, {0, 0, 0}, {1e8, -2e8, 3e8}, {-1e8, 5e7, 2e8}};
+    const Vec3 n = p.ri - p.rj;
+    const double gn0 = dot(p.vi - p.vj, n);
+    rule.collide(p.vi, p.vj, &p.wi, &p.wj, n);
+    EXPECT_NEAR(dot(p.vi - p.vj, n), -0.8 * gn0, 1e-12 * std::abs(gn0));
+    const RoughWaltonRule smooth_like{0.8, 0.0, -1.0};
+    Pair q{{0.6, 0.8, 0}, {0, 0, 0}, {-1.3, 0.4, 0.2}, {0.1, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    smooth_like.collide(q.vi, q.vj, &q.wi, &q.wj, q.ri - q.rj);
+    EXPECT_EQ(norm2(q.wi), 0.0);
+    EXPECT_EQ(norm2(q.wj), 0.0);
+}
