@@ -45,6 +45,9 @@ public:
             fixed_spin_ = std::move(st.angular_velocity);
         }
         f_.assign(n_, Vec3{});
+        id_.resize(n_);
+        for (std::size_t i = 0; i < n_; ++i) id_[i] = static_cast<int>(i);
+        if (n_ >= kReorderThreshold) renumber();
         list_.build(x_);
         ++stats_.rebuilds;
         compute_forces();
@@ -61,11 +64,10 @@ public:
     ParticleState state() const override {
         ParticleState s;
         s.box_side = box_.side;
-        s.position = x_;
-        s.velocity = v_;
-        s.image = image_;
-        if constexpr (kFriction) s.angular_velocity = w_;
-        else s.angular_velocity = fixed_spin_;
+        s.position = by_id(x_);
+        s.velocity = by_id(v_);
+        s.image = by_id(image_);
+        s.angular_velocity = by_id(spins());
         return s;
     }
 
@@ -139,6 +141,7 @@ public:
         w.put_vector("softdem.torque", torque_);
         w.put_vector("softdem.fixed_spin", fixed_spin_);
         w.put_vector("softdem.image", image_);
+        w.put_vector("softdem.id", id_);
         w.put_vector("softdem.list.start", list_.start());
         w.put_vector("softdem.list.partners", list_.partners());
         w.put_vector("softdem.list.history", list_.history());
@@ -154,6 +157,7 @@ public:
         torque_ = r.get_vector<Vec3>("softdem.torque", torque_.size());
         fixed_spin_ = r.get_vector<Vec3>("softdem.fixed_spin", fixed_spin_.size());
         image_ = r.get_vector<std::array<std::int32_t, 3>>("softdem.image", n_);
+        id_ = r.get_vector<int>("softdem.id", n_);
         auto start = r.get_vector<int>("softdem.list.start", n_ + 1);
         auto partners = r.get_vector<int>("softdem.list.partners");
         auto history = r.get_vector<History>("softdem.list.history", partners.size());
@@ -207,6 +211,7 @@ private:
         // rebuild before that bound exceeds half the skin.
         drift_bound_ += std::sqrt(vmax2) * dt_;
         if (drift_bound_ > 0.5 * skin_) {
+            if (n_ >= kReorderThreshold && stats_.rebuilds % kReorderEvery == 0) renumber();
             list_.build(x_);
             ++stats_.rebuilds;
             drift_bound_ = 0.0;
@@ -319,25 +324,63 @@ private:
         }
     }
 
+    /// Internal order -> the user's particle ids.
+    template <class T> std::vector<T> by_id(const std::vector<T>& v) const {
+        std::vector<T> out(v.size());
+        for (std::size_t i = 0; i < v.size(); ++i) out[id_[i]] = v[i];
+        return out;
+    }
+
+    /// Renumbers the particles in cell order so that neighbours are close in memory (large
+    /// systems are otherwise bound by cache misses); contact history follows its pairs.
+    void renumber() {
+        CellList cells(box_.side, n_, 1.0 + skin_);
+        std::vector<int> key(n_), order(n_), new_index(n_);
+        for (std::size_t i = 0; i < n_; ++i) key[i] = cells.cell_index(x_[i]);
+        for (std::size_t i = 0; i < n_; ++i) order[i] = static_cast<int>(i);
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
+        for (std::size_t k = 0; k < n_; ++k) new_index[order[k]] = static_cast<int>(k);
+        auto permute = [&](auto& v) {
+            if (v.size() != n_) return;
+            auto copy = v;
+            for (std::size_t k = 0; k < n_; ++k) v[k] = copy[order[k]];
+        };
+        permute(x_);
+        permute(v_);
+        permute(w_);
+        permute(f_);
+        permute(torque_);
+        permute(fixed_spin_);
+        permute(image_);
+        permute(id_);
+        list_.renumber(new_index, [](const History& h) { return h.normal.touching; });
+    }
+
     void sample_now(RunSetup& setup, double t, const std::vector<Vec3>& x, const std::vector<Vec3>& v,
                     const std::vector<Vec3>& w, bool final_sample,
                     const std::vector<std::array<std::int32_t, 3>>* img = nullptr) {
+        out_x_ = by_id(x);
+        out_v_ = by_id(v);
+        out_w_ = by_id(w);
+        out_img_ = by_id(img ? *img : image_);
         SampleContext ctx;
         ctx.step = static_cast<std::int64_t>(stats_.steps);
         ctx.time = t;
-        ctx.position = x;
-        ctx.velocity = v;
-        ctx.angular_velocity = w;
+        ctx.position = out_x_;
+        ctx.velocity = out_v_;
+        ctx.angular_velocity = out_w_;
         ctx.box_side = box_.side;
         ctx.counters.events = stats_.steps;
         ctx.counters.collisions = stats_.contacts;
         ctx.counters.dissipated_energy = stats_.dissipated;
         ctx.counters.contact_energy = stats_.contact_energy;
         ctx.counters.virial = virial_interval_;
-        setup.sampler.take(ctx, img ? *img : image_, final_sample);
+        setup.sampler.take(ctx, out_img_, final_sample);
         virial_interval_ = 0.0;
     }
 
+    static constexpr std::size_t kReorderThreshold = 20000; // below, everything is in cache
+    static constexpr std::uint64_t kReorderEvery = 10;       // every 10th list rebuild
     ContactModel model_;
     double dt_, skin_, max_overlap_, tc_si_, dt_si_;
     std::size_t n_;
@@ -346,7 +389,9 @@ private:
     std::vector<Vec3> x_, v_, w_, f_, torque_, fixed_spin_;
     std::vector<std::array<std::int32_t, 3>> image_;
     std::vector<Vec3> prev_x_, prev_v_, prev_w_, s_x_, s_v_, s_w_;
-    std::vector<std::array<std::int32_t, 3>> s_img_, prev_img_;
+    std::vector<std::array<std::int32_t, 3>> s_img_, prev_img_, out_img_;
+    std::vector<Vec3> out_x_, out_v_, out_w_;
+    std::vector<int> id_; // internal index -> user's particle id
     double energy0_ = 0, tr0_ = 0, virial_interval_ = 0, step_max_overlap_ = 0, drift_bound_ = 0;
     Stats stats_;
 };

@@ -51,6 +51,32 @@ public:
         ++builds_;
     }
 
+    /// Renumbers the particles: particle i becomes new_index[i]. Pairs whose history `keep` says
+    /// matters survive with their history (the next build() merges them as usual).
+    template <class Keep> void renumber(const std::vector<int>& new_index, Keep&& keep) {
+        struct Entry {
+            int a, b;
+            History h;
+        };
+        std::vector<Entry> kept;
+        for (std::size_t i = 0; i < n_; ++i)
+            for (int k = start_[i]; k < start_[i + 1]; ++k)
+                if (keep(hist_[k])) {
+                    const int a = new_index[i], b = new_index[j_[k]];
+                    kept.push_back({std::min(a, b), std::max(a, b), hist_[k]});
+                }
+        std::sort(kept.begin(), kept.end(), [](const Entry& x, const Entry& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+        std::fill(start_.begin(), start_.end(), 0);
+        j_.clear();
+        hist_.clear();
+        for (const auto& e : kept) {
+            ++start_[e.a + 1];
+            j_.push_back(e.b);
+            hist_.push_back(e.h);
+        }
+        for (std::size_t i = 0; i < n_; ++i) start_[i + 1] += start_[i];
+    }
+
     /// Replaces the list and its history (a resumed run).
     void restore(std::vector<int> start, std::vector<int> partners, std::vector<History> history) {
         start_ = std::move(start);
