@@ -297,6 +297,14 @@ int do_run(const Options& o, const EngineInfo& engine) {
         code = kExitOther;
     }
     progress.done();
+    {
+        // n_eff(t) of the whole run (PHYSICS.md 7), aligned with the energy samples.
+        const auto& t = observers.times();
+        std::vector<double> total(t.size());
+        for (std::size_t k = 0; k < t.size(); ++k) total[k] = observers.translational()[k] + observers.rotational()[k];
+        writer->replace_fixed("local_exponent_total", analysis::local_exponent(t, total), "");
+        writer->replace_fixed("local_exponent_translational", analysis::local_exponent(t, observers.translational()), "");
+    }
     writer->parameter("status", status == "ok" ? "ok" : status + ": " + message);
     RunSummary summary = summarize(scene, engine.name, result, observers, progress.elapsed(), scene.output.file);
     summary.status = status;

@@ -91,6 +91,11 @@ void H5mdWriter::fixed(std::string_view name, std::span<const double> value, std
 
 void H5mdWriter::flush() { h5::flush(file_); }
 
+void H5mdWriter::replace_fixed(std::string_view name, std::span<const double> value, std::string_view unit) {
+    if (h5::exists(observables_, std::string(name))) h5::remove_link(observables_, std::string(name));
+    fixed(name, value, unit);
+}
+
 void H5mdWriter::parameter(const std::string& name, std::string_view value) {
     if (h5::exists(parameters_, name)) h5::remove_link(parameters_, name);
     h5::write_string(parameters_, name, value);

@@ -34,6 +34,8 @@ public:
                 std::string_view unit) override;
     void fixed(std::string_view name, std::span<const double> value, std::string_view unit) override;
     void flush() override;
+    /// Time-independent data that is rewritten when a resumed run finishes again.
+    void replace_fixed(std::string_view name, std::span<const double> value, std::string_view unit);
 
     /// A particle snapshot: reduced-unit state (positions wrapped, with images) at time t [s].
     void snapshot(std::int64_t step, double time, std::span<const Vec3> position,

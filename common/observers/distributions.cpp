@@ -37,7 +37,6 @@ public:
           bins_(static_cast<std::size_t>(s.observers.velocity_bins)) {}
     std::string_view name() const override { return "velocity_distribution"; }
     void sample(const SampleContext& c, ObservableSink& sink) override {
-        if (c.index % every_ != 0) return;
         if (!edges_written_) {
             std::vector<double> ce(bins_ + 1), se(bins_ + 1);
             for (std::size_t b = 0; b <= bins_; ++b) {
@@ -64,11 +63,37 @@ public:
                 if (sp < kRange) speed[static_cast<std::size_t>(sp / ws)] += 1.0;
             }
         }
-        for (auto& x : comp) x /= 3.0 * n * wc;
-        for (auto& x : speed) x /= n * ws;
+        // Block average, like the paper's Figs. 1-3: every sample adds to the block, and every
+        // observers.every-th sample writes the block's mean and starts a new one.
+        acc_comp_.resize(bins_, 0.0);
+        acc_speed_.resize(bins_, 0.0);
+        for (std::size_t b = 0; b < bins_; ++b) {
+            acc_comp_[b] += comp[b] / (3.0 * n * wc);
+            acc_speed_[b] += speed[b] / (n * ws);
+        }
+        ++in_block_;
+        if (c.index % every_ != 0) return;
+        for (std::size_t b = 0; b < bins_; ++b) {
+            comp[b] = acc_comp_[b] / in_block_;
+            speed[b] = acc_speed_[b] / in_block_;
+        }
         const double t = c.time * units_.time();
         sink.vector("velocity_component_distribution", c.step, t, comp, "");
         sink.vector("speed_distribution", c.step, t, speed, "");
+        sink.scalar("velocity_distribution_block", c.step, t, static_cast<double>(in_block_), "");
+        std::fill(acc_comp_.begin(), acc_comp_.end(), 0.0);
+        std::fill(acc_speed_.begin(), acc_speed_.end(), 0.0);
+        in_block_ = 0;
+    }
+    void save(CheckpointWriter& w) const override {
+        w.put_vector("observer.vdist.comp", acc_comp_);
+        w.put_vector("observer.vdist.speed", acc_speed_);
+        w.put("observer.vdist.count", in_block_);
+    }
+    void load(const CheckpointReader& r) override {
+        acc_comp_ = r.get_vector<double>("observer.vdist.comp");
+        acc_speed_ = r.get_vector<double>("observer.vdist.speed");
+        in_block_ = r.get<std::uint64_t>("observer.vdist.count");
     }
 
 private:
@@ -76,6 +101,8 @@ private:
     Units units_;
     std::size_t every_, bins_;
     bool edges_written_ = false;
+    std::vector<double> acc_comp_, acc_speed_;
+    std::uint64_t in_block_ = 0;
 };
 
 class PairCorrelation final : public Observer {

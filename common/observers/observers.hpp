@@ -17,7 +17,8 @@ std::unique_ptr<Observer> make_collisions(const Scene& scene);
 /// Z = p/(n T) (PHYSICS 2.1). The kinetic part uses the state at the sample time.
 std::unique_ptr<Observer> make_pressure(const Scene& scene);
 /// Histograms of velocity components (in units of sqrt(T/m)) and speeds (sqrt(T/m)),
-/// normalised as probability densities, at every observers.every-th sample.
+/// normalised as probability densities, averaged over blocks of observers.every samples (the
+/// block ends at the sample it is written at; velocity_distribution_block gives its length).
 std::unique_ptr<Observer> make_velocity_distribution(const Scene& scene);
 /// Pair distribution g(r) up to min(pair_range, L/2), normalised by the ideal-gas shell count.
 std::unique_ptr<Observer> make_pair_correlation(const Scene& scene);
