@@ -466,8 +466,8 @@ std::string Scene::derived_report() const {
     const auto& d = derived;
     const double sigma = particles.diameter;
     std::string r;
-    r += fmt::format("box side                 L     = {:.6g} m = {:.5g} diameters\n", d.box_side,
-                     d.box_side / sigma);
+    r += fmt::format("box side                 L     = {:.6g} m ({:.5g} mm) = {:.5g} diameters\n", d.box_side,
+                     d.box_side * 1e3, d.box_side / sigma);
     r += fmt::format("number density           n     = {:.6g} m^-3\n", d.number_density);
     r += fmt::format("initial temperature      T0    = {:.6g} J (m v0^2)\n", d.temperature0);
     r += fmt::format("contact value (CS)       chi   = {:.6g}\n", d.chi);

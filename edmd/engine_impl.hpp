@@ -25,6 +25,7 @@
 #include "error.hpp"
 #include "event_queue.hpp"
 #include "io/checkpoint.hpp"
+#include "renumbering.hpp"
 
 namespace gg::edmd {
 
@@ -463,23 +464,10 @@ private:
     /// numbering for every output. Streams everyone to now and predicts all events afresh.
     void reorder() {
         for (std::size_t i = 0; i < n_; ++i) stream(static_cast<int>(i));
-        std::vector<int> key(n_), order(n_);
+        std::vector<int> key(n_);
         for (std::size_t i = 0; i < n_; ++i) key[i] = cell_of(body_[i].r);
-        std::iota(order.begin(), order.end(), 0);
-        std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
-        auto permute = [&](auto& v) {
-            if (v.size() != n_) return;
-            auto copy = v;
-            for (std::size_t k = 0; k < n_; ++k) v[k] = copy[order[k]];
-        };
-        permute(body_);
-        permute(image_);
-        permute(count_);
-        permute(window_counts_);
-        permute(id_);
-        permute(w_);
-        permute(last_);
-        permute(fixed_spin_);
+        const auto order = order_by_key(key);
+        permute(order, body_, image_, count_, window_counts_, id_, w_, last_, fixed_spin_);
         std::fill(head_.begin(), head_.end(), -1);
         for (std::size_t i = 0; i < n_; ++i) insert(static_cast<int>(i), cell_of(body_[i].r));
         for (std::size_t i = 0; i < n_; ++i) predict_full(static_cast<int>(i));

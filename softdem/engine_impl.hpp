@@ -16,6 +16,7 @@
 #include "engine.hpp"
 #include "error.hpp"
 #include "io/checkpoint.hpp"
+#include "renumbering.hpp"
 #include "neighbor_list.hpp"
 
 namespace gg::softdem {
@@ -335,24 +336,11 @@ private:
     /// systems are otherwise bound by cache misses); contact history follows its pairs.
     void renumber() {
         CellList cells(box_.side, n_, 1.0 + skin_);
-        std::vector<int> key(n_), order(n_), new_index(n_);
+        std::vector<int> key(n_), new_index(n_);
         for (std::size_t i = 0; i < n_; ++i) key[i] = cells.cell_index(x_[i]);
-        for (std::size_t i = 0; i < n_; ++i) order[i] = static_cast<int>(i);
-        std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
+        const auto order = order_by_key(key);
         for (std::size_t k = 0; k < n_; ++k) new_index[order[k]] = static_cast<int>(k);
-        auto permute = [&](auto& v) {
-            if (v.size() != n_) return;
-            auto copy = v;
-            for (std::size_t k = 0; k < n_; ++k) v[k] = copy[order[k]];
-        };
-        permute(x_);
-        permute(v_);
-        permute(w_);
-        permute(f_);
-        permute(torque_);
-        permute(fixed_spin_);
-        permute(image_);
-        permute(id_);
+        permute(order, x_, v_, w_, f_, torque_, fixed_spin_, image_, id_);
         list_.renumber(new_index, [](const History& h) { return h.normal.touching; });
     }
 

@@ -5,7 +5,7 @@
 // 10 collisions per particle (at least 1e6 collisions).
 #include <benchmark/benchmark.h>
 
-#include <ctime>
+#include "cpu_time.hpp"
 
 #include "edmd/engine.hpp"
 #include "initial_conditions.hpp"
@@ -13,11 +13,7 @@
 
 namespace {
 
-double cpu_seconds() {
-    timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+using gg::test::cpu_seconds;
 
 void BM_Edmd(benchmark::State& state) {
     const long n = state.range(0);

@@ -3,7 +3,7 @@
 // frictional and frictionless (docs/benchmarks.md). Not a test: run build/tests/bench_softdem.
 #include <benchmark/benchmark.h>
 
-#include <ctime>
+#include "cpu_time.hpp"
 
 #include "initial_conditions.hpp"
 #include "softdem/engine.hpp"
@@ -11,11 +11,7 @@
 
 namespace {
 
-double cpu_seconds() {
-    timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+using gg::test::cpu_seconds;
 
 void BM_Softdem(benchmark::State& state) {
     const long n = state.range(0);

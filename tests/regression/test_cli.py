@@ -12,30 +12,25 @@ import tempfile
 import h5py
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from harness import Checks  # noqa: E402
+
 engine, source = sys.argv[1], sys.argv[2]
 name = os.path.basename(engine)
 scene = os.path.join(source, "studies", "scenes", "default.toml")
 tmp = tempfile.mkdtemp(prefix=f"gg_cli_{name}_")
-passed = failed = 0
+check = Checks()
 
 
 def run(*args):
     return subprocess.run([engine, *args], capture_output=True, text=True, timeout=300)
 
 
-def check(label, cond, detail=""):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print(f"FAIL {label}: {detail}")
-
 
 # check prints the resolved scene and derived quantities
 r = run("check", scene)
 check("check exit 0", r.returncode == 0, r.stderr)
-check("check box side", "0.0173647 m = 17.365 diameters" in r.stdout, r.stdout[-2000:])
+check("check box side", "0.0173647 m (17.365 mm) = 17.365 diameters" in r.stdout, r.stdout[-2000:])
 check("check Haff tau", "tau   = 0.0122534 s" in r.stdout, r.stdout[-2000:])
 
 # bad input: exit 2 with key, value and range
@@ -93,5 +88,4 @@ with h5py.File(out, "r") as f:
     tol = 1e-10 if name == "edmd" else 5e-3
     check("energy balance", np.max(np.abs(b / b[0] - 1)) < tol, str(np.max(np.abs(b / b[0] - 1))))
 
-print(f"{passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+check.finish()

@@ -12,19 +12,14 @@ import tempfile
 import h5py
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from harness import Checks  # noqa: E402
+
 edmd, softdem, source = sys.argv[1:4]
 scene = os.path.join(source, "studies", "scenes", "default.toml")
 tmp = tempfile.mkdtemp(prefix="gg_engines_")
-passed = failed = 0
+check = Checks()
 
-
-def check(label, cond, detail=""):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print(f"FAIL {label}: {detail}")
 
 
 files = {}
@@ -52,5 +47,4 @@ with h5py.File(files[edmd], "r") as a, h5py.File(files[softdem], "r") as b:
     # collisions per particle, so at the end (about 12 collisions per particle) we allow 10 %.
     check("energies agree", abs(eb[-1] / ea[-1] - 1) < 0.10, f"{eb[-1] / ea[-1]}")
 
-print(f"{passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+check.finish()

@@ -16,11 +16,14 @@ import time
 import h5py
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from harness import Checks  # noqa: E402
+
 engine, source = sys.argv[1], sys.argv[2]
 name = os.path.basename(engine)
 scene = os.path.join(source, "studies", "scenes", "default.toml")
 tmp = tempfile.mkdtemp(prefix=f"gg_restart_{name}_")
-passed = failed = 0
+check = Checks()
 if name == "edmd":
     sets = ["--set", "contact.friction=0.1", "--set", "run.duration=3e7", "--set", "particles.count=4000"]
     every = "1e3"  # simulated seconds (the run spans 1e-6 .. 3e7 s)
@@ -28,14 +31,6 @@ else:
     sets = ["--set", "run.duration=0.08", "--set", "particles.count=1000"]
     every = "0.004"
 
-
-def check(label, cond, detail=""):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print(f"FAIL {label}: {detail}")
 
 
 def run(*args, **kw):
@@ -140,5 +135,4 @@ except (json.JSONDecodeError, KeyError):
     t_end = None
 check("extend duration on resume", r.returncode == 0 and t_end == float(longer), f"{r.stderr} t_end={t_end}")
 
-print(f"{passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+check.finish()
