@@ -66,6 +66,8 @@ void Sampler::take(SampleContext ctx, std::span<const std::array<std::int32_t, 3
     last_ = ctx.time;
     ++index_;
     next_ = units_.to_reduced_time(schedule_.time(index_));
+    // Strictly increasing sample times, whatever the schedule's rounding.
+    while (next_ <= last_) next_ = units_.to_reduced_time(schedule_.time(++index_));
 }
 
 void Sampler::save(CheckpointWriter& w) const {

@@ -1,6 +1,7 @@
 #include "initial_conditions.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -15,17 +16,40 @@
 namespace gg {
 namespace {
 
-std::vector<Vec3> fcc_positions(std::size_t n, double side, Rng& rng) {
-    int cells = 1;
-    while (4ull * cells * cells * cells < n) ++cells;
-    const double a = side / cells;
-    static constexpr double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+// Sites of a cubic lattice with the fewest cells per side that holds n spheres: FCC, unless its
+// sites are closer than one diameter (with n not a "magic" number a coarse FCC wastes sites and
+// packs them closer), then whichever of FCC, BCC and simple cubic spaces them widest
+// (e.g. N = 1000 at solid fraction 0.6: FCC 0.965 d, BCC 1.034 d).
+std::vector<Vec3> lattice_positions(std::size_t n, double side, Rng& rng) {
+    struct Lattice {
+        std::vector<std::array<double, 3>> basis;
+        double nn; // nearest-neighbour distance in units of the cell edge
+    };
+    const Lattice lattices[] = {
+        {{{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}}, std::sqrt(0.5)},
+        {{{0, 0, 0}, {0.5, 0.5, 0.5}}, std::sqrt(0.75)},
+        {{{0, 0, 0}}, 1.0},
+    };
+    const Lattice* best = nullptr;
+    int best_cells = 1;
+    double best_nn = -1;
+    for (const auto& lat : lattices) {
+        int cells = 1;
+        while (lat.basis.size() * static_cast<std::size_t>(cells) * cells * cells < n) ++cells;
+        const double nn = lat.nn * side / cells;
+        if (best && best == &lattices[0] && best_nn >= 1.0) break; // FCC fits: keep it
+        if (nn > best_nn + 1e-12) {
+            best = &lat;
+            best_cells = cells;
+            best_nn = nn;
+        }
+    }
+    const double a = side / best_cells;
     std::vector<Vec3> sites;
-    sites.reserve(4ull * cells * cells * cells);
-    for (int z = 0; z < cells; ++z)
-        for (int y = 0; y < cells; ++y)
-            for (int x = 0; x < cells; ++x)
-                for (const auto& b : basis)
+    for (int z = 0; z < best_cells; ++z)
+        for (int y = 0; y < best_cells; ++y)
+            for (int x = 0; x < best_cells; ++x)
+                for (const auto& b : best->basis)
                     sites.push_back({(x + b[0] + 0.25) * a, (y + b[1] + 0.25) * a, (z + b[2] + 0.25) * a});
     // Fisher-Yates with our own generator: a random subset of the sites, in random order.
     for (std::size_t i = sites.size() - 1; i > 0; --i) std::swap(sites[i], sites[rng.below(i + 1)]);
@@ -74,9 +98,12 @@ void melt(std::vector<Vec3>& pos, double side, std::int64_t sweeps, Rng& rng) {
         step = std::clamp(step * (rate > 0.4 ? 1.2 : 0.8), 1e-4, std::min(0.5 * side, 1.0));
         if (size < 1.0) {
             size = std::min(1.0, min_distance(pos, side));
-            if (++growth > 100000)
-                throw ConfigError(fmt::format("initial conditions: could not place {} spheres without "
-                                              "overlap in a box of {:.4g} diameters", pos.size(), side));
+            if (++growth > 5000)
+                throw ConfigError(fmt::format("box.solid_fraction: could not place {} spheres without overlap in "
+                                              "a box of {:.4g} diameters (no cubic lattice for this count spaces "
+                                              "them a diameter apart, and 5000 growth sweeps did not either); "
+                                              "lower box.solid_fraction or choose a count such as 4 k^3 or 2 k^3",
+                                              pos.size(), side));
         } else {
             ++done;
         }
@@ -95,7 +122,7 @@ ParticleState make_initial_state(const Scene& scene) {
     ParticleState st;
     st.box_side = side;
     Rng pos_rng(scene.initial.seed, 0), vel_rng(scene.initial.seed, 1);
-    st.position = fcc_positions(n, side, pos_rng);
+    st.position = lattice_positions(n, side, pos_rng);
     melt(st.position, side, scene.initial.melt_sweeps, pos_rng);
     st.image.assign(n, {0, 0, 0});
 

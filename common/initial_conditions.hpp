@@ -1,8 +1,9 @@
 #pragma once
 // Initial states that work at any solid fraction up to the FCC limit.
 //
-// Positions: the spheres are put on a random subset of the sites of an FCC lattice that fills
-// the cube (nearest-neighbour distance >= one diameter up to solid fraction 0.74), then melted by
+// Positions: the spheres are put on a random subset of the sites of a cubic lattice that fills
+// the cube (FCC; BCC or simple cubic when they space the sites wider and FCC's are closer than
+// a diameter for this N), then melted by
 // `initial.melt_sweeps` sweeps of hard-sphere Monte Carlo (trial displacements rejected on
 // overlap, step adapted towards 40 % acceptance). Random sequential addition is not used: it
 // jams near 0.38. Above the freezing density (~0.494) the melted state stays partly crystalline.

@@ -27,8 +27,10 @@ SampleSchedule::SampleSchedule(const Scene& s)
                      horizon_of(s), static_cast<std::size_t>(s.output.energy_samples)) {}
 
 SampleSchedule::SampleSchedule(bool log_spacing, double first, double horizon, std::size_t count)
-    : log_(log_spacing), first_(std::min(first, horizon)), horizon_(horizon),
+    : log_(log_spacing), first_(first < horizon ? first : 1e-3 * horizon), horizon_(horizon),
       count_(std::max<std::size_t>(count, 2)) {
+    // A first sample at or beyond the horizon (a run shorter than a hundredth of a mean free time)
+    // would collapse the log spacing; then the log window spans three decades below the horizon.
     // count_ samples in all: t = 0 plus count_ - 1 spaced ones ending at the horizon.
     const double n = static_cast<double>(count_ - 1);
     if (log_) ratio_ = n > 1 ? std::pow(horizon_ / first_, 1.0 / (n - 1.0)) : 1.0;

@@ -62,3 +62,18 @@ TEST(Fits, HaffTauFromNoisyCurve) {
     EXPECT_NEAR(f.tau / tau, 1.0, 0.01);
     EXPECT_NEAR(f.rms_log_residual, 0.01, 0.002);
 }
+
+#include "sample_schedule.hpp"
+
+TEST(SampleSchedule, StrictlyIncreasingEvenForVeryShortRuns) {
+    // A first sample beyond the horizon must not collapse the spacing (that hung a run).
+    for (double first : {1e-6, 0.5, 1.0, 5.0}) {
+        const gg::SampleSchedule s(true, first, 1.0, 50);
+        double last = -1;
+        for (std::size_t k = 0; k < 60; ++k) {
+            EXPECT_GT(s.time(k), last) << "first " << first << " k " << k;
+            last = s.time(k);
+        }
+        EXPECT_DOUBLE_EQ(s.time(49), 1.0);
+    }
+}

@@ -62,3 +62,14 @@ TEST(Rng, KnownStreamAndNormalMoments) {
     EXPECT_NEAR(m / n, 0.0, 0.01);
     EXPECT_NEAR(m2 / n, 1.0, 0.013);
 }
+
+TEST(InitialStateDense, CoarseLatticesFallBackToBcc) {
+    // N = 1000 on the FCC lattice that holds it (7^3 cells, 1372 sites) puts sites 0.965 d apart at
+    // solid fraction 0.6; the BCC lattice (8^3 cells, 1024 sites) spaces them 1.034 d apart.
+    for (double phi : {0.6, 0.65}) {
+        const auto s = gg::test::scene("[particles]\ncount = 1000\n[box]\nsolid_fraction = " + std::to_string(phi) +
+                                       "\n[initial]\nmelt_sweeps = 10\n");
+        const auto st = gg::make_initial_state(s);
+        EXPECT_GE(gg::minimum_pair_distance(st), 1.0) << phi;
+    }
+}
