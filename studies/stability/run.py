@@ -100,7 +100,7 @@ def analyse(rows):
     lines += ["", "## What happened and why", "",
               f"- Inelastic collapse (edmd without TC, phi = 0.3): detected and stopped with exit 3 for "
               f"{', '.join(collapsed) or 'no case'}; with the TC model at the soft contact duration "
-              f"{'every case finished' if tc_ok else 'not every case finished'}. Collapse needs e below ~0.2 in a "
+              f"{'every case finished' if tc_ok else 'not every case finished'}. Here collapse appears between e = 0.1 and e = 0.3 in a "
               "1000-sphere box at this density within 1.2 s; larger e clusters but keeps colliding at finite rates."]
     speeds = [find(f"velocity_std {v:g} m/s", "edmd") for v in (1e-4, 1e-2, 1.0, 1e2)]
     if all(speeds):
