@@ -31,6 +31,10 @@ foreach(engine edmd softdem)
                    $<TARGET_FILE:${engine}> ${CMAKE_SOURCE_DIR})
   set_tests_properties(restart_${engine} PROPERTIES LABELS cli TIMEOUT 900)
 endforeach()
+add_test(NAME sweep_runner
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_sweep.py ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR})
+set_tests_properties(sweep_runner PROPERTIES LABELS cli TIMEOUT 600)
 add_test(NAME engines_same_layout
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_engines.py
                  $<TARGET_FILE:edmd> $<TARGET_FILE:softdem> ${CMAKE_SOURCE_DIR})
