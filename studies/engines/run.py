@@ -107,7 +107,16 @@ def analyse(rows):
         lines.append(f"| {t['config']} | {t['wall_s_per_run']:.2f} | {t['E(tau)/E0']:.4f} | "
                      f"{t['err_E(tau)']:+.4f} +- {t['err_E(tau)_se']:.4f} | {t['err_E(4tau)']:+.4f} +- {t['err_E(4tau)_se']:.4f} | "
                      f"{t['err_tau']:+.4f} +- {t['err_tau_se']:.4f} |")
-    lines += ["", f"- Ensemble: the standard error of E(4 tau)/E0 from {e['runs']} edmd runs of 1000 spheres is "
+    # Standard error of E(4 tau)/E0 against ensemble size M (first M seeds), both engines.
+    for label in ("edmd", "softdem dt=t_c/50"):
+        E4 = np.array([d["E"][1] for d in sorted(data[label], key=lambda d: d["seed"])])
+        ses = [f"M={m}: {E4[:m].std(ddof=1) / np.sqrt(m) / E4[:m].mean():.4f}" for m in range(2, len(E4) + 1)]
+        lines.append(f"- {label}: relative standard error of E(4 tau)/E0 against ensemble size: " + ", ".join(ses))
+    lines += ["", "Why they differ: a soft contact lasts t_c, so a fraction t_c w_E = 0.0055 of the time a sphere is in "
+              "contact and the collision is not instantaneous; time stepping adds an O(dt^2) error per contact (the "
+              "t_c/5 .. t_c/100 rows), and a softer spring (K1 x 0.1, t_c x 3.2) makes contacts overlap in time. All "
+              "differences measured here are at the 1-3 % level, comparable to the ensemble noise of four runs.",
+              f"- Ensemble: the standard error of E(4 tau)/E0 from {e['runs']} edmd runs of 1000 spheres is "
               f"{e['ensemble_se_E(4tau)']:.4f} (relative); softdem errors below it cannot be resolved with this ensemble, "
               "and halving it needs four times the runs.",
               f"- edmd costs {e['wall_s_per_run']:.2f} s per run; softdem at the recommended dt = t_c/50 costs "

@@ -92,7 +92,8 @@ def analyse(rows):
                           label=f"phi={phi} {eng}" if e == 0.49 else None)
                 if eng == "edmd":
                     ax.loglog(d["t"][m], d["etr"][m] / d["etot"][0], ":", color=COLORS[phi], lw=0.8)
-        ax.set_title(f"e = {e}, mu = 0.1 (dotted: translational, edmd)")
+                    ax.loglog(d["t"][m], d["erot"][m] / d["etot"][0], "-.", color=COLORS[phi], lw=0.6)
+        ax.set_title(f"e = {e}, mu = 0.1 (edmd: dotted E_tr, dash-dot E_rot)")
         ax.set_xlabel("t [s]")
     axes[0].set_ylabel("E / E0 (total)")
     axes[0].legend(ncol=2)
