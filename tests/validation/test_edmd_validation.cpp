@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "analysis/fits.hpp"
@@ -64,6 +65,8 @@ TEST_P(ElasticGas, RateAndPressureAgainstEnskogCarnahanStarling) {
     // against simulation, +0.3 % at phi = 0.4 and < 0.1 % below 0.3 (PHYSICS.md 2.3).
     const double cs_bias = phi >= 0.35 ? 0.004 : 0.0015;
     const auto mo = moments(omega), mz = moments(z), me = moments(exact);
+    std::printf("phi %.2f: omega/omega_E = %.5f +- %.5f, Z/Z_CS = %.5f +- %.5f, exact relation = %.5f +- %.5f\n",
+                phi, mo.mean, mo.se, mz.mean, mz.se, me.mean, me.se);
     EXPECT_NEAR(mo.mean, 1.0, 4 * mo.se + cs_bias) << "omega/omega_E, se " << mo.se;
     EXPECT_NEAR(mz.mean, 1.0, 4 * mz.se + cs_bias) << "Z/Z_CS, se " << mz.se;
     EXPECT_NEAR(me.mean, 1.0, 4 * me.se + 1e-4) << "exact relation, se " << me.se;
@@ -90,6 +93,8 @@ TEST(HomogeneousCooling, TwentyDecadesFollowHaff) {
     ASSERT_LT(e.back(), 1e-20) << "did not reach 1e-20";
     EXPECT_GT(sim->stats().rescalings, 2u);
     const auto fit = analysis::fit_haff(t, e, 1e300);
+    std::printf("tau_fit / tau_Enskog+Sonine = %.4f, final E/E0 = %.3g after %.1f collisions per particle\n",
+                fit.tau / tau_theory, e.back(), c.back());
     // Enskog theory neglects velocity correlations, which speed cooling up by a few % at
     // phi = 0.1 (PHYSICS.md 1.5); single-run fluctuations of tau are ~1 % for N = 1000.
     EXPECT_NEAR(fit.tau / tau_theory, 1.0, 0.05);
