@@ -16,7 +16,10 @@ def points():
     for mu in FRICTIONS:
         for phi in SOLID_FRACTIONS:
             for e in RESTITUTIONS:
-                base = {"box.solid_fraction": phi, "contact.restitution": e, "contact.friction": mu}
+                # Distributions every 2nd sample (block of 2, ~6 % of t late in the run), so that the
+                # paper's averaging windows of Figs. 1-3 each have their own block.
+                base = {"box.solid_fraction": phi, "contact.restitution": e, "contact.friction": mu,
+                        "observers.every": 2}
                 for seed in EDMD_SEEDS if mu == 0.1 else [1]:
                     # The TC duration is the soft contact's duration: the hard-sphere counterpart of
                     # the DEM model, and the guard against inelastic collapse (PHYSICS.md 4.2).
