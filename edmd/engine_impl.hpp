@@ -1,7 +1,7 @@
 #pragma once
 // The event loop, one instantiation per collision rule (see collision_rule.hpp).
 //
-// Scheme (docs/edmd.md): delayed states (each particle carries its own time stamp and is
+// Scheme (docs/engines.md): delayed states (each particle carries its own time stamp and is
 // streamed only when touched); a cubic cell grid with cells of at least one diameter and
 // cell-crossing events; one queue entry per particle, its earliest of (best collision
 // candidate, next cell crossing); lazy invalidation by per-particle collision counters: a
