@@ -93,10 +93,12 @@ def analyse(rows):
                 if eng == "edmd":
                     ax.loglog(d["t"][m], d["etr"][m] / d["etot"][0], ":", color=COLORS[phi], lw=0.8)
                     ax.loglog(d["t"][m], d["erot"][m] / d["etot"][0], "-.", color=COLORS[phi], lw=0.6)
-        ax.set_title(f"e = {e}, mu = 0.1 (edmd: dotted E_tr, dash-dot E_rot)")
+        ax.set_title(f"e = {e}, mu = 0.1")
         ax.set_xlabel("t [s]")
-    axes[0].set_ylabel("E / E0 (total)")
+    axes[0].set_ylabel("E / E0")
     axes[0].legend(ncol=2)
+    fig.suptitle("Fig. 4: total energy (solid: edmd, dashed: softdem); edmd translational (dotted) and rotational "
+                 "(dash-dot)", fontsize=9)
     fig.savefig(os.path.join(HERE, "fig4_energy.png"))
 
     # ---------------------------------------------------------------- Fig. 5: n vs phi
