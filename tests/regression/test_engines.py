@@ -47,4 +47,11 @@ with h5py.File(files[edmd], "r") as a, h5py.File(files[softdem], "r") as b:
     # collisions per particle, so at the end (about 12 collisions per particle) we allow 10 %.
     check("energies agree", abs(eb[-1] / ea[-1] - 1) < 0.10, f"{eb[-1] / ea[-1]}")
 
+# The one-page plot of a run (studies/plot_run.py) renders from either engine's file.
+for exe in (edmd, softdem):
+    png = files[exe][:-3] + ".png"
+    r = subprocess.run(["/usr/bin/python3", os.path.join(source, "studies", "plot_run.py"), files[exe], png],
+                       capture_output=True, text=True)
+    check(f"plot_run.py on {os.path.basename(exe)}", r.returncode == 0 and os.path.getsize(png) > 10000, r.stderr)
+
 check.finish()
