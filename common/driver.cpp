@@ -51,15 +51,23 @@ Sampler::Sampler(const Scene& scene, ObserverSet& observers, H5mdWriter& writer)
     next_ = units_.to_reduced_time(schedule_.time(0));
 }
 
-void Sampler::take(SampleContext ctx, std::span<const std::array<std::int32_t, 3>> image,
-                   bool final_sample) {
+void Sampler::take(double time, std::span<const Vec3> position, std::span<const Vec3> velocity,
+                   std::span<const Vec3> angular_velocity, std::span<const std::array<std::int32_t, 3>> image,
+                   double box_side, const EngineCounters& counters, bool final_sample) {
+    SampleContext ctx;
+    ctx.step = static_cast<std::int64_t>(counters.events);
+    ctx.time = time;
+    ctx.position = position;
+    ctx.velocity = velocity;
+    ctx.angular_velocity = angular_velocity;
+    ctx.box_side = box_side;
+    ctx.counters = counters;
     ctx.index = index_;
     ctx.interval = index_ == 0 ? 0.0 : ctx.time - last_;
     observers_.sample(ctx, writer_);
     const bool snap = scene_.output.snapshots > 0 &&
                       ((index_ == 0) || (snapshot_every_ > 0 && index_ % snapshot_every_ == 0) ||
                        (final_sample && scene_.output.snapshots >= 2));
-    last_was_snapshot_ = snap;
     if (snap)
         writer_.snapshot(ctx.step, units_.to_si_time(ctx.time), ctx.position, image, ctx.velocity,
                          ctx.angular_velocity);

@@ -48,9 +48,12 @@ public:
     Sampler(const Scene& scene, ObserverSet& observers, H5mdWriter& writer);
     /// Reduced time of the next sample.
     double next_time() const { return next_; }
-    /// Runs the observers on a state brought to exactly next_time() and advances the schedule.
-    /// The engine resets its interval accumulators (virial) afterwards.
-    void take(SampleContext ctx, std::span<const std::array<std::int32_t, 3>> image, bool final_sample = false);
+    /// Runs the observers on a state brought to exactly next_time() (reduced units, positions
+    /// wrapped, in the user's particle order) and advances the schedule. The engine resets its
+    /// interval accumulators (virial) afterwards.
+    void take(double time, std::span<const Vec3> position, std::span<const Vec3> velocity,
+              std::span<const Vec3> angular_velocity, std::span<const std::array<std::int32_t, 3>> image,
+              double box_side, const EngineCounters& counters, bool final_sample = false);
     std::size_t taken() const { return index_; }
     double last_time() const { return last_; }
     void save(CheckpointWriter& w) const;
@@ -66,7 +69,6 @@ private:
     Units units_;
     std::size_t index_ = 0, snapshot_every_ = 1;
     double next_ = 0.0, last_ = 0.0;
-    bool last_was_snapshot_ = false;
 };
 
 /// The run was stopped by SIGINT/SIGTERM after writing a checkpoint.

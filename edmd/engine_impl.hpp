@@ -559,18 +559,12 @@ private:
 
     void sample(RunSetup& setup, double t_phys, bool final_sample) {
         fill_scratch(to_internal(t_phys), pos_s_, vel_s_, ang_s_, img_s_);
-        SampleContext ctx;
-        ctx.step = static_cast<std::int64_t>(stats_.events);
-        ctx.time = t_phys;
-        ctx.position = pos_s_;
-        ctx.velocity = vel_s_;
-        ctx.angular_velocity = ang_s_;
-        ctx.box_side = L_;
-        ctx.counters.events = stats_.events;
-        ctx.counters.collisions = stats_.collisions;
-        ctx.counters.dissipated_energy = stats_.dissipated;
-        ctx.counters.virial = virial_interval_;
-        setup.sampler.take(ctx, img_s_, final_sample);
+        EngineCounters c;
+        c.events = stats_.events;
+        c.collisions = stats_.collisions;
+        c.dissipated_energy = stats_.dissipated;
+        c.virial = virial_interval_;
+        setup.sampler.take(t_phys, pos_s_, vel_s_, ang_s_, img_s_, L_, c, final_sample);
         virial_interval_ = 0.0;
     }
 

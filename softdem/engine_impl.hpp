@@ -351,19 +351,13 @@ private:
         out_v_ = by_id(v);
         out_w_ = by_id(w);
         out_img_ = by_id(img ? *img : image_);
-        SampleContext ctx;
-        ctx.step = static_cast<std::int64_t>(stats_.steps);
-        ctx.time = t;
-        ctx.position = out_x_;
-        ctx.velocity = out_v_;
-        ctx.angular_velocity = out_w_;
-        ctx.box_side = box_.side;
-        ctx.counters.events = stats_.steps;
-        ctx.counters.collisions = stats_.contacts;
-        ctx.counters.dissipated_energy = stats_.dissipated;
-        ctx.counters.contact_energy = stats_.contact_energy;
-        ctx.counters.virial = virial_interval_;
-        setup.sampler.take(ctx, out_img_, final_sample);
+        EngineCounters c;
+        c.events = stats_.steps;
+        c.collisions = stats_.contacts;
+        c.dissipated_energy = stats_.dissipated;
+        c.contact_energy = stats_.contact_energy;
+        c.virial = virial_interval_;
+        setup.sampler.take(t, out_x_, out_v_, out_w_, out_img_, box_.side, c, final_sample);
         virial_interval_ = 0.0;
     }
 
