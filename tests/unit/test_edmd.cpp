@@ -111,7 +111,7 @@ TEST(Edmd, RescalingLeavesTrajectoryUnchanged) {
 
 TEST(Edmd, SamplingLeavesTrajectoryUnchanged) {
     namespace fs = std::filesystem;
-    const auto dir = fs::temp_directory_path() / "gg_sampling_test";
+    const auto dir = test::temp_path("sampling");
     fs::create_directories(dir);
     std::vector<std::vector<double>> finals;
     for (const char* samples : {"3", "500"}) {
@@ -135,6 +135,7 @@ TEST(Edmd, SamplingLeavesTrajectoryUnchanged) {
         last.insert(last.end(), vel.end() - frame, vel.end());
         finals.push_back(last);
     }
+    fs::remove_all(dir);
     ASSERT_EQ(finals[0].size(), finals[1].size());
     for (std::size_t k = 0; k < finals[0].size(); ++k) ASSERT_EQ(finals[0][k], finals[1][k]) << k;
 }

@@ -11,7 +11,7 @@
 using namespace gg;
 
 TEST(H5md, LayoutAndRoundTrip) {
-    const auto path = (std::filesystem::temp_directory_path() / "gg_h5md_test.h5").string();
+    const auto path = test::temp_path("h5md_test.h5").string();
     const auto sc = test::scene("[particles]\ncount = 4\n[contact]\nfriction = 0.1\n");
     {
         H5mdWriter w(path, sc, "edmd");

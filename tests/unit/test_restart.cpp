@@ -16,7 +16,7 @@ using namespace gg;
 namespace {
 
 std::string tmp_file(const std::string& name) {
-    return (std::filesystem::temp_directory_path() / name).string();
+    return test::temp_path(name).string();
 }
 
 void expect_identical(const ParticleState& a, const ParticleState& b) {
@@ -53,6 +53,7 @@ TEST_P(EdmdRestart, SplitRunsEqualContinuous) {
         split = edmd::make_simulation(sc, init, o); // a fresh engine, as after a crash
         split->load(CheckpointReader(path));
     }
+    std::filesystem::remove(path);
     EXPECT_GT(continuous->stats().rescalings, 0u);
     EXPECT_EQ(continuous->stats().events, split->stats().events);
     EXPECT_EQ(continuous->stats().dissipated, split->stats().dissipated);
@@ -85,6 +86,7 @@ TEST_P(SoftdemRestart, SplitRunsEqualContinuous) {
         split = softdem::make_simulation(sc, init);
         split->load(CheckpointReader(path));
     }
+    std::filesystem::remove(path);
     EXPECT_GT(continuous->stats().contacts, 100u);
     EXPECT_EQ(continuous->stats().dissipated, split->stats().dissipated);
     expect_identical(continuous->state(), split->state());
@@ -113,5 +115,6 @@ TEST(Checkpoint, CorruptAndTruncatedFilesAreRefused) {
     EXPECT_THROW(CheckpointReader{path}, ConfigError);
     write("not a checkpoint at all");
     EXPECT_THROW(CheckpointReader{path}, ConfigError);
+    std::filesystem::remove(path);
     EXPECT_THROW(CheckpointReader{tmp_file("gg_missing.ckpt")}, ConfigError);
 }
