@@ -9,9 +9,9 @@
 namespace gg::softdem {
 
 /// Per-contact history of the normal part.
+/// Whether the pair is in contact lives in the neighbour list (NeighborList::live).
 struct NormalHistory {
     double max_overlap = 0.0;
-    bool touching = false; // overlapping at the last force evaluation (counts new contacts)
 };
 /// Per-contact history of the tangential part (frictional scenes only).
 struct TangentialHistory {

@@ -57,7 +57,7 @@ public:
     }
 
     void advance_steps(std::uint64_t k) override {
-        for (std::uint64_t s = 0; s < k; ++s) step();
+        if (k > 0) advance(k, [] { return false; });
     }
     double time() const override { return static_cast<double>(stats_.steps) * dt_; }
     double time_step() const override { return dt_; }
@@ -93,14 +93,25 @@ public:
         try {
             while (t_end < 0) {
                 const double t0 = time();
-                const bool due = setup.sampler.next_time() <= t0 + dt_ || t_stop <= t0 + dt_;
+                // Is a sample or the end inside the step that starts at step index s?
+                auto due_at = [&](std::uint64_t s) {
+                    const double ts = static_cast<double>(s) * dt_;
+                    return setup.sampler.next_time() <= ts + dt_ || t_stop <= ts + dt_;
+                };
+                const bool due = due_at(stats_.steps);
                 if (due) {
                     prev_x_ = x_;
                     prev_v_ = v_;
                     prev_img_ = image_;
                     if constexpr (kFriction) prev_w_ = w_;
+                    advance(1, [] { return false; });
+                } else {
+                    // The steps up to the next sample or the next multiple of 64 (where the
+                    // checks below run) go in one call, which fuses their kicks.
+                    std::uint64_t k = 1;
+                    while (((stats_.steps + k) & 63) != 0 && !due_at(stats_.steps + k)) ++k;
+                    advance(k, [&] { return static_cast<double>(stats_.contacts) >= contact_stop; });
                 }
-                step();
                 const double t1 = time();
                 if (due) {
                     while (setup.sampler.next_time() <= std::min(t1, t_stop)) interpolate_sample(setup, t0, setup.sampler.next_time());
@@ -185,15 +196,50 @@ private:
         else return fixed_spin_;
     }
 
-    void step() {
+    /// Advances k >= 1 steps of velocity Verlet, or fewer if stop() says so after a step. The
+    /// second half-kick of each step is done in the same pass over the particles as the first
+    /// half-kick and the drift of the next step (two additions in the same order as in separate
+    /// passes, so the trajectory is the same bit for bit); the last one is done at the end.
+    template <class Stop> void advance(std::uint64_t k, Stop&& stop) {
+        for (std::uint64_t s = 0;;) {
+            kick_drift(s > 0);
+            if (drift_bound_ > 0.5 * skin_) {
+                if (n_ >= kReorderThreshold && stats_.rebuilds % kReorderEvery == 0) renumber();
+                list_.build(x_);
+                ++stats_.rebuilds;
+                drift_bound_ = 0.0;
+            }
+            compute_forces();
+            ++stats_.steps;
+            if (step_max_overlap_ > max_overlap_) {
+                finish_kick();
+                fail_overlap();
+            }
+            if (++s == k || stop()) break;
+        }
+        finish_kick();
+    }
+
+    /// [second half-kick of the previous step,] half-kick, drift and wrap; zeroes the force and
+    /// torque accumulators for the next force evaluation.
+    void kick_drift(bool finish_previous) {
         const double half = 0.5 * dt_;
+        const double half_i = half / ParticleState::kInertia;
         const double L = box_.side;
         double vmax2 = 0.0;
         for (std::size_t i = 0; i < n_; ++i) {
             Vec3& v = v_[i];
             Vec3& x = x_[i];
-            v += f_[i] * half;
-            if constexpr (kFriction) w_[i] += torque_[i] * (half / ParticleState::kInertia);
+            const Vec3 f = f_[i];
+            if (finish_previous) v += f * half;
+            v += f * half;
+            f_[i] = Vec3{};
+            if constexpr (kFriction) {
+                const Vec3 t = torque_[i];
+                if (finish_previous) w_[i] += t * half_i;
+                w_[i] += t * half_i;
+                torque_[i] = Vec3{};
+            }
             x += v * dt_;
             vmax2 = std::max(vmax2, norm2(v));
             for (int d = 0; d < 3; ++d) {
@@ -211,26 +257,21 @@ private:
         // No particle has moved further than the sum over steps of the largest speed times dt:
         // rebuild before that bound exceeds half the skin.
         drift_bound_ += std::sqrt(vmax2) * dt_;
-        if (drift_bound_ > 0.5 * skin_) {
-            if (n_ >= kReorderThreshold && stats_.rebuilds % kReorderEvery == 0) renumber();
-            list_.build(x_);
-            ++stats_.rebuilds;
-            drift_bound_ = 0.0;
-        }
-        compute_forces();
+    }
+
+    void finish_kick() {
+        const double half = 0.5 * dt_;
         for (std::size_t i = 0; i < n_; ++i) {
             v_[i] += f_[i] * half;
             if constexpr (kFriction) w_[i] += torque_[i] * (half / ParticleState::kInertia);
         }
-        ++stats_.steps;
-        if (step_max_overlap_ > max_overlap_) fail_overlap();
     }
 
+    /// Adds the contact forces and torques into f_ and torque_ (zeroed by kick_drift).
     void compute_forces() {
-        std::fill(f_.begin(), f_.end(), Vec3{});
-        if constexpr (kFriction) std::fill(torque_.begin(), torque_.end(), Vec3{});
+        using List = NeighborList<History>;
         const auto& start = list_.start();
-        const auto& partner = list_.partners();
+        auto& partner = list_.partners();
         auto& hist = list_.history();
         double stored = 0.0, virial = 0.0, max_ov = 0.0, lost = 0.0;
         std::uint64_t begun = 0;
@@ -238,19 +279,23 @@ private:
             const Vec3 xi = x_[i];
             Vec3 fi{};
             for (int k = start[i]; k < start[i + 1]; ++k) {
-                const int j = partner[k];
+                const int entry = partner[k];
+                const int j = List::index(entry);
                 const Vec3 d = box_.minimum_image(x_[j] - xi);
                 const double r2 = norm2(d);
-                History& h = hist[k];
                 if (r2 >= 1.0) {
-                    if (h.normal.touching) h = History{};
+                    if (List::live(entry)) { // the contact has ended: forget its history
+                        partner[k] = j;
+                        hist[k] = History{};
+                    }
                     continue;
                 }
+                History& h = hist[k];
                 const double r = std::sqrt(r2);
                 const double overlap = 1.0 - r;
                 const Vec3 n = d * (-1.0 / r); // from j to i
-                if (!h.normal.touching) {
-                    h.normal.touching = true;
+                if (!List::live(entry)) {
+                    partner[k] = entry | List::kLive;
                     ++begun;
                 }
                 const auto nf = model_.normal.force(overlap, h.normal.max_overlap);
@@ -341,7 +386,7 @@ private:
         const auto order = order_by_key(key);
         for (std::size_t k = 0; k < n_; ++k) new_index[order[k]] = static_cast<int>(k);
         permute(order, x_, v_, w_, f_, torque_, fixed_spin_, image_, id_);
-        list_.renumber(new_index, [](const History& h) { return h.normal.touching; });
+        list_.renumber(new_index);
     }
 
     void sample_now(RunSetup& setup, double t, const std::vector<Vec3>& x, const std::vector<Vec3>& v,

@@ -4,6 +4,8 @@
 // and survives rebuilds: the new list is merged with the old one per i. The engine rebuilds when
 // any particle has moved more than skin/2 since the last build. Positions are wrapped; pairs use
 // the minimum image, which needs a box side > 2 cutoff (checked by the engine set-up).
+// A partner entry carries, in its sign bit, whether the pair is in contact (its history is
+// live): the force loop skips a non-touching pair without reading its history.
 // The slow twin for the tests is all_pairs_within().
 #include <algorithm>
 #include <vector>
@@ -16,6 +18,10 @@ namespace gg::softdem {
 
 template <class History> class NeighborList {
 public:
+    static constexpr int kLive = static_cast<int>(0x80000000u); // the sign bit
+    static constexpr int index(int entry) { return entry & 0x7fffffff; }
+    static constexpr bool live(int entry) { return entry < 0; }
+
     NeighborList(double side, double cutoff, std::size_t n)
         : box_{side}, cutoff_(cutoff), n_(n), cells_(side, n, cutoff) {
         start_.assign(n + 1, 0);
@@ -38,9 +44,10 @@ public:
             int k = start_[i];
             const int k_end = start_[i + 1];
             for (int j : mine_) {
-                while (k < k_end && j_[k] < j) ++k;
-                new_j_.push_back(j);
-                new_hist_.push_back(k < k_end && j_[k] == j ? hist_[k] : History{});
+                while (k < k_end && index(j_[k]) < j) ++k;
+                const bool same = k < k_end && index(j_[k]) == j;
+                new_j_.push_back(same ? j_[k] : j); // with its live bit
+                new_hist_.push_back(same ? hist_[k] : History{});
             }
             new_start_[i + 1] = static_cast<int>(new_j_.size());
         }
@@ -51,9 +58,9 @@ public:
         ++builds_;
     }
 
-    /// Renumbers the particles: particle i becomes new_index[i]. Pairs whose history `keep` says
-    /// matters survive with their history (the next build() merges them as usual).
-    template <class Keep> void renumber(const std::vector<int>& new_index, Keep&& keep) {
+    /// Renumbers the particles: particle i becomes new_index[i]. Pairs in contact survive with
+    /// their history (the next build() merges them as usual).
+    void renumber(const std::vector<int>& new_index) {
         struct Entry {
             int a, b;
             History h;
@@ -61,9 +68,9 @@ public:
         std::vector<Entry> kept;
         for (std::size_t i = 0; i < n_; ++i)
             for (int k = start_[i]; k < start_[i + 1]; ++k)
-                if (keep(hist_[k])) {
-                    const int a = new_index[i], b = new_index[j_[k]];
-                    kept.push_back({std::min(a, b), std::max(a, b), hist_[k]});
+                if (live(j_[k])) {
+                    const int a = new_index[i], b = new_index[index(j_[k])];
+                    kept.push_back({std::min(a, b), std::max(a, b) | kLive, hist_[k]});
                 }
         std::sort(kept.begin(), kept.end(), [](const Entry& x, const Entry& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
         std::fill(start_.begin(), start_.end(), 0);
@@ -84,9 +91,12 @@ public:
         hist_ = std::move(history);
     }
     std::size_t pairs() const { return j_.size(); }
+    /// The partner of list entry k (without the live bit).
+    int partner(std::size_t k) const { return index(j_[k]); }
     std::size_t builds() const { return builds_; }
     const std::vector<int>& start() const { return start_; }
-    const std::vector<int>& partners() const { return j_; }
+    const std::vector<int>& partners() const { return j_; } // with live bits
+    std::vector<int>& partners() { return j_; }
     std::vector<History>& history() { return hist_; }
     const std::vector<History>& history() const { return hist_; }
 

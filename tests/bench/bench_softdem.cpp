@@ -34,6 +34,8 @@ void BM_Softdem(benchmark::State& state) {
         cpu += cpu_seconds() - c0;
         work += static_cast<double>(steps) * static_cast<double>(n);
         state.counters["contacts_per_particle"] = 2.0 * static_cast<double>(sim->stats().contacts) / n;
+        state.counters["steps_per_rebuild"] =
+            static_cast<double>(sim->stats().steps) / static_cast<double>(sim->stats().rebuilds);
     }
     state.counters["particle_steps_per_cpu_s"] = work / cpu;
 }

@@ -141,7 +141,7 @@ TEST(SoftdemNeighborList, MatchesBruteForce) {
     list.build(st.position);
     std::vector<std::pair<int, int>> pairs;
     for (std::size_t i = 0; i < st.size(); ++i)
-        for (int k = list.start()[i]; k < list.start()[i + 1]; ++k) pairs.emplace_back(static_cast<int>(i), list.partners()[k]);
+        for (int k = list.start()[i]; k < list.start()[i + 1]; ++k) pairs.emplace_back(static_cast<int>(i), list.partner(k));
     EXPECT_EQ(pairs, softdem::all_pairs_within(st.position, st.box_side, 1.3));
 }
 
