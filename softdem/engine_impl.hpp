@@ -12,6 +12,7 @@
 #include <type_traits>
 
 #include "box.hpp"
+#include "cell_list.hpp"
 #include "contact_model.hpp"
 #include "engine.hpp"
 #include "error.hpp"
@@ -46,6 +47,7 @@ public:
             fixed_spin_ = std::move(st.angular_velocity);
         }
         f_.assign(n_, Vec3{});
+        is_forced_.assign(n_, 0);
         id_.resize(n_);
         for (std::size_t i = 0; i < n_; ++i) id_[i] = static_cast<int>(i);
         if (n_ >= kReorderThreshold) renumber();
@@ -177,6 +179,7 @@ public:
         const auto s = r.get<std::array<double, 5>>("softdem.scalars");
         energy0_ = s[0], tr0_ = s[1], virial_interval_ = s[2], step_max_overlap_ = s[3], drift_bound_ = s[4];
         stats_ = r.get<Stats>("softdem.stats");
+        find_forced();
     }
 
 private:
@@ -221,15 +224,14 @@ private:
     }
 
     /// [second half-kick of the previous step,] half-kick, drift and wrap; zeroes the force and
-    /// torque accumulators for the next force evaluation.
+    /// torque accumulators for the next force evaluation. Only the particles in contact at the
+    /// last force evaluation (forced_) have a force or torque, so only they are kicked: adding
+    /// an exact zero changes nothing, and the dense pass reads x and v alone.
     void kick_drift(bool finish_previous) {
         const double half = 0.5 * dt_;
         const double half_i = half / ParticleState::kInertia;
-        const double L = box_.side;
-        double vmax2 = 0.0;
-        for (std::size_t i = 0; i < n_; ++i) {
+        for (const int i : forced_) {
             Vec3& v = v_[i];
-            Vec3& x = x_[i];
             const Vec3 f = f_[i];
             if (finish_previous) v += f * half;
             v += f * half;
@@ -240,6 +242,14 @@ private:
                 w_[i] += t * half_i;
                 torque_[i] = Vec3{};
             }
+            is_forced_[i] = 0;
+        }
+        forced_.clear();
+        const double L = box_.side;
+        double vmax2 = 0.0;
+        for (std::size_t i = 0; i < n_; ++i) {
+            const Vec3 v = v_[i];
+            Vec3& x = x_[i];
             x += v * dt_;
             vmax2 = std::max(vmax2, norm2(v));
             for (int d = 0; d < 3; ++d) {
@@ -261,13 +271,32 @@ private:
 
     void finish_kick() {
         const double half = 0.5 * dt_;
-        for (std::size_t i = 0; i < n_; ++i) {
+        for (const int i : forced_) {
             v_[i] += f_[i] * half;
             if constexpr (kFriction) w_[i] += torque_[i] * (half / ParticleState::kInertia);
         }
     }
 
-    /// Adds the contact forces and torques into f_ and torque_ (zeroed by kick_drift).
+    void mark_forced(int i) {
+        if (!is_forced_[i]) {
+            is_forced_[i] = 1;
+            forced_.push_back(i);
+        }
+    }
+    /// The forced set from the stored forces (after a restart).
+    void find_forced() {
+        forced_.clear();
+        std::fill(is_forced_.begin(), is_forced_.end(), 0);
+        for (std::size_t i = 0; i < n_; ++i) {
+            auto nonzero = [](const Vec3& a) { return a.x != 0.0 || a.y != 0.0 || a.z != 0.0; };
+            bool any = nonzero(f_[i]);
+            if constexpr (kFriction) any = any || nonzero(torque_[i]);
+            if (any) mark_forced(static_cast<int>(i));
+        }
+    }
+
+    /// Adds the contact forces and torques into f_ and torque_ (zeroed by kick_drift) and lists
+    /// the particles that got one in forced_.
     void compute_forces() {
         using List = NeighborList<History>;
         const auto& start = list_.start();
@@ -278,6 +307,7 @@ private:
         for (std::size_t i = 0; i < n_; ++i) {
             const Vec3 xi = x_[i];
             Vec3 fi{};
+            bool touched = false;
             for (int k = start[i]; k < start[i + 1]; ++k) {
                 const int entry = partner[k];
                 const int j = List::index(entry);
@@ -298,6 +328,8 @@ private:
                     partner[k] = entry | List::kLive;
                     ++begun;
                 }
+                touched = true;
+                mark_forced(j);
                 const auto nf = model_.normal.force(overlap, h.normal.max_overlap);
                 lost += nf.dissipated;
                 stored += model_.normal.recoverable(overlap, h.normal.max_overlap);
@@ -321,7 +353,10 @@ private:
                 virial += r * nf.force;
                 max_ov = std::max(max_ov, overlap);
             }
-            f_[i] += fi;
+            if (touched) {
+                f_[i] += fi;
+                mark_forced(static_cast<int>(i));
+            }
         }
         stats_.contacts += begun;
         stats_.dissipated += lost;
@@ -419,6 +454,8 @@ private:
     std::vector<std::array<std::int32_t, 3>> s_img_, prev_img_, out_img_;
     std::vector<Vec3> out_x_, out_v_, out_w_;
     std::vector<int> id_; // internal index -> user's particle id
+    std::vector<int> forced_;               // particles with a force or torque (any order)
+    std::vector<std::uint8_t> is_forced_;   // membership flags of forced_
     double energy0_ = 0, tr0_ = 0, virial_interval_ = 0, step_max_overlap_ = 0, drift_bound_ = 0;
     Stats stats_;
 };

@@ -8,10 +8,10 @@
 // live): the force loop skips a non-touching pair without reading its history.
 // The slow twin for the tests is all_pairs_within().
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "box.hpp"
-#include "cell_list.hpp"
 #include "vec3.hpp"
 
 namespace gg::softdem {
@@ -22,34 +22,38 @@ public:
     static constexpr int index(int entry) { return entry & 0x7fffffff; }
     static constexpr bool live(int entry) { return entry < 0; }
 
-    NeighborList(double side, double cutoff, std::size_t n)
-        : box_{side}, cutoff_(cutoff), n_(n), cells_(side, n, cutoff) {
+    NeighborList(double side, double cutoff, std::size_t n) : box_{side}, cutoff_(cutoff), n_(n) {
         start_.assign(n + 1, 0);
         new_start_.assign(n + 1, 0);
     }
 
-    void build(const std::vector<Vec3>& x) {
-        cells_.clear();
-        cells_.insert_all(x);
-        const double rc2 = cutoff_ * cutoff_;
-        new_j_.clear();
-        new_hist_.clear();
+    /// Builds the list for wrapped positions x (all pairs closer than the cutoff), carrying the
+    /// history of pairs already listed. A new cutoff may be given (adaptive skin).
+    void build(const std::vector<Vec3>& x, double cutoff = 0.0) {
+        if (cutoff > 0.0) cutoff_ = cutoff;
+        find_pairs(x);
+        // Pairs (a < b) into CSR by a, each row sorted by b.
+        std::fill(new_start_.begin(), new_start_.end(), 0);
+        for (const auto& p : found_) ++new_start_[p.a + 1];
+        for (std::size_t i = 0; i < n_; ++i) new_start_[i + 1] += new_start_[i];
+        row_fill_.assign(new_start_.begin(), new_start_.end() - 1);
+        new_j_.resize(found_.size());
+        for (const auto& p : found_) new_j_[row_fill_[p.a]++] = p.b;
+        new_hist_.resize(found_.size());
         for (std::size_t i = 0; i < n_; ++i) {
-            mine_.clear();
-            cells_.for_neighbors(x[i], static_cast<int>(i), x, [&](int j, const Vec3& d) {
-                if (static_cast<std::size_t>(j) > i && norm2(d) < rc2) mine_.push_back(j);
-            });
-            std::sort(mine_.begin(), mine_.end());
+            const int r0 = new_start_[i], r1 = new_start_[i + 1];
+            for (int r = r0 + 1; r < r1; ++r) // insertion sort: rows are short
+                for (int q = r; q > r0 && new_j_[q - 1] > new_j_[q]; --q) std::swap(new_j_[q - 1], new_j_[q]);
             // Merge with the old sorted partners of i to carry the history over.
             int k = start_[i];
             const int k_end = start_[i + 1];
-            for (int j : mine_) {
+            for (int r = r0; r < r1; ++r) {
+                const int j = new_j_[r];
                 while (k < k_end && index(j_[k]) < j) ++k;
                 const bool same = k < k_end && index(j_[k]) == j;
-                new_j_.push_back(same ? j_[k] : j); // with its live bit
-                new_hist_.push_back(same ? hist_[k] : History{});
+                if (same) new_j_[r] = j_[k]; // with its live bit
+                new_hist_[r] = same ? hist_[k] : History{};
             }
-            new_start_[i + 1] = static_cast<int>(new_j_.size());
         }
         // Swap rather than reallocate: the old buffers are reused by the next build.
         std::swap(start_, new_start_);
@@ -100,13 +104,96 @@ public:
     std::vector<History>& history() { return hist_; }
     const std::vector<History>& history() const { return hist_; }
 
+    double cutoff() const { return cutoff_; }
+
 private:
+    struct Pair {
+        int a, b; // a < b
+    };
+
+    /// All pairs closer than the cutoff into found_: particles sorted into cells at least one
+    /// cutoff wide (a counting sort, positions copied in cell order), then each cell against
+    /// itself and its 13 "forward" neighbours, with the periodic shift of each neighbour cell
+    /// known in advance (no minimum image per candidate). Fewer than 3 cells per side: all pairs
+    /// with the minimum image.
+    void find_pairs(const std::vector<Vec3>& x) {
+        found_.clear();
+        const double rc2 = cutoff_ * cutoff_;
+        const double L = box_.side;
+        const int m = static_cast<int>(std::floor(L / cutoff_));
+        if (m < 3) {
+            for (std::size_t i = 0; i < n_; ++i)
+                for (std::size_t j = i + 1; j < n_; ++j)
+                    if (norm2(box_.minimum_image(x[j] - x[i])) < rc2)
+                        found_.push_back({static_cast<int>(i), static_cast<int>(j)});
+            return;
+        }
+        const double inv_w = m / L;
+        const std::size_t cells = static_cast<std::size_t>(m) * m * m;
+        cell_start_.assign(cells + 1, 0);
+        cell_of_.resize(n_);
+        for (std::size_t i = 0; i < n_; ++i) {
+            auto c = [&](double v) { return std::clamp(static_cast<int>(v * inv_w), 0, m - 1); };
+            const int cell = (c(x[i].z) * m + c(x[i].y)) * m + c(x[i].x);
+            cell_of_[i] = cell;
+            ++cell_start_[cell + 1];
+        }
+        for (std::size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
+        row_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+        sorted_id_.resize(n_);
+        sorted_x_.resize(n_);
+        for (std::size_t i = 0; i < n_; ++i) {
+            const int slot = row_fill_[cell_of_[i]]++;
+            sorted_id_[slot] = static_cast<int>(i);
+            sorted_x_[slot] = x[i];
+        }
+        auto emit = [&](int p, int q) {
+            const int a = sorted_id_[p], b = sorted_id_[q];
+            found_.push_back(a < b ? Pair{a, b} : Pair{b, a});
+        };
+        for (int cz = 0; cz < m; ++cz)
+            for (int cy = 0; cy < m; ++cy)
+                for (int cx = 0; cx < m; ++cx) {
+                    const int c = (cz * m + cy) * m + cx;
+                    const int p0 = cell_start_[c], p1 = cell_start_[c + 1];
+                    if (p0 == p1) continue;
+                    for (int p = p0; p < p1; ++p)
+                        for (int q = p + 1; q < p1; ++q)
+                            if (norm2(sorted_x_[q] - sorted_x_[p]) < rc2) emit(p, q);
+                    for (const auto& o : kForward) {
+                        int nx = cx + o[0], ny = cy + o[1], nz = cz + o[2];
+                        Vec3 shift{};
+                        auto wrap = [&](int& v, double& s) {
+                            if (v < 0) v += m, s = -L;
+                            else if (v >= m) v -= m, s = L;
+                        };
+                        wrap(nx, shift.x);
+                        wrap(ny, shift.y);
+                        wrap(nz, shift.z);
+                        const int nc = (nz * m + ny) * m + nx;
+                        const int q0 = cell_start_[nc], q1 = cell_start_[nc + 1];
+                        for (int p = p0; p < p1; ++p) {
+                            const Vec3 xp = sorted_x_[p] - shift; // the image next to cell nc
+                            for (int q = q0; q < q1; ++q)
+                                if (norm2(sorted_x_[q] - xp) < rc2) emit(p, q);
+                        }
+                    }
+                }
+    }
+
+    /// Half of the 26 neighbour offsets: each pair of adjacent cells is visited once.
+    static constexpr int kForward[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1},
+                                            {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},
+                                            {-1, 1, 1}, {0, 1, 1},  {1, 1, 1}};
+
     PeriodicBox box_;
     double cutoff_;
     std::size_t n_;
-    CellList cells_;
-    std::vector<int> start_, j_, new_start_, new_j_, mine_;
+    std::vector<int> start_, j_, new_start_, new_j_;
     std::vector<History> hist_, new_hist_;
+    std::vector<Pair> found_;
+    std::vector<int> cell_start_, cell_of_, row_fill_, sorted_id_;
+    std::vector<Vec3> sorted_x_;
     std::size_t builds_ = 0;
 };
 
