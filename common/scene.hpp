@@ -64,7 +64,8 @@ struct Scene {
         std::string match;
         double tangential_stiffness_ratio;
         std::optional<double> dt;
-        double max_overlap, skin;
+        double max_overlap;
+        std::optional<double> skin; // absent = adaptive
     } softdem;
     struct Run {
         double duration, collisions_per_particle, energy_ratio;

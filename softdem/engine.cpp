@@ -20,12 +20,7 @@ ContactModel model_of(const Scene& s) {
 }
 } // namespace
 
-namespace {
-// The minimum image needs side > 2 (1 + skin).
-double max_skin(const Scene& s) { return 0.99 * (0.5 * s.derived.box_side / s.particles.diameter - 1.0); }
-} // namespace
-
-double effective_skin(const Scene& s) { return std::min(s.softdem.skin, max_skin(s)); }
+double max_skin(const Scene& s) { return std::min(2.0, 0.99 * (0.5 * s.derived.box_side / s.particles.diameter - 1.0)); }
 
 void validate(const Scene& s) {
     const double side = s.derived.box_side / s.particles.diameter;
@@ -38,16 +33,19 @@ void validate(const Scene& s) {
 }
 
 std::string describe(const Scene& s) {
-    return fmt::format("softdem loop                   : {} (Verlet skin {:.3g} diameters)\n",
-                       s.rough() ? "walton-braun + cundall-strack, rotation" : "walton-braun, no rotation",
-                       effective_skin(s));
+    const std::string skin = s.softdem.skin ? fmt::format("Verlet skin {:.3g} diameters", std::min(*s.softdem.skin, max_skin(s)))
+                                            : std::string("adaptive Verlet skin");
+    return fmt::format("softdem loop                   : {} ({})\n",
+                       s.rough() ? "walton-braun + cundall-strack, rotation" : "walton-braun, no rotation", skin);
 }
 
 std::unique_ptr<Simulation> make_simulation(const Scene& s, ParticleState initial, Options o) {
     validate(s);
     const Units u = s.units();
     const double dt = o.dt > 0 ? o.dt : s.derived.time_step / u.time();
-    const double skin = o.skin > 0 ? std::min(o.skin, max_skin(s)) : effective_skin(s);
+    // skin <= 0: adaptive, up to the largest the box allows.
+    const double skin = o.skin > 0 ? std::min(o.skin, max_skin(s)) : s.softdem.skin ? std::min(*s.softdem.skin, max_skin(s))
+                                                                                    : -max_skin(s);
     const double max_ov = o.max_overlap > 0 ? o.max_overlap : s.softdem.max_overlap;
     const ContactModel model = model_of(s);
     const double dt_si = dt * u.time();

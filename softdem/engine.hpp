@@ -14,6 +14,7 @@ namespace gg::softdem {
 /// Counters and accumulators in reduced units.
 struct Stats {
     std::uint64_t steps = 0, contacts = 0, rebuilds = 0;
+    double skin = 0;            // of the current Verlet list (diameters)
     double dissipated = 0;      // cumulative
     double contact_energy = 0;  // recoverable elastic energy now
     double virial_total = 0;    // sum over steps of dt * sum_pairs r_ij . F_ij
@@ -22,7 +23,7 @@ struct Stats {
 
 struct Options {
     double dt = 0.0;           // reduced; 0 = from the scene
-    double skin = 0.0;         // diameters; 0 = from the scene
+    double skin = 0.0;         // diameters; 0 = from the scene (absent there: adaptive)
     double max_overlap = 0.05; // diameters
 };
 
@@ -42,8 +43,8 @@ public:
 
 std::unique_ptr<Simulation> make_simulation(const Scene& scene, ParticleState initial, Options options = {});
 
-/// The Verlet skin actually used (shrunk for boxes smaller than 2 (1 + skin) diameters).
-double effective_skin(const Scene& scene);
+/// The largest Verlet skin the box allows (the minimum image needs side > 2 (1 + skin)).
+double max_skin(const Scene& scene);
 
 void run(RunSetup& setup);
 void validate(const Scene& scene);

@@ -8,6 +8,8 @@
 // that step, so sampling never changes the trajectory and both engines sample at the same times.
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <fmt/format.h>
 #include <type_traits>
 
@@ -33,8 +35,9 @@ template <bool kFriction> class Loop final : public Simulation {
 public:
     Loop(const Scene& sc, ParticleState st, const ContactModel& model, double dt, double skin, double max_overlap,
          double tc_si, double dt_si)
-        : model_(model), dt_(dt), skin_(skin), max_overlap_(max_overlap), tc_si_(tc_si), dt_si_(dt_si),
-          n_(st.size()), box_{st.box_side}, list_(st.box_side, 1.0 + skin, st.size()) {
+        : model_(model), dt_(dt), skin_(std::abs(skin)), max_overlap_(max_overlap), tc_si_(tc_si), dt_si_(dt_si),
+          n_(st.size()), box_{st.box_side}, list_(st.box_side, 1.0 + std::abs(skin), st.size()),
+          adaptive_(skin < 0), max_skin_(std::abs(skin)) {
         (void)sc;
         x_ = std::move(st.position);
         v_ = std::move(st.velocity);
@@ -51,8 +54,10 @@ public:
         id_.resize(n_);
         for (std::size_t i = 0; i < n_; ++i) id_[i] = static_cast<int>(i);
         if (n_ >= kReorderThreshold) renumber();
-        list_.build(x_);
-        ++stats_.rebuilds;
+        double vmax2 = 0.0;
+        for (const auto& v : v_) vmax2 = std::max(vmax2, norm2(v));
+        step_drift_ = std::sqrt(vmax2) * dt_;
+        rebuild(false);
         compute_forces();
         energy0_ = kinetic() + stats_.contact_energy;
         tr0_ = translational();
@@ -159,7 +164,8 @@ public:
         w.put_vector("softdem.list.start", list_.start());
         w.put_vector("softdem.list.partners", list_.partners());
         w.put_vector("softdem.list.history", list_.history());
-        const double scalars[] = {energy0_, tr0_, virial_interval_, step_max_overlap_, drift_bound_};
+        const double scalars[] = {energy0_, tr0_, virial_interval_, step_max_overlap_, drift_bound_,
+                                  skin_, step_drift_, pair_density_};
         w.put("softdem.scalars", scalars);
         w.put("softdem.stats", stats_);
     }
@@ -176,8 +182,10 @@ public:
         auto partners = r.get_vector<int>("softdem.list.partners");
         auto history = r.get_vector<History>("softdem.list.history", partners.size());
         list_.restore(std::move(start), std::move(partners), std::move(history));
-        const auto s = r.get<std::array<double, 5>>("softdem.scalars");
+        const auto s = r.get<std::array<double, 8>>("softdem.scalars");
         energy0_ = s[0], tr0_ = s[1], virial_interval_ = s[2], step_max_overlap_ = s[3], drift_bound_ = s[4];
+        skin_ = s[5], step_drift_ = s[6], pair_density_ = s[7];
+        list_.set_cutoff(1.0 + skin_);
         stats_ = r.get<Stats>("softdem.stats");
         find_forced();
     }
@@ -206,12 +214,7 @@ private:
     template <class Stop> void advance(std::uint64_t k, Stop&& stop) {
         for (std::uint64_t s = 0;;) {
             kick_drift(s > 0);
-            if (drift_bound_ > 0.5 * skin_) {
-                if (n_ >= kReorderThreshold && stats_.rebuilds % kReorderEvery == 0) renumber();
-                list_.build(x_);
-                ++stats_.rebuilds;
-                drift_bound_ = 0.0;
-            }
+            if (drift_bound_ > 0.5 * skin_) rebuild(n_ >= kReorderThreshold && stats_.rebuilds % kReorderEvery == 0);
             compute_forces();
             ++stats_.steps;
             if (step_max_overlap_ > max_overlap_) {
@@ -266,7 +269,44 @@ private:
         }
         // No particle has moved further than the sum over steps of the largest speed times dt:
         // rebuild before that bound exceeds half the skin.
-        drift_bound_ += std::sqrt(vmax2) * dt_;
+        step_drift_ = std::sqrt(vmax2) * dt_;
+        drift_bound_ += step_drift_;
+    }
+
+    /// A new Verlet list (with a new skin if adaptive), renumbering first if asked.
+    void rebuild(bool reorder) {
+        if (adaptive_) skin_ = choose_skin();
+        if (reorder) renumber();
+        list_.build(x_, 1.0 + skin_);
+        ++stats_.rebuilds;
+        stats_.skin = skin_;
+        drift_bound_ = 0.0;
+        // Pairs per particle in the shell between contact and the cutoff, per unit of
+        // (cutoff^3 - 1): what a skin of another width would list.
+        const double shell = std::pow(1.0 + skin_, 3) - 1.0;
+        pair_density_ = static_cast<double>(list_.pairs() - list_.touching()) / (static_cast<double>(n_) * shell);
+    }
+
+    /// The adaptive skin: the s that minimises the cost per particle-step
+    ///   C(s) = rho ((1 + s)^3 - 1) + B(s) (2 u / s),
+    /// in units of one pair check: the list pairs beyond contact (rho from the last list, at least
+    /// the ideal-gas value n 2 pi / 3) plus the build cost B(s) = kBuildFixed + 13.5 n (1 + s)^3
+    /// (the candidates of 13.5 cells one cutoff wide) spread over the s / (2 u) steps until the
+    /// next rebuild, u being this step's largest displacement. Any skin gives the same trajectory
+    /// (the list holds every pair that can touch), so this only sets the speed. The constants are
+    /// from profiles on one machine (docs/engines.md); a poor guess costs speed, never accuracy.
+    double choose_skin() const {
+        const double L = box_.side;
+        const double density = static_cast<double>(n_) / (L * L * L);
+        const double rho = std::max(pair_density_, density * 2.0 * std::numbers::pi / 3.0);
+        double best = max_skin_, best_cost = std::numeric_limits<double>::infinity();
+        for (double s = std::min(kMinSkin, max_skin_);; s = std::min(s * 1.05, max_skin_)) {
+            const double c3 = std::pow(1.0 + s, 3);
+            const double cost = rho * (c3 - 1.0) + (kBuildFixed + 13.5 * density * c3) * 2.0 * step_drift_ / s;
+            if (cost < best_cost) best_cost = cost, best = s;
+            if (s >= max_skin_) break;
+        }
+        return best;
     }
 
     void finish_kick() {
@@ -441,6 +481,7 @@ private:
         virial_interval_ = 0.0;
     }
 
+    static constexpr double kMinSkin = 0.01, kBuildFixed = 20.0; // see choose_skin()
     static constexpr std::size_t kReorderThreshold = 20000; // below, everything is in cache
     static constexpr std::uint64_t kReorderEvery = 10;       // every 10th list rebuild
     ContactModel model_;
@@ -456,7 +497,10 @@ private:
     std::vector<int> id_; // internal index -> user's particle id
     std::vector<int> forced_;               // particles with a force or torque (any order)
     std::vector<std::uint8_t> is_forced_;   // membership flags of forced_
+    bool adaptive_;
+    double max_skin_;
     double energy0_ = 0, tr0_ = 0, virial_interval_ = 0, step_max_overlap_ = 0, drift_bound_ = 0;
+    double step_drift_ = 0, pair_density_ = 0;
     Stats stats_;
 };
 

@@ -105,6 +105,9 @@ public:
     const std::vector<History>& history() const { return hist_; }
 
     double cutoff() const { return cutoff_; }
+    void set_cutoff(double c) { cutoff_ = c; }
+    /// Pairs of the last build closer than 1 (one diameter: in contact).
+    std::size_t touching() const { return touching_; }
 
 private:
     struct Pair {
@@ -118,14 +121,17 @@ private:
     /// with the minimum image.
     void find_pairs(const std::vector<Vec3>& x) {
         found_.clear();
+        touching_ = 0;
         const double rc2 = cutoff_ * cutoff_;
         const double L = box_.side;
         const int m = static_cast<int>(std::floor(L / cutoff_));
         if (m < 3) {
             for (std::size_t i = 0; i < n_; ++i)
                 for (std::size_t j = i + 1; j < n_; ++j)
-                    if (norm2(box_.minimum_image(x[j] - x[i])) < rc2)
+                    if (const double r2 = norm2(box_.minimum_image(x[j] - x[i])); r2 < rc2) {
                         found_.push_back({static_cast<int>(i), static_cast<int>(j)});
+                        if (r2 < 1.0) ++touching_;
+                    }
             return;
         }
         const double inv_w = m / L;
@@ -147,9 +153,10 @@ private:
             sorted_id_[slot] = static_cast<int>(i);
             sorted_x_[slot] = x[i];
         }
-        auto emit = [&](int p, int q) {
+        auto emit = [&](int p, int q, double r2) {
             const int a = sorted_id_[p], b = sorted_id_[q];
             found_.push_back(a < b ? Pair{a, b} : Pair{b, a});
+            if (r2 < 1.0) ++touching_;
         };
         for (int cz = 0; cz < m; ++cz)
             for (int cy = 0; cy < m; ++cy)
@@ -159,7 +166,7 @@ private:
                     if (p0 == p1) continue;
                     for (int p = p0; p < p1; ++p)
                         for (int q = p + 1; q < p1; ++q)
-                            if (norm2(sorted_x_[q] - sorted_x_[p]) < rc2) emit(p, q);
+                            if (const double r2 = norm2(sorted_x_[q] - sorted_x_[p]); r2 < rc2) emit(p, q, r2);
                     for (const auto& o : kForward) {
                         int nx = cx + o[0], ny = cy + o[1], nz = cz + o[2];
                         Vec3 shift{};
@@ -175,7 +182,7 @@ private:
                         for (int p = p0; p < p1; ++p) {
                             const Vec3 xp = sorted_x_[p] - shift; // the image next to cell nc
                             for (int q = q0; q < q1; ++q)
-                                if (norm2(sorted_x_[q] - xp) < rc2) emit(p, q);
+                                if (const double r2 = norm2(sorted_x_[q] - xp); r2 < rc2) emit(p, q, r2);
                         }
                     }
                 }
@@ -194,7 +201,7 @@ private:
     std::vector<Pair> found_;
     std::vector<int> cell_start_, cell_of_, row_fill_, sorted_id_;
     std::vector<Vec3> sorted_x_;
-    std::size_t builds_ = 0;
+    std::size_t builds_ = 0, touching_ = 0;
 };
 
 /// All pairs i < j within the cutoff, by brute force (the twin of NeighborList::build).

@@ -13,10 +13,7 @@ namespace {
 
 using gg::test::cpu_seconds;
 
-void BM_Softdem(benchmark::State& state) {
-    const long n = state.range(0);
-    const double phi = static_cast<double>(state.range(1)) / 100.0;
-    const double mu = static_cast<double>(state.range(2)) / 100.0;
+void run_case(benchmark::State& state, long n, double phi, double mu, double skin) {
     auto sc = gg::test::scene("[particles]\ncount = " + std::to_string(n) + "\n[box]\nsolid_fraction = " +
                               std::to_string(phi) + "\n[contact]\nrestitution = 0.85\nfriction = " +
                               std::to_string(mu) + "\n[softdem]\ndt = 4e-7\n[initial]\nmelt_sweeps = 20\n");
@@ -26,7 +23,9 @@ void BM_Softdem(benchmark::State& state) {
     double work = 0, cpu = 0;
     for (auto _ : state) {
         state.PauseTiming();
-        auto sim = gg::softdem::make_simulation(sc, init);
+        gg::softdem::Options o;
+        o.skin = skin; // 0: the scene's (adaptive)
+        auto sim = gg::softdem::make_simulation(sc, init, o);
         sim->advance_steps(100);
         state.ResumeTiming();
         const double c0 = cpu_seconds();
@@ -36,8 +35,20 @@ void BM_Softdem(benchmark::State& state) {
         state.counters["contacts_per_particle"] = 2.0 * static_cast<double>(sim->stats().contacts) / n;
         state.counters["steps_per_rebuild"] =
             static_cast<double>(sim->stats().steps) / static_cast<double>(sim->stats().rebuilds);
+        state.counters["final_skin"] = sim->stats().skin;
     }
     state.counters["particle_steps_per_cpu_s"] = work / cpu;
+}
+
+void BM_Softdem(benchmark::State& state) {
+    run_case(state, state.range(0), static_cast<double>(state.range(1)) / 100.0,
+             static_cast<double>(state.range(2)) / 100.0, 0.0);
+}
+
+/// The adaptive skin (skin% = 0) against fixed ones, mu = 0.1.
+void BM_SoftdemSkin(benchmark::State& state) {
+    run_case(state, state.range(0), static_cast<double>(state.range(1)) / 100.0, 0.1,
+             static_cast<double>(state.range(2)) / 100.0);
 }
 
 void cases(benchmark::internal::Benchmark* b) {
@@ -49,5 +60,11 @@ void cases(benchmark::internal::Benchmark* b) {
 
 } // namespace
 
+void skins(benchmark::internal::Benchmark* b) {
+    for (long n : {1000L, 32000L})
+        for (long skin : {0L, 2L, 5L, 10L, 20L}) b->Args({n, n == 1000 ? 40 : 20, skin});
+}
+
+BENCHMARK(BM_SoftdemSkin)->Apply(skins)->ArgNames({"N", "phi%", "skin%"})->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Softdem)->Apply(cases)->ArgNames({"N", "phi%", "mu%"})->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
