@@ -339,72 +339,73 @@ private:
     /// the particles that got one in forced_.
     void compute_forces() {
         using List = NeighborList<History>;
-        const auto& start = list_.start();
+        const auto& owner = list_.owners();
         auto& partner = list_.partners();
-        auto& hist = list_.history();
-        double stored = 0.0, virial = 0.0, max_ov = 0.0, lost = 0.0;
-        std::uint64_t begun = 0;
-        for (std::size_t i = 0; i < n_; ++i) {
-            const Vec3 xi = x_[i];
-            Vec3 fi{};
-            bool touched = false;
-            for (int k = start[i]; k < start[i + 1]; ++k) {
-                const int entry = partner[k];
-                const int j = List::index(entry);
-                const Vec3 d = box_.minimum_image(x_[j] - xi);
-                const double r2 = norm2(d);
-                if (r2 >= 1.0) {
-                    if (List::live(entry)) { // the contact has ended: forget its history
-                        partner[k] = j;
-                        hist[k] = History{};
-                    }
-                    continue;
-                }
-                History& h = hist[k];
-                const double r = std::sqrt(r2);
-                const double overlap = 1.0 - r;
-                const Vec3 n = d * (-1.0 / r); // from j to i
-                if (!List::live(entry)) {
-                    partner[k] = entry | List::kLive;
-                    ++begun;
-                }
-                touched = true;
-                mark_forced(j);
-                const auto nf = model_.normal.force(overlap, h.normal.max_overlap);
-                lost += nf.dissipated;
-                stored += model_.normal.recoverable(overlap, h.normal.max_overlap);
-                Vec3 force = n * nf.force;
-                if constexpr (kFriction) {
-                    // Lever arm r/2 (the contact point halfway between the centres) makes the
-                    // torques conserve angular momentum exactly, overlap or not.
-                    const double arm = 0.5 * r;
-                    const Vec3 gc = v_[i] - v_[j] - cross((w_[i] + w_[j]) * arm, n);
-                    const Vec3 gt = gc - n * dot(gc, n);
-                    const auto tf = model_.tangential.force(h.tangential.xi, n, gt, nf.force, dt_);
-                    lost += tf.dissipated;
-                    stored += model_.tangential.energy(h.tangential.xi);
-                    force += tf.force;
-                    const Vec3 tq = cross(n * -arm, tf.force);
-                    torque_[i] += tq;
-                    torque_[j] += tq;
-                }
-                fi += force;
-                f_[j] -= force;
-                virial += r * nf.force;
-                max_ov = std::max(max_ov, overlap);
-            }
-            if (touched) {
-                f_[i] += fi;
-                mark_forced(static_cast<int>(i));
+        Sums sums;
+        // Pair by pair (most list entries are not in contact, and most particles have no list
+        // entry at all once the skin is small, so a loop over rows would cost more).
+        for (std::size_t k = 0, end = partner.size(); k < end; ++k) {
+            const int entry = partner[k];
+            const int j = List::index(entry);
+            const int i = owner[k];
+            const Vec3 d = box_.minimum_image(x_[j] - x_[i]);
+            const double r2 = norm2(d);
+            if (r2 < 1.0) contact(k, i, j, d, r2, sums);
+            else if (List::live(entry)) { // the contact has ended: forget its history
+                partner[k] = j;
+                list_.history()[k] = History{};
             }
         }
-        stats_.contacts += begun;
-        stats_.dissipated += lost;
-        stats_.contact_energy = stored;
-        stats_.virial_total += virial * dt_;
-        virial_interval_ += virial * dt_;
-        step_max_overlap_ = max_ov;
-        stats_.max_overlap = std::max(stats_.max_overlap, max_ov);
+        stats_.contacts += sums.begun;
+        stats_.dissipated += sums.lost;
+        stats_.contact_energy = sums.stored;
+        stats_.virial_total += sums.virial * dt_;
+        virial_interval_ += sums.virial * dt_;
+        step_max_overlap_ = sums.max_overlap;
+        stats_.max_overlap = std::max(stats_.max_overlap, sums.max_overlap);
+    }
+
+    struct Sums {
+        double stored = 0.0, virial = 0.0, max_overlap = 0.0, lost = 0.0;
+        std::uint64_t begun = 0;
+    };
+
+    /// Forces and torques of one pair in contact (list entry k, i < j, d = r_j - r_i).
+    void contact(std::size_t k, int i, int j, const Vec3& d, double r2, Sums& sums) {
+        using List = NeighborList<History>;
+        auto& partner = list_.partners();
+        History& h = list_.history()[k];
+        const double r = std::sqrt(r2);
+        const double overlap = 1.0 - r;
+        const Vec3 n = d * (-1.0 / r); // from j to i
+        if (!List::live(partner[k])) {
+            partner[k] |= List::kLive;
+            ++sums.begun;
+        }
+        mark_forced(i);
+        mark_forced(j);
+        const auto nf = model_.normal.force(overlap, h.normal.max_overlap);
+        sums.lost += nf.dissipated;
+        sums.stored += model_.normal.recoverable(overlap, h.normal.max_overlap);
+        Vec3 force = n * nf.force;
+        if constexpr (kFriction) {
+            // Lever arm r/2 (the contact point halfway between the centres) makes the
+            // torques conserve angular momentum exactly, overlap or not.
+            const double arm = 0.5 * r;
+            const Vec3 gc = v_[i] - v_[j] - cross((w_[i] + w_[j]) * arm, n);
+            const Vec3 gt = gc - n * dot(gc, n);
+            const auto tf = model_.tangential.force(h.tangential.xi, n, gt, nf.force, dt_);
+            sums.lost += tf.dissipated;
+            sums.stored += model_.tangential.energy(h.tangential.xi);
+            force += tf.force;
+            const Vec3 tq = cross(n * -arm, tf.force);
+            torque_[i] += tq;
+            torque_[j] += tq;
+        }
+        f_[i] += force;
+        f_[j] -= force;
+        sums.virial += r * nf.force;
+        sums.max_overlap = std::max(sums.max_overlap, overlap);
     }
 
     [[noreturn]] void fail_overlap() const {

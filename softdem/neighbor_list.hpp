@@ -59,6 +59,7 @@ public:
         std::swap(start_, new_start_);
         std::swap(j_, new_j_);
         std::swap(hist_, new_hist_);
+        fill_owners();
         ++builds_;
     }
 
@@ -86,6 +87,7 @@ public:
             hist_.push_back(e.h);
         }
         for (std::size_t i = 0; i < n_; ++i) start_[i + 1] += start_[i];
+        fill_owners();
     }
 
     /// Replaces the list and its history (a resumed run).
@@ -93,12 +95,15 @@ public:
         start_ = std::move(start);
         j_ = std::move(partners);
         hist_ = std::move(history);
+        fill_owners();
     }
     std::size_t pairs() const { return j_.size(); }
     /// The partner of list entry k (without the live bit).
     int partner(std::size_t k) const { return index(j_[k]); }
     std::size_t builds() const { return builds_; }
     const std::vector<int>& start() const { return start_; }
+    /// The first particle (the row) of each list entry.
+    const std::vector<int>& owners() const { return owner_; }
     const std::vector<int>& partners() const { return j_; } // with live bits
     std::vector<int>& partners() { return j_; }
     std::vector<History>& history() { return hist_; }
@@ -110,6 +115,12 @@ public:
     std::size_t touching() const { return touching_; }
 
 private:
+    void fill_owners() {
+        owner_.resize(j_.size());
+        for (std::size_t i = 0; i < n_; ++i)
+            std::fill(owner_.begin() + start_[i], owner_.begin() + start_[i + 1], static_cast<int>(i));
+    }
+
     struct Pair {
         int a, b; // a < b
     };
@@ -196,7 +207,7 @@ private:
     PeriodicBox box_;
     double cutoff_;
     std::size_t n_;
-    std::vector<int> start_, j_, new_start_, new_j_;
+    std::vector<int> start_, j_, new_start_, new_j_, owner_;
     std::vector<History> hist_, new_hist_;
     std::vector<Pair> found_;
     std::vector<int> cell_start_, cell_of_, row_fill_, sorted_id_;
