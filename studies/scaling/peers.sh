@@ -16,7 +16,7 @@ py=/usr/bin/python3
 k1=$("$build/edmd/edmd" check "$scene" | sed -n 's/^Walton-Braun K1 = \([0-9.e+-]*\) N\/m.*/\1/p')
 gamma=$($py -c "import math; e=0.85; z=-math.log(e)/math.sqrt(math.pi**2+math.log(e)**2); print(2*z*math.sqrt($k1/(1.308e-6/2)))")
 
-echo "| N | phi | mu | steps | softdem | LAMMPS | LIGGGHTS | softdem/LAMMPS | softdem/LIGGGHTS |"
+echo "| N | phi | mu | steps | softdem | LAMMPS (best skin, d) | LIGGGHTS (best skin, d) | softdem/LAMMPS | softdem/LIGGGHTS |"
 echo "|---|---|---|---|---|---|---|---|---|"
 # CASES="N PHI MU;N PHI MU;..." overrides the list.
 IFS=';' read -ra cases <<< "${CASES:-1000 0.05 0.1;1000 0.1 0.1;1000 0.2 0.1;1000 0.4 0.1;1000 0.1 0;32000 0.2 0.1;256000 0.2 0.1}"
@@ -33,7 +33,10 @@ for case in "${cases[@]}"; do
   "$build/softdem/softdem" run "$scene" "${sets[@]}" --set run.duration=$duration --output "$work/dem.h5" \
       --summary "$work/dem.json" --quiet
   ours=$($py -c "import json; s=json.load(open('$work/dem.json')); print(s['steps'] * $n / s['wall_seconds'])")
-  skin=0.0002
+  # The peers' Verlet skins (m) are fixed for a run: each is run with every skin in PEER_SKINS
+  # (0.2, 0.05 and 0.02 diameters by default) and its best rate is reported, with that skin.
+  lmp_rate=0; lmp_skin=NA; lig_rate=NA; lig_skin=NA
+  for skin in ${PEER_SKINS:-0.0002 0.00005 0.00002}; do
   cat > "$work/in.lammps" <<IN
 units si
 atom_style sphere
@@ -50,10 +53,10 @@ timestep 4e-7
 thermo $steps
 run $steps
 IN
-  lmp_rate=$( (cd "$work" && lmp -in in.lammps -log log.lmp -screen none >/dev/null 2>&1; \
+  rate=$( (cd "$work" && lmp -in in.lammps -log log.lmp -screen none >/dev/null 2>&1; \
       sed -n 's/^Loop time of \([0-9.e+-]*\) on 1 procs for \([0-9]*\) steps with \([0-9]*\) atoms.*/\1 \2 \3/p' log.lmp) \
       | awk '{print $2 * $3 / $1}')
-  lig_rate=NA
+  if [ -n "$rate" ] && $py -c "import sys; sys.exit(0 if $rate > $lmp_rate else 1)"; then lmp_rate=$rate; lmp_skin=$skin; fi
   if command -v liggghts >/dev/null; then
     cat > "$work/in.liggghts" <<IN
 atom_style granular
@@ -77,16 +80,22 @@ timestep 4e-7
 thermo $steps
 run $steps
 IN
-    lig_rate=$( (cd "$work" && liggghts -in in.liggghts -log log.lig -screen none >/dev/null 2>&1; \
+    rate=$( (cd "$work" && liggghts -in in.liggghts -log log.lig -screen none >/dev/null 2>&1; \
         sed -n 's/^Loop time of \([0-9.e+-]*\) on 1 procs for \([0-9]*\) steps with \([0-9]*\) atoms.*/\1 \2 \3/p' log.lig) \
         | awk '{print $2 * $3 / $1}')
+    if [ -n "$rate" ] && { [ "$lig_rate" = NA ] || $py -c "import sys; sys.exit(0 if $rate > $lig_rate else 1)"; }; then
+      lig_rate=$rate; lig_skin=$skin
+    fi
   fi
-  $py - "$n" "$phi" "$mu" "$steps" "$ours" "$lmp_rate" "${lig_rate:-NA}" <<'PY'
+  done
+  $py - "$n" "$phi" "$mu" "$steps" "$ours" "$lmp_rate" "$lig_rate" "$lmp_skin" "$lig_skin" <<'PY'
 import sys
-n, phi, mu, steps, ours, lmp, lig = sys.argv[1:]
-f = lambda x: f"{float(x):.3g}" if x not in ("", "NA") else "n/a"
-r = lambda a, b: f"{float(a) / float(b):.2f}" if b not in ("", "NA") else "n/a"
-print(f"| {n} | {phi} | {mu} | {steps} | {f(ours)} | {f(lmp)} | {f(lig)} | {r(ours, lmp)} | {r(ours, lig)} |")
+n, phi, mu, steps, ours, lmp, lig, lmp_skin, lig_skin = sys.argv[1:]
+f = lambda x: f"{float(x):.3g}" if x not in ("", "NA", "0") else "n/a"
+r = lambda a, b: f"{float(a) / float(b):.2f}" if b not in ("", "NA", "0") else "n/a"
+d = lambda s: f"{float(s) / 1e-3:g}" if s != "NA" else "n/a"  # skin in diameters (d = 1 mm)
+print(f"| {n} | {phi} | {mu} | {steps} | {f(ours)} | {f(lmp)} ({d(lmp_skin)}) | {f(lig)} ({d(lig_skin)}) "
+      f"| {r(ours, lmp)} | {r(ours, lig)} |")
 PY
 done
 rm -rf "$work"
