@@ -135,14 +135,29 @@ TEST(SoftdemBinary, ObliqueStickingAndSliding) {
 }
 
 TEST(SoftdemNeighborList, MatchesBruteForce) {
-    const auto sc = test::gas(500, 0.3, 0.9);
-    const auto st = make_initial_state(sc);
-    softdem::NeighborList<int> list(st.box_side, 1.3, st.size());
-    list.build(st.position);
-    std::vector<std::pair<int, int>> pairs;
-    for (std::size_t i = 0; i < st.size(); ++i)
-        for (int k = list.start()[i]; k < list.start()[i + 1]; ++k) pairs.emplace_back(static_cast<int>(i), list.partner(k));
-    EXPECT_EQ(pairs, softdem::all_pairs_within(st.position, st.box_side, 1.3));
+    // Many cells per side, exactly 3 (each neighbour cell reached once through the periodic
+    // boundary), and fewer than 3 (all pairs with the minimum image); then a rebuild with
+    // another cutoff on the same object.
+    struct Case {
+        long n;
+        double cutoff;
+    };
+    for (const Case c : {Case{500, 1.3}, Case{60, 1.3}, Case{60, 2.0}}) {
+        const auto sc = test::gas(c.n, 0.3, 0.9);
+        const auto st = make_initial_state(sc);
+        softdem::NeighborList<int> list(st.box_side, c.cutoff, st.size());
+        for (const double cutoff : {c.cutoff, 1.05}) {
+            list.build(st.position, cutoff);
+            std::vector<std::pair<int, int>> pairs;
+            for (std::size_t i = 0; i < st.size(); ++i)
+                for (int k = list.start()[i]; k < list.start()[i + 1]; ++k) {
+                    pairs.emplace_back(static_cast<int>(i), list.partner(k));
+                    ASSERT_EQ(list.owners()[k], static_cast<int>(i));
+                }
+            EXPECT_EQ(pairs, softdem::all_pairs_within(st.position, st.box_side, cutoff))
+                << "N " << c.n << " cutoff " << cutoff << " side " << st.box_side;
+        }
+    }
 }
 
 TEST(SoftdemNeighborList, SkinDoesNotChangeTheTrajectory) {
@@ -163,6 +178,31 @@ TEST(SoftdemNeighborList, SkinDoesNotChangeTheTrajectory) {
     for (std::size_t i = 0; i < x.size(); ++i)
         for (int d = 0; d < 3; ++d) {
             ASSERT_EQ(x.position[i][d], y.position[i][d]);
+            ASSERT_EQ(x.angular_velocity[i][d], y.angular_velocity[i][d]);
+        }
+}
+
+TEST(SoftdemNeighborList, AdaptiveSkinKeepsTheTrajectoryAndShrinksAsTheGasCools) {
+    // The adaptive skin (the default) changes at every rebuild; the trajectory must still equal
+    // that of a fixed skin bit for bit, and the skin must shrink as the gas slows down (the
+    // cost model trades list pairs against rebuilds, which get rarer as speeds fall).
+    const auto sc = test::gas(300, 0.3, 0.7, 0.3);
+    const auto init = make_initial_state(sc);
+    softdem::Options fixed;
+    fixed.skin = 0.3;
+    auto sa = softdem::make_simulation(sc, init), sb = softdem::make_simulation(sc, init, fixed);
+    sa->advance_steps(2000);
+    const double hot_skin = sa->stats().skin;
+    sa->advance_steps(18000);
+    sb->advance_steps(20000);
+    EXPECT_GT(sa->stats().contacts, 300u);
+    EXPECT_LT(sa->stats().skin, 0.7 * hot_skin) << "hot " << hot_skin;
+    EXPECT_NE(sa->stats().rebuilds, sb->stats().rebuilds);
+    const auto x = sa->state(), y = sb->state();
+    for (std::size_t i = 0; i < x.size(); ++i)
+        for (int d = 0; d < 3; ++d) {
+            ASSERT_EQ(x.position[i][d], y.position[i][d]);
+            ASSERT_EQ(x.velocity[i][d], y.velocity[i][d]);
             ASSERT_EQ(x.angular_velocity[i][d], y.angular_velocity[i][d]);
         }
 }
