@@ -23,7 +23,7 @@
 #include "contact_time.hpp"
 #include "engine.hpp"
 #include "error.hpp"
-#include "event_queue.hpp"
+#include "calendar_queue.hpp"
 #include "io/checkpoint.hpp"
 #include "renumbering.hpp"
 
@@ -201,8 +201,8 @@ public:
         stats_ = r.get<Stats>("edmd.stats");
         window_start_ = r.get<std::uint64_t>("edmd.window_start");
         window_counts_ = r.get_vector<std::uint64_t>("edmd.window_counts", n_);
-        // The heap's layout may differ, but its pop order is fixed by the (time, id) order.
-        queue_.reset(n_);
+        // The queue's layout may differ, but its pop order is fixed by the (time, id) order.
+        queue_.reset(n_, now_);
         for (std::size_t i = 0; i < n_; ++i) schedule(static_cast<int>(i));
     }
 
@@ -498,6 +498,7 @@ private:
         energy_ = translational_energy();
         energy_ref_ = energy_;
         update_tc_clock();
+        queue_.reset(n_, 0.0); // the internal clock restarts
         for (std::size_t i = 0; i < n_; ++i) predict_full(static_cast<int>(i));
         ++stats_.rescalings;
         window_start_ = stats_.collisions;
@@ -591,7 +592,7 @@ private:
     double cw_ = 1.0;
     std::vector<int> cell_, head_, next_, prev_;
     std::vector<Pending> ev_;
-    EventQueue queue_;
+    CalendarQueue queue_;
     double now_ = 0.0, t_off_ = 0.0, lambda_ = 1.0, inv_lambda_ = 1.0;
     double energy_ = 0.0, energy0_ = 0.0, energy_ref_ = 0.0;
     double tc_phys_ = 0.0, tc_int_ = 0.0;

@@ -2,10 +2,9 @@
 // Priority queue of the next event time of every particle: an indexed 4-ary min-heap with one
 // entry per particle (its earliest event) and decrease/increase-key in place. Ties are broken
 // by particle index, so the event order is deterministic. The slow twin used by the tests is
-// ReferenceEventQueue (reference_event_queue.hpp).
-//
-// Measured against Boost.Heap's mutable d_ary_heap (which keeps values in a std::list) in
-// tests/bench/bench_queue.cpp: see docs/benchmarks.md.
+// ReferenceEventQueue (reference_event_queue.hpp). The engine uses CalendarQueue
+// (calendar_queue.hpp), which keeps only the current time block in such a heap; this one is
+// the baseline it is measured against (bench_edmd, BM_Queue).
 #include <algorithm>
 #include <limits>
 #include <vector>

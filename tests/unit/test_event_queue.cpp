@@ -1,19 +1,23 @@
-// The indexed 4-ary heap against its slow twin on random update sequences.
+// The indexed 4-ary heap and the calendar queue against their slow twin on random update
+// sequences.
 #include <gtest/gtest.h>
 
+#include "calendar_queue.hpp"
 #include "event_queue.hpp"
 #include "reference_event_queue.hpp"
 #include "rng.hpp"
 
-TEST(EventQueue, MatchesReferenceOnRandomUpdates) {
+template <class Queue> void match_reference() {
     for (std::size_t n : {1u, 2u, 5u, 64u, 1000u}) {
-        gg::edmd::EventQueue q(n);
+        Queue q(n);
         gg::edmd::ReferenceEventQueue ref(n);
         gg::Rng rng(n);
         double now = 0;
         for (int step = 0; step < 20000; ++step) {
-            ASSERT_EQ(q.top(), ref.top());
             ASSERT_EQ(q.top_time(), ref.top_time());
+            if (std::isfinite(ref.top_time())) {
+                ASSERT_EQ(q.top(), ref.top()) << "n " << n << " step " << step;
+            }
             // EDMD-like: pop the minimum, reschedule it and two random others; ties happen.
             const int i = q.top();
             now = std::isfinite(q.top_time()) ? q.top_time() : now;
@@ -27,6 +31,40 @@ TEST(EventQueue, MatchesReferenceOnRandomUpdates) {
                 q.update(j, tj);
                 ref.update(j, tj);
             }
+        }
+    }
+}
+
+TEST(EventQueue, MatchesReferenceOnRandomUpdates) { match_reference<gg::edmd::EventQueue>(); }
+TEST(CalendarQueue, MatchesReferenceOnRandomUpdates) { match_reference<gg::edmd::CalendarQueue>(); }
+
+TEST(CalendarQueue, SurvivesGapsRewindsAndFarFuture) {
+    // Events far beyond the ring (the overflow list), a long gap with nothing in the ring (the
+    // jump), huge times (the rebase), a reset to a new origin as at an engine rescaling, and a
+    // block width far from the event rate (the retuning): the order must stay exact.
+    const std::size_t n = 300;
+    gg::edmd::CalendarQueue q(n);
+    gg::edmd::ReferenceEventQueue ref(n);
+    gg::Rng rng(11);
+    double now = 0;
+    auto both = [&](int i, double t) {
+        q.update(i, t);
+        ref.update(i, t);
+    };
+    for (int phase = 0; phase < 4; ++phase) {
+        const double spread = phase == 0 ? 1e-6 : phase == 1 ? 1.0 : phase == 2 ? 1e6 : 1e30;
+        for (std::size_t i = 0; i < n; ++i) both(static_cast<int>(i), now + spread * rng.uniform());
+        for (int step = 0; step < 20000; ++step) {
+            ASSERT_EQ(q.top_time(), ref.top_time()) << "phase " << phase << " step " << step;
+            ASSERT_EQ(q.top(), ref.top());
+            now = ref.top_time();
+            const double gap = rng.uniform() < 0.001 ? 1e4 * spread : spread;
+            both(ref.top(), now + gap * rng.uniform());
+        }
+        if (phase == 1) {
+            q.reset(n, 0.0);
+            ref.reset(n);
+            now = 0;
         }
     }
 }
