@@ -58,6 +58,7 @@ public:
         next_.assign(n_, -1);
         prev_.assign(n_, -1);
         cell_.assign(n_, 0);
+        cc_.assign(n_, {0, 0, 0});
         energy_ = translational_energy();
         energy0_ = energy_;
         energy_ref_ = energy_;
@@ -190,6 +191,7 @@ public:
         id_ = r.get_vector<int>("edmd.id", n_);
         image_ = r.get_vector<std::array<std::int32_t, 3>>("edmd.image", n_);
         cell_ = r.get_vector<int>("edmd.cell", n_);
+        for (std::size_t i = 0; i < n_; ++i) coords(cell_[i], cc_[i].data());
         head_ = r.get_vector<int>("edmd.head", head_.size());
         next_ = r.get_vector<int>("edmd.next", n_);
         prev_ = r.get_vector<int>("edmd.prev", n_);
@@ -231,8 +233,11 @@ private:
     }
 
     // ----------------------------------------------------------------------- cell bookkeeping
-    void insert(int i, int c) {
+    /// Puts i into the cell with coordinates (x, y, z) (kept per particle: no divisions later).
+    void insert(int i, int x, int y, int z) {
+        const int c = (z * nc_ + y) * nc_ + x;
         cell_[i] = c;
+        cc_[i] = {x, y, z};
         prev_[i] = -1;
         next_[i] = head_[c];
         if (head_[c] >= 0) prev_[head_[c]] = i;
@@ -283,8 +288,7 @@ private:
     }
     /// Scans the cells at offsets (ox, oy, oz) with each o in its [lo, hi] range.
     void scan_block(int i, const Vec3& ri, const int lo[3], const int hi[3], Pending& p) const {
-        int cc[3];
-        coords(cell_[i], cc);
+        const auto& cc = cc_[i];
         for (int dz = lo[2]; dz <= hi[2]; ++dz) {
             Vec3 s;
             const int z = wrap_cell(cc[2] + dz, s.z);
@@ -311,8 +315,7 @@ private:
     }
     /// All three face times (after a velocity change).
     void predict_crossing(int i, Pending& p) const {
-        int cc[3];
-        coords(cell_[i], cc);
+        const auto& cc = cc_[i];
         for (int d = 0; d < 3; ++d) face(i, d, cc[d], p);
         pick_crossing(p);
     }
@@ -412,8 +415,7 @@ private:
             predict_full(i);
             return;
         }
-        int cc[3];
-        coords(cell_[i], cc);
+        auto cc = cc_[i];
         int c = cc[d] + dir;
         if (c < 0) {
             c = nc_ - 1;
@@ -428,7 +430,7 @@ private:
         }
         cc[d] = c;
         remove(i);
-        insert(i, (cc[2] * nc_ + cc[1]) * nc_ + cc[0]);
+        insert(i, cc[0], cc[1], cc[2]);
         if (p.partner >= 0 && count_[p.partner] != p.partner_count) {
             predict_full(i);
             return;
@@ -454,9 +456,13 @@ private:
         }
     }
 
-    int cell_of(const Vec3& r) const {
+    std::array<int, 3> cell_coords(const Vec3& r) const {
         auto c = [&](double x) { return std::clamp(static_cast<int>(x / cw_), 0, nc_ - 1); };
-        return (c(r.z) * nc_ + c(r.y)) * nc_ + c(r.x);
+        return {c(r.x), c(r.y), c(r.z)};
+    }
+    int cell_of(const Vec3& r) const {
+        const auto c = cell_coords(r);
+        return (c[2] * nc_ + c[1]) * nc_ + c[0];
     }
 
     /// Renumbers the particles internally in cell order, so that neighbours sit close in
@@ -469,7 +475,10 @@ private:
         const auto order = order_by_key(key);
         permute(order, body_, image_, count_, window_counts_, id_, w_, last_, fixed_spin_);
         std::fill(head_.begin(), head_.end(), -1);
-        for (std::size_t i = 0; i < n_; ++i) insert(static_cast<int>(i), cell_of(body_[i].r));
+        for (std::size_t i = 0; i < n_; ++i) {
+            const auto c = cell_coords(body_[i].r);
+            insert(static_cast<int>(i), c[0], c[1], c[2]);
+        }
         for (std::size_t i = 0; i < n_; ++i) predict_full(static_cast<int>(i));
     }
 
@@ -591,6 +600,7 @@ private:
     int nc_ = 1;
     double cw_ = 1.0;
     std::vector<int> cell_, head_, next_, prev_;
+    std::vector<std::array<int, 3>> cc_; // cell coordinates of each particle
     std::vector<Pending> ev_;
     CalendarQueue queue_;
     double now_ = 0.0, t_off_ = 0.0, lambda_ = 1.0, inv_lambda_ = 1.0;
