@@ -67,7 +67,7 @@ def analyse(rows):
     for eng in ("edmd", "softdem"):
         pts = [t for t in table if t["engine"] == eng]
         if len(pts) > 1:
-            why = "the O(log N) heap and cache misses" if eng == "edmd" else "cache misses and list rebuilds"
+            why = "cache misses" if eng == "edmd" else "cache misses and more frequent list rebuilds in the hot start"
             lines.append(f"- {eng}: cost per unit grows {pts[-1]['ns_per_unit'] / pts[0]['ns_per_unit']:.2f}x from "
                          f"N = {pts[0]['N']} to {pts[-1]['N']} (ideal: constant; here {why}).")
     with open(os.path.join(HERE, "report.md"), "w") as f:
