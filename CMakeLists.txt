@@ -11,6 +11,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(GG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GG_NATIVE "Optimise for the build machine (-march=native)" OFF)
+option(GG_OPENMP "OpenMP threads for softdem (run --threads N; same results for any N)" ON)
 option(GG_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GG_BUILD_BENCH "Build the Google Benchmark programs" ON)
 

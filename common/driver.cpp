@@ -147,6 +147,7 @@ struct Options {
     std::string output, summary, checkpoint, resume;
     double checkpoint_every = 0, checkpoint_wall = 0;
     bool quiet = false;
+    int threads = 1;
 };
 
 // key -> value of a resolved scene (comments stripped).
@@ -246,6 +247,9 @@ int do_check(const Options& o, const EngineInfo& engine) {
 }
 
 int do_run(const Options& o, const EngineInfo& engine) {
+    if (engine.max_threads > 0 && o.threads > engine.max_threads)
+        throw ConfigError(fmt::format("--threads {}: {} runs on at most {} thread(s): {}", o.threads, engine.name,
+                                      engine.max_threads, engine.serial_reason));
     std::unique_ptr<CheckpointReader> resume;
     Scene scene;
     if (!o.resume.empty()) {
@@ -291,7 +295,7 @@ int do_run(const Options& o, const EngineInfo& engine) {
     Checkpointer checkpointer(ckpt_path, scene.units().to_reduced_time(o.checkpoint_every), o.checkpoint_wall,
                               engine.name, scene, observers, sampler, *writer);
     Checkpointer::install_signal_handlers();
-    RunSetup setup{scene, state, observers, sampler, progress, result, &checkpointer, resume.get()};
+    RunSetup setup{scene, state, observers, sampler, progress, result, &checkpointer, resume.get(), o.threads};
     std::string status = "ok";
     int code = kExitOk;
     std::string message;
@@ -364,6 +368,9 @@ int cli_main(int argc, char** argv, const EngineInfo& engine) {
     run->add_option("--output", o.output, "H5MD output file (overrides output.file)");
     run->add_option("--summary", o.summary, "write the run summary JSON to FILE, or - for stdout");
     run->add_flag("--quiet", o.quiet, "no progress on stderr");
+    run->add_option("--threads", o.threads,
+                    "threads for softdem's force and drift loops (results identical for any count; edmd: 1)")
+        ->check(CLI::Range(1, 1024));
     auto* check = app.add_subcommand("check", "validate a scene and print resolved and derived values");
     add_common(check, true);
     auto* keys = app.add_subcommand("keys", "print every scene key (Markdown table)");

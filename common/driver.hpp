@@ -116,6 +116,7 @@ struct RunSetup {
     EngineResult& result;
     Checkpointer* checkpointer = nullptr;   // null: no checkpoints
     const CheckpointReader* resume = nullptr; // non-null: continue from this checkpoint
+    int threads = 1;                          // --threads (engines with max_threads > 1)
 };
 
 struct EngineInfo {
@@ -125,6 +126,9 @@ struct EngineInfo {
     void (*validate)(const Scene&);
     /// Engine-specific lines for `check`.
     std::string (*describe)(const Scene&);
+    /// The most threads `run --threads` may ask for (0: no limit), and why not more.
+    int max_threads = 1;
+    std::string_view serial_reason = "it is serial";
 };
 
 int cli_main(int argc, char** argv, const EngineInfo& engine);

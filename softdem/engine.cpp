@@ -52,13 +52,22 @@ std::unique_ptr<Simulation> make_simulation(const Scene& s, ParticleState initia
     // The one place where the loop is chosen: with or without friction.
     if (s.rough())
         return std::make_unique<Loop<true>>(s, std::move(initial), model, dt, skin, max_ov,
-                                            s.derived.contact_duration, dt_si);
+                                            s.derived.contact_duration, dt_si, o.threads);
     return std::make_unique<Loop<false>>(s, std::move(initial), model, dt, skin, max_ov,
-                                         s.derived.contact_duration, dt_si);
+                                         s.derived.contact_duration, dt_si, o.threads);
+}
+
+int max_threads() {
+#if defined(_OPENMP)
+    return 0;
+#else
+    return 1;
+#endif
 }
 
 void run(RunSetup& setup) {
     Options o;
+    o.threads = setup.threads;
     o.max_overlap = setup.scene.softdem.max_overlap;
     auto sim = make_simulation(setup.scene, std::move(setup.state), o);
     sim->run(setup);

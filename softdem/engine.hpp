@@ -22,6 +22,7 @@ struct Stats {
 };
 
 struct Options {
+    int threads = 1;           // OpenMP threads of the drift and pair-check loops
     double dt = 0.0;           // reduced; 0 = from the scene
     double skin = 0.0;         // diameters; 0 = from the scene (absent there: adaptive)
     double max_overlap = 0.05; // diameters
@@ -47,6 +48,8 @@ std::unique_ptr<Simulation> make_simulation(const Scene& scene, ParticleState in
 double max_skin(const Scene& scene);
 
 void run(RunSetup& setup);
+/// 0 (any number) when built with OpenMP, else 1.
+int max_threads();
 void validate(const Scene& scene);
 std::string describe(const Scene& scene);
 

@@ -12,6 +12,9 @@
 #include <numbers>
 #include <fmt/format.h>
 #include <type_traits>
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
 
 #include "box.hpp"
 #include "cell_list.hpp"
@@ -34,10 +37,10 @@ template <bool kFriction> class Loop final : public Simulation {
 
 public:
     Loop(const Scene& sc, ParticleState st, const ContactModel& model, double dt, double skin, double max_overlap,
-         double tc_si, double dt_si)
+         double tc_si, double dt_si, int threads = 1)
         : model_(model), dt_(dt), skin_(std::abs(skin)), max_overlap_(max_overlap), tc_si_(tc_si), dt_si_(dt_si),
           n_(st.size()), box_{st.box_side}, list_(st.box_side, 1.0 + std::abs(skin), st.size()),
-          adaptive_(skin < 0), max_skin_(std::abs(skin)) {
+          adaptive_(skin < 0), max_skin_(std::abs(skin)), threads_(std::max(1, threads)) {
         (void)sc;
         x_ = std::move(st.position);
         v_ = std::move(st.velocity);
@@ -250,6 +253,11 @@ private:
         forced_.clear();
         const double L = box_.side;
         double vmax2 = 0.0;
+        // Each particle on its own; the maximum does not depend on the order: the same bits with
+        // any number of threads.
+#if defined(_OPENMP)
+#pragma omp parallel for schedule(static) reduction(max : vmax2) num_threads(threads_) if (threads_ > 1)
+#endif
         for (std::size_t i = 0; i < n_; ++i) {
             const Vec3 v = v_[i];
             Vec3& x = x_[i];
@@ -342,18 +350,22 @@ private:
         const auto& owner = list_.owners();
         auto& partner = list_.partners();
         Sums sums;
-        // Pair by pair (most list entries are not in contact, and most particles have no list
-        // entry at all once the skin is small, so a loop over rows would cost more).
-        for (std::size_t k = 0, end = partner.size(); k < end; ++k) {
-            const int entry = partner[k];
-            const int j = List::index(entry);
-            const int i = owner[k];
-            const Vec3 d = box_.minimum_image(x_[j] - x_[i]);
-            const double r2 = norm2(d);
-            if (r2 < 1.0) contact(k, i, j, d, r2, sums);
-            else if (List::live(entry)) { // the contact has ended: forget its history
-                partner[k] = j;
-                list_.history()[k] = History{};
+        if (threads_ > 1) {
+            compute_forces_threaded(sums);
+        } else {
+            // Pair by pair (most list entries are not in contact, and most particles have no
+            // list entry at all once the skin is small, so a loop over rows would cost more).
+            for (std::size_t k = 0, end = partner.size(); k < end; ++k) {
+                const int entry = partner[k];
+                const int j = List::index(entry);
+                const int i = owner[k];
+                const Vec3 d = box_.minimum_image(x_[j] - x_[i]);
+                const double r2 = norm2(d);
+                if (r2 < 1.0) contact(k, i, j, d, r2, sums);
+                else if (List::live(entry)) { // the contact has ended: forget its history
+                    partner[k] = j;
+                    list_.history()[k] = History{};
+                }
             }
         }
         stats_.contacts += sums.begun;
@@ -369,6 +381,48 @@ private:
         double stored = 0.0, virial = 0.0, max_overlap = 0.0, lost = 0.0;
         std::uint64_t begun = 0;
     };
+
+    /// The same as the serial loop, in two phases: the threads check their share of the list
+    /// entries (the bulk of the work) and note the ones in contact; then the contacts are
+    /// evaluated by one thread in entry order, exactly as the serial loop does. So forces, sums
+    /// and histories are the same bits for any number of threads (tested).
+    void compute_forces_threaded(Sums& sums) {
+        using List = NeighborList<History>;
+        const auto& owner = list_.owners();
+        auto& partner = list_.partners();
+        const std::size_t end = partner.size();
+        touching_.resize(static_cast<std::size_t>(threads_));
+#if defined(_OPENMP)
+#pragma omp parallel num_threads(threads_)
+#endif
+        {
+#if defined(_OPENMP)
+            const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#else
+            const int t = 0, nt = 1;
+#endif
+            auto& mine = touching_[static_cast<std::size_t>(t)];
+            mine.clear();
+            const std::size_t k0 = end * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
+            const std::size_t k1 = end * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
+            for (std::size_t k = k0; k < k1; ++k) {
+                const int entry = partner[k];
+                const int j = List::index(entry);
+                if (norm2(box_.minimum_image(x_[j] - x_[owner[k]])) < 1.0) mine.push_back(k);
+                else if (List::live(entry)) { // entry k is this thread's alone
+                    partner[k] = j;
+                    list_.history()[k] = History{};
+                }
+            }
+        }
+        for (const auto& part : touching_)
+            for (const std::size_t k : part) {
+                const int j = List::index(partner[k]);
+                const int i = owner[k];
+                const Vec3 d = box_.minimum_image(x_[j] - x_[i]);
+                contact(k, i, j, d, norm2(d), sums);
+            }
+    }
 
     /// Forces and torques of one pair in contact (list entry k, i < j, d = r_j - r_i).
     void contact(std::size_t k, int i, int j, const Vec3& d, double r2, Sums& sums) {
@@ -500,6 +554,8 @@ private:
     std::vector<std::uint8_t> is_forced_;   // membership flags of forced_
     bool adaptive_;
     double max_skin_;
+    int threads_;
+    std::vector<std::vector<std::size_t>> touching_; // per thread: list entries in contact
     double energy0_ = 0, tr0_ = 0, virial_interval_ = 0, step_max_overlap_ = 0, drift_bound_ = 0;
     double step_drift_ = 0, pair_density_ = 0;
     Stats stats_;

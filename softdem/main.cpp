@@ -3,6 +3,7 @@
 #include "engine.hpp"
 
 int main(int argc, char** argv) {
-    const gg::EngineInfo info{"softdem", gg::softdem::run, gg::softdem::validate, gg::softdem::describe};
+    const gg::EngineInfo info{"softdem", gg::softdem::run, gg::softdem::validate, gg::softdem::describe,
+                              gg::softdem::max_threads(), "this build has no OpenMP (cmake -DGG_OPENMP=ON)"};
     return gg::cli_main(argc, argv, info);
 }

@@ -57,6 +57,14 @@ r = run("run", scene, "--output", "/nonexistent-dir/out.h5")
 check("unwritable output exit 2", r.returncode == 2 and "output.file" in r.stderr, r.stderr)
 r = run("frobnicate")
 check("bad subcommand exit 2", r.returncode == 2, r.stderr)
+# --threads: edmd is serial and says so; 0 threads is out of range for both
+r = run("run", scene, "--threads", "0", "--output", os.path.join(tmp, "bad.h5"))
+check("--threads 0 exit 2", r.returncode == 2 and "--threads" in r.stderr, r.stderr)
+if name == "edmd":
+    r = run("run", scene, "--threads", "2", "--output", os.path.join(tmp, "bad.h5"))
+    check("edmd --threads 2 exit 2", r.returncode == 2 and "--threads 2" in r.stderr and "one thread" not in r.stdout,
+          r.stderr)
+    check("edmd --threads 2 runs nothing", not os.path.exists(os.path.join(tmp, "bad.h5")))
 
 # a short real run: summary fields and a readable H5MD file
 out = os.path.join(tmp, "run.h5")

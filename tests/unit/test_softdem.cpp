@@ -207,6 +207,46 @@ TEST(SoftdemNeighborList, AdaptiveSkinKeepsTheTrajectoryAndShrinksAsTheGasCools)
         }
 }
 
+TEST(SoftdemThreads, AnyThreadCountGivesTheSameBits) {
+    // The threaded force loop only finds the pairs in contact in parallel and evaluates them in
+    // list order on one thread; the drift loop's only reduction is a maximum. So 1, 2 and 3
+    // threads must agree bit for bit, with and without friction, and with renumbering (N >=
+    // 20000). Without OpenMP the threads argument is ignored and the test still holds.
+    struct Case {
+        long n;
+        double mu;
+        int steps;
+    };
+    for (const Case c : {Case{500, 0.3, 4000}, Case{500, 0.0, 4000}, Case{21000, 0.2, 300}}) {
+        const auto sc = test::gas(c.n, 0.35, 0.7, c.mu);
+        const auto init = make_initial_state(sc);
+        std::vector<ParticleState> finals;
+        std::vector<softdem::Stats> stats;
+        for (const int threads : {1, 2, 3}) {
+            softdem::Options o;
+            o.threads = threads;
+            auto sim = softdem::make_simulation(sc, init, o);
+            sim->advance_steps(static_cast<std::uint64_t>(c.steps));
+            finals.push_back(sim->state());
+            stats.push_back(sim->stats());
+        }
+        EXPECT_GT(stats[0].contacts, 100u);
+        for (std::size_t t = 1; t < finals.size(); ++t) {
+            EXPECT_EQ(stats[t].contacts, stats[0].contacts);
+            EXPECT_EQ(stats[t].dissipated, stats[0].dissipated);
+            EXPECT_EQ(stats[t].virial_total, stats[0].virial_total);
+            for (std::size_t i = 0; i < finals[0].size(); ++i)
+                for (int d = 0; d < 3; ++d) {
+                    ASSERT_EQ(finals[t].position[i][d], finals[0].position[i][d]) << "threads " << t + 1;
+                    ASSERT_EQ(finals[t].velocity[i][d], finals[0].velocity[i][d]);
+                    if (!finals[0].angular_velocity.empty()) {
+                        ASSERT_EQ(finals[t].angular_velocity[i][d], finals[0].angular_velocity[i][d]);
+                    }
+                }
+        }
+    }
+}
+
 TEST(SoftdemElasticGas, EnergyDriftIsSecondOrder) {
     // e = 1, mu = 0: velocity Verlet conserves E_kin + E_contact up to O(dt^2). Over a short run
     // (0.3 reduced time units, ~100 contacts, before chaos separates the trajectories of
