@@ -251,29 +251,21 @@ private:
             is_forced_[i] = 0;
         }
         forced_.clear();
-        const double L = box_.side;
         double vmax2 = 0.0;
-        // Each particle on its own; the maximum does not depend on the order: the same bits with
-        // any number of threads.
+        if (threads_ > 1) {
+            // Each particle on its own; the maximum does not depend on the order: the same bits
+            // with any number of threads. (Only here: even an inactive parallel region costs a
+            // serial step at N = 1000 a third of its time.)
 #if defined(_OPENMP)
-#pragma omp parallel for schedule(static) reduction(max : vmax2) num_threads(threads_) if (threads_ > 1)
-#endif
-        for (std::size_t i = 0; i < n_; ++i) {
-            const Vec3 v = v_[i];
-            Vec3& x = x_[i];
-            x += v * dt_;
-            vmax2 = std::max(vmax2, norm2(v));
-            for (int d = 0; d < 3; ++d) {
-                // One step moves far less than a box length.
-                if (x[d] < 0.0) {
-                    x[d] += L;
-                    --image_[i][d];
-                    if (x[d] >= L) x[d] = 0.0;
-                } else if (x[d] >= L) {
-                    x[d] -= L;
-                    ++image_[i][d];
-                }
+#pragma omp parallel num_threads(threads_) reduction(max : vmax2)
+            {
+                const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+                const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
+                vmax2 = drift(n_ * t / nt, n_ * (t + 1) / nt);
             }
+#endif
+        } else {
+            vmax2 = drift(0, n_);
         }
         // No particle has moved further than the sum over steps of the largest speed times dt:
         // rebuild before that bound exceeds half the skin.
@@ -315,6 +307,30 @@ private:
             if (s >= max_skin_) break;
         }
         return best;
+    }
+
+    /// x += v dt and wrap for particles [begin, end); returns the largest |v|^2 among them.
+    double drift(std::size_t begin, std::size_t end) {
+        const double L = box_.side;
+        double vmax2 = 0.0;
+        for (std::size_t i = begin; i < end; ++i) {
+            const Vec3 v = v_[i];
+            Vec3& x = x_[i];
+            x += v * dt_;
+            vmax2 = std::max(vmax2, norm2(v));
+            for (int d = 0; d < 3; ++d) {
+                // One step moves far less than a box length.
+                if (x[d] < 0.0) {
+                    x[d] += L;
+                    --image_[i][d];
+                    if (x[d] >= L) x[d] = 0.0;
+                } else if (x[d] >= L) {
+                    x[d] -= L;
+                    ++image_[i][d];
+                }
+            }
+        }
+        return vmax2;
     }
 
     void finish_kick() {
