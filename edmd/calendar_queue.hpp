@@ -83,7 +83,9 @@ private:
 
     std::int64_t block_of(double t) const {
         const double b = std::floor((t - origin_) * inv_width_);
-        // Far future and infinity go to the overflow list (block_ + buckets_ or more).
+        // The past goes to the heap (the current block); the far future and infinity to the
+        // overflow list (block_ + buckets_ or more). Both keep the cast to an integer in range.
+        if (!(b > static_cast<double>(block_))) return std::isnan(b) ? block_ + buckets_ : block_;
         return b < static_cast<double>(block_ + buckets_) ? static_cast<std::int64_t>(b) : block_ + buckets_;
     }
     void place(int i, std::int64_t b) {
