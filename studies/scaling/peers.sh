@@ -16,6 +16,15 @@ py=/usr/bin/python3
 k1=$("$build/edmd/edmd" check "$scene" | sed -n 's/^Walton-Braun K1 = \([0-9.e+-]*\) N\/m.*/\1/p')
 gamma=$($py -c "import math; e=0.85; z=-math.log(e)/math.sqrt(math.pi**2+math.log(e)**2); print(2*z*math.sqrt($k1/(1.308e-6/2)))")
 
+# Particle-steps per second of a LAMMPS-style run, from the "Loop time" line of its log.
+peer_rate() { # BINARY INPUT LOG
+  (cd "$work" && "$1" -in "$2" -log "$3" -screen none >/dev/null 2>&1
+   sed -n 's/^Loop time of \([0-9.e+-]*\) on 1 procs for \([0-9]*\) steps with \([0-9]*\) atoms.*/\1 \2 \3/p' "$3") |
+    awk '{print $2 * $3 / $1}'
+}
+# True if rate A is higher than B (B may be NA).
+faster() { [ -n "$1" ] && { [ "$2" = NA ] || $py -c "import sys; sys.exit(0 if $1 > $2 else 1)"; }; }
+
 echo "| N | phi | mu | steps | softdem | LAMMPS (best skin, d) | LIGGGHTS (best skin, d) | softdem/LAMMPS | softdem/LIGGGHTS |"
 echo "|---|---|---|---|---|---|---|---|---|"
 # CASES="N PHI MU;N PHI MU;..." overrides the list.
@@ -35,7 +44,7 @@ for case in "${cases[@]}"; do
   ours=$($py -c "import json; s=json.load(open('$work/dem.json')); print(s['steps'] * $n / s['wall_seconds'])")
   # The peers' Verlet skins (m) are fixed for a run: each is run with every skin in PEER_SKINS
   # (0.2, 0.05 and 0.02 diameters by default) and its best rate is reported, with that skin.
-  lmp_rate=0; lmp_skin=NA; lig_rate=NA; lig_skin=NA
+  lmp_rate=NA; lmp_skin=NA; lig_rate=NA; lig_skin=NA
   for skin in ${PEER_SKINS:-0.0002 0.00005 0.00002}; do
   cat > "$work/in.lammps" <<IN
 units si
@@ -53,10 +62,8 @@ timestep 4e-7
 thermo $steps
 run $steps
 IN
-  rate=$( (cd "$work" && lmp -in in.lammps -log log.lmp -screen none >/dev/null 2>&1; \
-      sed -n 's/^Loop time of \([0-9.e+-]*\) on 1 procs for \([0-9]*\) steps with \([0-9]*\) atoms.*/\1 \2 \3/p' log.lmp) \
-      | awk '{print $2 * $3 / $1}')
-  if [ -n "$rate" ] && $py -c "import sys; sys.exit(0 if $rate > $lmp_rate else 1)"; then lmp_rate=$rate; lmp_skin=$skin; fi
+  rate=$(peer_rate lmp in.lammps log.lmp)
+  if faster "$rate" "$lmp_rate"; then lmp_rate=$rate; lmp_skin=$skin; fi
   if command -v liggghts >/dev/null; then
     cat > "$work/in.liggghts" <<IN
 atom_style granular
@@ -80,12 +87,8 @@ timestep 4e-7
 thermo $steps
 run $steps
 IN
-    rate=$( (cd "$work" && liggghts -in in.liggghts -log log.lig -screen none >/dev/null 2>&1; \
-        sed -n 's/^Loop time of \([0-9.e+-]*\) on 1 procs for \([0-9]*\) steps with \([0-9]*\) atoms.*/\1 \2 \3/p' log.lig) \
-        | awk '{print $2 * $3 / $1}')
-    if [ -n "$rate" ] && { [ "$lig_rate" = NA ] || $py -c "import sys; sys.exit(0 if $rate > $lig_rate else 1)"; }; then
-      lig_rate=$rate; lig_skin=$skin
-    fi
+    rate=$(peer_rate liggghts in.liggghts log.lig)
+    if faster "$rate" "$lig_rate"; then lig_rate=$rate; lig_skin=$skin; fi
   fi
   done
   $py - "$n" "$phi" "$mu" "$steps" "$ours" "$lmp_rate" "$lig_rate" "$lmp_skin" "$lig_skin" <<'PY'
