@@ -362,27 +362,13 @@ private:
     /// Adds the contact forces and torques into f_ and torque_ (zeroed by kick_drift) and lists
     /// the particles that got one in forced_.
     void compute_forces() {
-        using List = NeighborList<History>;
-        const auto& owner = list_.owners();
-        auto& partner = list_.partners();
         Sums sums;
         if (threads_ > 1) {
             compute_forces_threaded(sums);
         } else {
-            // Pair by pair (most list entries are not in contact, and most particles have no
-            // list entry at all once the skin is small, so a loop over rows would cost more).
-            for (std::size_t k = 0, end = partner.size(); k < end; ++k) {
-                const int entry = partner[k];
-                const int j = List::index(entry);
-                const int i = owner[k];
-                const Vec3 d = box_.minimum_image(x_[j] - x_[i]);
-                const double r2 = norm2(d);
-                if (r2 < 1.0) contact(k, i, j, d, r2, sums);
-                else if (List::live(entry)) { // the contact has ended: forget its history
-                    partner[k] = j;
-                    list_.history()[k] = History{};
-                }
-            }
+            check_entries(0, list_.partners().size(), [&](std::size_t k, int i, int j, const Vec3& d, double r2) {
+                contact(k, i, j, d, r2, sums);
+            });
         }
         stats_.contacts += sums.begun;
         stats_.dissipated += sums.lost;
@@ -398,43 +384,55 @@ private:
         std::uint64_t begun = 0;
     };
 
+    /// List entries [k0, k1), pair by pair (most entries are not in contact, and most particles
+    /// have no entry at all once the skin is small, so a loop over rows would cost more): calls
+    /// touching(k, i, j, d, r2) for a pair in contact and forgets the history of a contact that
+    /// has ended. Touches no entry outside [k0, k1).
+    template <class F> void check_entries(std::size_t k0, std::size_t k1, F&& touching) {
+        using List = NeighborList<History>;
+        const auto& owner = list_.owners();
+        auto& partner = list_.partners();
+        for (std::size_t k = k0; k < k1; ++k) {
+            const int entry = partner[k];
+            const int j = List::index(entry);
+            const int i = owner[k];
+            const Vec3 d = box_.minimum_image(x_[j] - x_[i]);
+            const double r2 = norm2(d);
+            if (r2 < 1.0) touching(k, i, j, d, r2);
+            else if (List::live(entry)) {
+                partner[k] = j;
+                list_.history()[k] = History{};
+            }
+        }
+    }
+
     /// The same as the serial loop, in two phases: the threads check their share of the list
     /// entries (the bulk of the work) and note the ones in contact; then the contacts are
     /// evaluated by one thread in entry order, exactly as the serial loop does. So forces, sums
     /// and histories are the same bits for any number of threads (tested).
     void compute_forces_threaded(Sums& sums) {
-        using List = NeighborList<History>;
-        const auto& owner = list_.owners();
-        auto& partner = list_.partners();
-        const std::size_t end = partner.size();
+        const std::size_t end = list_.partners().size();
         touching_.resize(static_cast<std::size_t>(threads_));
 #if defined(_OPENMP)
 #pragma omp parallel num_threads(threads_)
 #endif
         {
 #if defined(_OPENMP)
-            const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+            const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+            const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
 #else
-            const int t = 0, nt = 1;
+            const std::size_t t = 0, nt = 1;
 #endif
-            auto& mine = touching_[static_cast<std::size_t>(t)];
+            auto& mine = touching_[t];
             mine.clear();
-            const std::size_t k0 = end * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
-            const std::size_t k1 = end * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
-            for (std::size_t k = k0; k < k1; ++k) {
-                const int entry = partner[k];
-                const int j = List::index(entry);
-                if (norm2(box_.minimum_image(x_[j] - x_[owner[k]])) < 1.0) mine.push_back(k);
-                else if (List::live(entry)) { // entry k is this thread's alone
-                    partner[k] = j;
-                    list_.history()[k] = History{};
-                }
-            }
+            check_entries(end * t / nt, end * (t + 1) / nt,
+                          [&](std::size_t k, int, int, const Vec3&, double) { mine.push_back(k); });
         }
+        using List = NeighborList<History>;
         for (const auto& part : touching_)
             for (const std::size_t k : part) {
-                const int j = List::index(partner[k]);
-                const int i = owner[k];
+                const int j = List::index(list_.partners()[k]);
+                const int i = list_.owners()[k];
                 const Vec3 d = box_.minimum_image(x_[j] - x_[i]);
                 contact(k, i, j, d, norm2(d), sums);
             }

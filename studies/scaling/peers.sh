@@ -94,8 +94,8 @@ IN
   $py - "$n" "$phi" "$mu" "$steps" "$ours" "$lmp_rate" "$lig_rate" "$lmp_skin" "$lig_skin" <<'PY'
 import sys
 n, phi, mu, steps, ours, lmp, lig, lmp_skin, lig_skin = sys.argv[1:]
-f = lambda x: f"{float(x):.3g}" if x not in ("", "NA", "0") else "n/a"
-r = lambda a, b: f"{float(a) / float(b):.2f}" if b not in ("", "NA", "0") else "n/a"
+f = lambda x: f"{float(x):.3g}" if x not in ("", "NA") else "n/a"
+r = lambda a, b: f"{float(a) / float(b):.2f}" if b not in ("", "NA") else "n/a"
 d = lambda s: f"{float(s) / 1e-3:g}" if s != "NA" else "n/a"  # skin in diameters (d = 1 mm)
 print(f"| {n} | {phi} | {mu} | {steps} | {f(ours)} | {f(lmp)} ({d(lmp_skin)}) | {f(lig)} ({d(lig_skin)}) "
       f"| {r(ours, lmp)} | {r(ours, lig)} |")
