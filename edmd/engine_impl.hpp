@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <fmt/format.h>
 #include <numeric>
 
@@ -54,10 +55,13 @@ public:
         nc_ = static_cast<int>(std::floor(L_));
         if (nc_ < 3) nc_ = 1;
         cw_ = L_ / nc_;
-        head_.assign(static_cast<std::size_t>(nc_) * nc_ * nc_, -1);
-        next_.assign(n_, -1);
-        prev_.assign(n_, -1);
+        // Below ~0.3 spheres per cell most cells are empty, and a test for that pays.
+        sparse_ = static_cast<double>(n_) < 0.3 * nc_ * nc_ * nc_;
+        occ_.assign(static_cast<std::size_t>(nc_) * nc_ * nc_, 0);
+        cells_.assign(occ_.size() * kBlock_ + kCopy, 0);
+        slot_.assign(n_, 0);
         cell_.assign(n_, 0);
+        size_scratch();
         cc_.assign(n_, {0, 0, 0});
         energy_ = translational_energy();
         energy0_ = energy_;
@@ -171,9 +175,6 @@ public:
         w.put_vector("edmd.id", id_);
         w.put_vector("edmd.image", image_);
         w.put_vector("edmd.cell", cell_);
-        w.put_vector("edmd.head", head_);
-        w.put_vector("edmd.next", next_);
-        w.put_vector("edmd.prev", prev_);
         w.put_vector("edmd.events", ev_);
         const double clock[] = {now_, t_off_, lambda_, inv_lambda_, energy_, energy0_, energy_ref_, tc_int_,
                                 virial_interval_, window_time_, window_sqrt_t_};
@@ -191,10 +192,14 @@ public:
         id_ = r.get_vector<int>("edmd.id", n_);
         image_ = r.get_vector<std::array<std::int32_t, 3>>("edmd.image", n_);
         cell_ = r.get_vector<int>("edmd.cell", n_);
-        for (std::size_t i = 0; i < n_; ++i) coords(cell_[i], cc_[i].data());
-        head_ = r.get_vector<int>("edmd.head", head_.size());
-        next_ = r.get_vector<int>("edmd.next", n_);
-        prev_ = r.get_vector<int>("edmd.prev", n_);
+        // The order within a cell is not part of the state: ties between candidates are broken
+        // by particle id (scan_block), so the cells are refilled in index order.
+        clear_cells();
+        for (std::size_t i = 0; i < n_; ++i) {
+            int c[3];
+            coords(cell_[i], c);
+            insert(static_cast<int>(i), c[0], c[1], c[2]);
+        }
         ev_ = r.get_vector<Pending>("edmd.events", n_);
         using Clock = std::array<double, 11>;
         const Clock c = r.get<Clock>("edmd.clock");
@@ -233,20 +238,46 @@ private:
     }
 
     // ----------------------------------------------------------------------- cell bookkeeping
+    // Cell c holds occ_[c] particles, their indices in the block of kBlock_ ints at
+    // cells_[c * kBlock_]. Blocks are read with fixed-width copies (no pointer chasing, no
+    // branch per cell in dense gases); the block size doubles if a cell ever overflows (cells
+    // wider than about 4/3 diameter). The occupancies sit apart, so that a dilute gas, whose
+    // cells are mostly empty, reads little more than them.
+    int* block(int c) { return &cells_[static_cast<std::size_t>(c) * kBlock_]; }
+    const int* block(int c) const { return &cells_[static_cast<std::size_t>(c) * kBlock_]; }
+    void clear_cells() { std::fill(occ_.begin(), occ_.end(), 0); }
     /// Puts i into the cell with coordinates (x, y, z) (kept per particle: no divisions later).
     void insert(int i, int x, int y, int z) {
         const int c = (z * nc_ + y) * nc_ + x;
+        if (occ_[c] == kBlock_) grow_cells();
+        slot_[i] = occ_[c]++;
+        block(c)[slot_[i]] = i;
         cell_[i] = c;
         cc_[i] = {x, y, z};
-        prev_[i] = -1;
-        next_[i] = head_[c];
-        if (head_[c] >= 0) prev_[head_[c]] = i;
-        head_[c] = i;
     }
     void remove(int i) {
-        if (prev_[i] >= 0) next_[prev_[i]] = next_[i];
-        else head_[cell_[i]] = next_[i];
-        if (next_[i] >= 0) prev_[next_[i]] = prev_[i];
+        const int c = cell_[i];
+        int* b = block(c);
+        const int last = b[--occ_[c]];
+        b[slot_[i]] = last;
+        slot_[last] = slot_[i];
+    }
+    void grow_cells() {
+        const int old = kBlock_;
+        std::vector<int> cells(occ_.size() * 2 * old + kCopy, 0);
+        for (std::size_t c = 0; c < occ_.size(); ++c) std::copy_n(&cells_[c * old], old, &cells[c * 2 * old]);
+        kBlock_ = 2 * old;
+        cells_ = std::move(cells);
+        size_scratch();
+    }
+    void size_scratch() {
+        const std::size_t m = 27 * static_cast<std::size_t>(kBlock_) + kCopy;
+        cand_.resize(m);
+        code_.resize(m);
+        cb_.resize(m);
+        cc2_.resize(m);
+        cd_.resize(m);
+        cj_.resize(m);
     }
     int wrap_cell(int c, double& shift) const {
         if (c < 0) {
@@ -271,34 +302,93 @@ private:
     }
 
     // ------------------------------------------------------------------------------ prediction
-    void scan_cell(int i, const Vec3& ri, int c, const Vec3& shift, int shift_code, Pending& p) const {
-        for (int j = head_[c]; j >= 0; j = next_[j]) {
-            if (j == i) continue;
-            const Vec3 dr = body_[j].r + body_[j].v * (now_ - body_[j].t) + shift - ri;
-            const double dt = contact_time(dr, body_[j].v - body_[i].v, 1.0);
-            if (dt == kNever) continue;
-            const double t = now_ + dt;
-            if (t < p.coll_t) {
-                p.coll_t = t;
-                p.partner = j;
-                p.shift = shift_code;
-                p.partner_count = count_[j];
-            }
-        }
+    /// The earliest collision of i (at ri, now) with a sphere in the cells at offsets
+    /// (ox, oy, oz), each o in its [lo, hi] range, if earlier than p's candidate; ties go to the
+    /// lower particle id, so the result depends neither on the order within the cells nor on
+    /// the internal renumbering. Three
+    /// branch-free passes: gather the candidates, keep the approaching pairs whose paths meet
+    /// (b < 0, discriminant > 0), and solve for the contact time of those only.
+    void scan_block(int i, const Vec3& ri, const int lo[3], const int hi[3], Pending& p) {
+        if (sparse_) scan_block<true>(i, ri, lo, hi, p);
+        else scan_block<false>(i, ri, lo, hi, p);
     }
-    /// Scans the cells at offsets (ox, oy, oz) with each o in its [lo, hi] range.
-    void scan_block(int i, const Vec3& ri, const int lo[3], const int hi[3], Pending& p) const {
+    template <bool kSparse> void scan_block(int i, const Vec3& ri, const int lo[3], const int hi[3], Pending& p) {
         const auto& cc = cc_[i];
+        const int nc = nc_, kb = kBlock_;
+        const int* __restrict occ = occ_.data();
+        const int* __restrict cells = cells_.data();
+        int* __restrict cand = cand_.data();
+        unsigned char* __restrict code = code_.data();
+        // Wrapped cell coordinate and image shift for each offset -1, 0, 1 in each dimension.
+        int w[3][3];
+        double sh[3][3];
+        for (int d = 0; d < 3; ++d)
+            for (int o = lo[d]; o <= hi[d]; ++o) w[d][o + 1] = wrap_cell(cc[d] + o, sh[d][o + 1]);
+        double shift[27][3]; // per image code; only the codes scanned are set
+        int k = 0;
         for (int dz = lo[2]; dz <= hi[2]; ++dz) {
-            Vec3 s;
-            const int z = wrap_cell(cc[2] + dz, s.z);
             for (int dy = lo[1]; dy <= hi[1]; ++dy) {
-                const int y = wrap_cell(cc[1] + dy, s.y);
+                const int row = (w[2][dz + 1] * nc + w[1][dy + 1]) * nc;
                 for (int dx = lo[0]; dx <= hi[0]; ++dx) {
-                    const int x = wrap_cell(cc[0] + dx, s.x);
-                    scan_cell(i, ri, (z * nc_ + y) * nc_ + x, s, (dz + 1) * 9 + (dy + 1) * 3 + (dx + 1), p);
+                    const int s = (dz + 1) * 9 + (dy + 1) * 3 + (dx + 1);
+                    const int c = row + w[0][dx + 1];
+                    const int m = occ[c];
+                    if constexpr (kSparse)
+                        if (m == 0) continue; // predictable when most cells are empty
+                    shift[s][0] = sh[0][dx + 1], shift[s][1] = sh[1][dy + 1], shift[s][2] = sh[2][dz + 1];
+                    const int* b = cells + static_cast<std::size_t>(c) * kb;
+                    std::memcpy(cand + k, b, kCopy * sizeof(int));
+                    std::memset(code + k, s, kCopy);
+                    if (m > kCopy) [[unlikely]] {
+                        std::memcpy(cand + k + kCopy, b + kCopy, (m - kCopy) * sizeof(int));
+                        std::memset(code + k + kCopy, s, m - kCopy);
+                    }
+                    k += m;
                 }
             }
+        }
+        // i itself (dr = 0, or a whole period in the single-cell mode, and dv = 0) has b = 0.
+        const Body& bi = body_[i];
+        double* __restrict cb = cb_.data();
+        double* __restrict cc2 = cc2_.data();
+        double* __restrict cd = cd_.data();
+        int* __restrict cj = cj_.data();
+        const Body* __restrict body = body_.data();
+        const double now = now_;
+        int m = 0;
+        for (int q = 0; q < k; ++q) {
+            const Body& bj = body[cand[q]];
+            const double* o = shift[code[q]];
+            const Vec3 dr = bj.r + bj.v * (now - bj.t) + Vec3{o[0], o[1], o[2]} - ri;
+            const Vec3 dv = bj.v - bi.v;
+            const double b = dot(dr, dv);
+            const double c = norm2(dr) - 1.0;
+            const double disc = b * b - norm2(dv) * c;
+            cb[m] = b;
+            cc2[m] = c;
+            cd[m] = disc;
+            cj[m] = q;
+            m += (b < 0.0) & (disc > 0.0);
+        }
+        double best_t = p.coll_t;
+        int best = -1;
+        int best_j = p.partner;
+        for (int q = 0; q < m; ++q) {
+            // contact_time(): the root without cancellation; touching or overlapping -> now.
+            const double dt = cc2[q] <= 0.0 ? 0.0 : cc2[q] / (-cb[q] + std::sqrt(cd[q]));
+            const double t = now + dt;
+            const int j = cand[cj[q]];
+            if (t < best_t || (t == best_t && best_j >= 0 && id_[j] < id_[best_j])) {
+                best_t = t;
+                best = cj[q];
+                best_j = j;
+            }
+        }
+        if (best >= 0) {
+            p.coll_t = best_t;
+            p.partner = best_j;
+            p.shift = code[best];
+            p.partner_count = count_[best_j];
         }
     }
     void face(int i, int d, int cell_coord, Pending& p) const {
@@ -474,7 +564,7 @@ private:
         for (std::size_t i = 0; i < n_; ++i) key[i] = cell_of(body_[i].r);
         const auto order = order_by_key(key);
         permute(order, body_, image_, count_, window_counts_, id_, w_, last_, fixed_spin_);
-        std::fill(head_.begin(), head_.end(), -1);
+        clear_cells();
         for (std::size_t i = 0; i < n_; ++i) {
             const auto c = cell_coords(body_[i].r);
             insert(static_cast<int>(i), c[0], c[1], c[2]);
@@ -599,7 +689,13 @@ private:
     std::vector<std::array<std::int32_t, 3>> image_;
     int nc_ = 1;
     double cw_ = 1.0;
-    std::vector<int> cell_, head_, next_, prev_;
+    static constexpr int kCopy = 8; // slots copied per cell without a branch
+    bool sparse_ = false;
+    int kBlock_ = 8;                // particle indices per cell block
+    std::vector<int> cell_, cells_, slot_, occ_;
+    std::vector<int> cand_, cj_;           // scan scratch: candidate indices, survivors
+    std::vector<unsigned char> code_;      // image code of each candidate
+    std::vector<double> cb_, cc2_, cd_;    // b, c, discriminant of the survivors
     std::vector<std::array<int, 3>> cc_; // cell coordinates of each particle
     std::vector<Pending> ev_;
     CalendarQueue queue_;

@@ -150,3 +150,28 @@ TEST(Edmd, CoolsFarBeyondRoundOffOfTheTotalMomentum) {
     EXPECT_LT(st.translational_energy() / 300.0, 1e-60);
     EXPECT_LT(static_cast<double>(sim->stats().events), 20.0 * static_cast<double>(sim->stats().collisions));
 }
+
+TEST(Edmd, SimultaneousContactsGoToTheLowerIndex) {
+    // Sphere 0 runs along z between two resting spheres placed mirror-symmetrically in y: both
+    // contact times are the same double. Sphere 0 sits in the lowest cell, so its event is the
+    // first of the three equal-time events popped; its partner must be sphere 1 whichever of
+    // the two lies in the cell scanned first (y - 1 before y + 1).
+    for (double y1 : {4.5, 3.5}) {
+        ParticleState st;
+        st.box_side = 8.0;
+        st.position = {{4.0, 4.0, 2.0}, {4.0, y1, 3.5}, {4.0, 8.0 - y1, 3.5}};
+        st.velocity = {{0.0, 0.0, 1.0}, {}, {}};
+        st.image.assign(3, {0, 0, 0});
+        const auto sc = test::gas(3, 0.01, 0.9);
+        edmd::Options opt;
+        opt.rescale_threshold = 0;
+        auto sim = edmd::make_simulation(sc, st, opt);
+        std::vector<edmd::CollisionRecord> log;
+        sim->record_collisions(&log);
+        sim->advance_collisions(1);
+        ASSERT_EQ(log.size(), 1u);
+        EXPECT_EQ(std::min(log[0].i, log[0].j), 0) << "y1 = " << y1;
+        EXPECT_EQ(std::max(log[0].i, log[0].j), 1) << "y1 = " << y1;
+        EXPECT_DOUBLE_EQ(log[0].time, 1.5 / (1.5 + std::sqrt(0.75))) << "y1 = " << y1;
+    }
+}
