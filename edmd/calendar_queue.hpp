@@ -45,6 +45,16 @@ public:
     int top() const { return heap_.empty() ? head_[overflow_] : heap_[0].id; }
     double top_time() const { return heap_.empty() ? kInf : heap_[0].time; }
     double time(int i) const { return node_[i].time; }
+    /// The particle whose event is most likely next after top() (a hint for prefetching: the
+    /// earliest child of the heap's root), or -1 if the heap holds only the top.
+    int second() const {
+        const std::size_t n = heap_.size();
+        if (n < 2) return -1;
+        std::size_t best = 1;
+        for (std::size_t k = 2; k < std::min<std::size_t>(n, kArity + 1); ++k)
+            if (before(heap_[k], heap_[best])) best = k;
+        return heap_[best].id;
+    }
 
     /// Sets particle i's event time.
     void update(int i, double t) {

@@ -36,7 +36,7 @@ public:
         : rule_(rule), opt_(opt), n_(st.size()), box_{st.box_side}, L_(st.box_side),
           nu_(scene.box.solid_fraction) {
         body_.resize(n_);
-        for (std::size_t i = 0; i < n_; ++i) body_[i] = {st.position[i], 0.0, st.velocity[i]};
+        for (std::size_t i = 0; i < n_; ++i) body_[i] = {st.position[i], 0.0, st.velocity[i], 0};
         image_ = std::move(st.image);
         if constexpr (Rule::kRotation) {
             w_ = std::move(st.angular_velocity);
@@ -48,15 +48,17 @@ public:
             tc_phys_ = scene.edmd.tc / scene.units().time();
             last_.assign(n_, -kNever);
         }
-        count_.assign(n_, 0);
         id_.resize(n_);
         std::iota(id_.begin(), id_.end(), 0);
         ev_.assign(n_, Pending{});
-        nc_ = static_cast<int>(std::floor(L_));
+        // Cells at least one diameter wide, wider in dilute gases (about kCellOccupancy spheres
+        // each): fewer crossing events for a few more candidates per scan.
+        nc_ = static_cast<int>(std::floor(L_ / std::max(1.0, std::cbrt(kCellOccupancy * L_ * L_ * L_ / static_cast<double>(n_)))));
         if (nc_ < 3) nc_ = 1;
         cw_ = L_ / nc_;
         // Below ~0.3 spheres per cell most cells are empty, and a test for that pays.
         sparse_ = static_cast<double>(n_) < 0.3 * nc_ * nc_ * nc_;
+        prefetch_ = n_ >= kReorderThreshold;
         occ_.assign(static_cast<std::size_t>(nc_) * nc_ * nc_, 0);
         cells_.assign(occ_.size() * kBlock_ + kCopy, 0);
         slot_.assign(n_, 0);
@@ -68,7 +70,7 @@ public:
         energy_ref_ = energy_;
         update_tc_clock();
         queue_.reset(n_);
-        window_counts_ = count_;
+        window_counts_ = counts();
         window_sqrt_t_ = std::sqrt(2.0 * energy_ / (3.0 * n_));
         reorder();
     }
@@ -167,15 +169,25 @@ public:
 
     /// The complete dynamic state, for bit-identical continuation.
     void save(CheckpointWriter& w) const override {
-        w.put_vector("edmd.body", body_);
+        // Records keep the layout of the first checkpoint version (engine structs may change).
+        std::vector<SavedBody> body(n_);
+        for (std::size_t i = 0; i < n_; ++i) body[i] = {body_[i].r, body_[i].t, body_[i].v};
+        w.put_vector("edmd.body", body);
         w.put_vector("edmd.spin", w_);
         w.put_vector("edmd.fixed_spin", fixed_spin_);
         w.put_vector("edmd.last", last_);
-        w.put_vector("edmd.count", count_);
+        w.put_vector("edmd.count", counts());
         w.put_vector("edmd.id", id_);
         w.put_vector("edmd.image", image_);
         w.put_vector("edmd.cell", cell_);
-        w.put_vector("edmd.events", ev_);
+        std::vector<SavedEvent> events(n_);
+        for (std::size_t i = 0; i < n_; ++i) {
+            const Pending& p = ev_[i];
+            SavedEvent& e = events[i];
+            e = {p.coll_t, p.partner, p.shift, p.partner_count, p.cross_t, p.cross_dim, p.cross_dir, {}, {}};
+            for (int d = 0; d < 3; ++d) e.face_t[d] = p.face_t[d], e.face_dir[d] = p.face_dir[d];
+        }
+        w.put_vector("edmd.events", events);
         const double clock[] = {now_, t_off_, lambda_, inv_lambda_, energy_, energy0_, energy_ref_, tc_int_,
                                 virial_interval_, window_time_, window_sqrt_t_};
         w.put("edmd.clock", clock);
@@ -184,11 +196,12 @@ public:
         w.put_vector("edmd.window_counts", window_counts_);
     }
     void load(const CheckpointReader& r) override {
-        body_ = r.get_vector<Body>("edmd.body", n_);
+        const auto body = r.get_vector<SavedBody>("edmd.body", n_);
+        const auto count = r.get_vector<std::uint64_t>("edmd.count", n_);
+        for (std::size_t i = 0; i < n_; ++i) body_[i] = {body[i].r, body[i].t, body[i].v, count[i]};
         w_ = r.get_vector<Vec3>("edmd.spin", w_.size());
         fixed_spin_ = r.get_vector<Vec3>("edmd.fixed_spin", fixed_spin_.size());
         last_ = r.get_vector<double>("edmd.last", last_.size());
-        count_ = r.get_vector<std::uint64_t>("edmd.count", n_);
         id_ = r.get_vector<int>("edmd.id", n_);
         image_ = r.get_vector<std::array<std::int32_t, 3>>("edmd.image", n_);
         cell_ = r.get_vector<int>("edmd.cell", n_);
@@ -200,7 +213,16 @@ public:
             coords(cell_[i], c);
             insert(static_cast<int>(i), c[0], c[1], c[2]);
         }
-        ev_ = r.get_vector<Pending>("edmd.events", n_);
+        const auto events = r.get_vector<SavedEvent>("edmd.events", n_);
+        for (std::size_t i = 0; i < n_; ++i) {
+            const SavedEvent& e = events[i];
+            Pending& p = ev_[i];
+            p.coll_t = e.coll_t, p.cross_t = e.cross_t, p.partner = e.partner;
+            p.partner_count = static_cast<std::uint32_t>(e.partner_count);
+            p.shift = static_cast<std::int8_t>(e.shift), p.cross_dim = static_cast<std::int8_t>(e.cross_dim);
+            p.cross_dir = static_cast<std::int8_t>(e.cross_dir);
+            for (int d = 0; d < 3; ++d) p.face_t[d] = e.face_t[d], p.face_dir[d] = static_cast<std::int8_t>(e.face_dir[d]);
+        }
         using Clock = std::array<double, 11>;
         const Clock c = r.get<Clock>("edmd.clock");
         now_ = c[0], t_off_ = c[1], lambda_ = c[2], inv_lambda_ = c[3], energy_ = c[4], energy0_ = c[5];
@@ -214,16 +236,38 @@ public:
     }
 
 private:
-    struct Pending {
+    // One cache line per particle.
+    struct alignas(64) Pending {
         double coll_t = kNever;
-        int partner = -1;
-        int shift = 13; // image offset code (single-cell mode), 13 = none
-        std::uint64_t partner_count = 0;
         double cross_t = kNever;
-        int cross_dim = 0, cross_dir = 0;
         double face_t[3] = {kNever, kNever, kNever}; // next face crossing per dimension
-        int face_dir[3] = {0, 0, 0};
+        int partner = -1;
+        std::uint32_t partner_count = 0; // low bits of the partner's count at prediction
+        std::int8_t shift = 13;          // image offset code (single-cell mode), 13 = none
+        std::int8_t cross_dim = 0, cross_dir = 0;
+        std::int8_t face_dir[3] = {0, 0, 0};
     };
+
+    // Checkpoint layouts of a particle and its pending event.
+    struct SavedBody {
+        Vec3 r;
+        double t;
+        Vec3 v;
+    };
+    struct SavedEvent {
+        double coll_t;
+        int partner, shift;
+        std::uint64_t partner_count;
+        double cross_t;
+        int cross_dim, cross_dir;
+        double face_t[3];
+        int face_dir[3];
+    };
+    std::vector<std::uint64_t> counts() const {
+        std::vector<std::uint64_t> c(n_);
+        for (std::size_t i = 0; i < n_; ++i) c[i] = body_[i].count;
+        return c;
+    }
 
     double phys(double t_int) const { return t_off_ + lambda_ * t_int; }
     double to_internal(double t_phys) const { return (t_phys - t_off_) / lambda_; }
@@ -388,12 +432,14 @@ private:
             p.coll_t = best_t;
             p.partner = best_j;
             p.shift = code[best];
-            p.partner_count = count_[best_j];
+            p.partner_count = static_cast<std::uint32_t>(body_[best_j].count);
         }
     }
     void face(int i, int d, int cell_coord, Pending& p) const {
         const double lo = nc_ == 1 ? 0.0 : cell_coord * cw_, hi = nc_ == 1 ? L_ : (cell_coord + 1) * cw_;
-        p.face_t[d] = body_[i].t + face_time(body_[i].r[d], body_[i].v[d], lo, hi, p.face_dir[d]);
+        int dir;
+        p.face_t[d] = body_[i].t + face_time(body_[i].r[d], body_[i].v[d], lo, hi, dir);
+        p.face_dir[d] = static_cast<std::int8_t>(dir);
     }
     void pick_crossing(Pending& p) const {
         int d = 0;
@@ -423,6 +469,41 @@ private:
 
     // ---------------------------------------------------------------------------------- events
     void process_one() {
+        if (!prefetch_) {
+            process_event();
+            return;
+        }
+        // Large systems wait on memory: the next event is usually the root's earliest child,
+        // so its records are fetched while this event is processed, and its cells after.
+        const int next = queue_.second();
+        if (next >= 0) {
+            __builtin_prefetch(&body_[next]);
+            __builtin_prefetch(reinterpret_cast<const char*>(&body_[next]) + 55);
+            __builtin_prefetch(&ev_[next]);
+            __builtin_prefetch(reinterpret_cast<const char*>(&ev_[next]) + sizeof(Pending) - 1);
+            __builtin_prefetch(&cc_[next]);
+        }
+        process_event();
+        if (next >= 0) prefetch_cells(next);
+    }
+    void prefetch_cells(int i) const {
+        const auto& cc = cc_[i];
+        if (nc_ == 1) return;
+        for (int dz = -1; dz <= 1; ++dz) {
+            const int z = (cc[2] + dz + nc_) % nc_;
+            for (int dy = -1; dy <= 1; ++dy) {
+                const int y = (cc[1] + dy + nc_) % nc_;
+                const int row = (z * nc_ + y) * nc_;
+                for (int dx = -1; dx <= 1; dx += 2) {
+                    const int c = row + (cc[0] + dx + nc_) % nc_;
+                    __builtin_prefetch(&occ_[c]);
+                    __builtin_prefetch(block(c));
+                }
+                __builtin_prefetch(block(row + cc[0]));
+            }
+        }
+    }
+    void process_event() {
         const int i = queue_.top();
         const double t = queue_.top_time();
         if (!(t < kNever)) throw PhysicsError("edmd: no event left to process (all particles at rest?)");
@@ -430,7 +511,7 @@ private:
         ++stats_.events;
         Pending& p = ev_[i];
         if (p.coll_t <= p.cross_t) {
-            if (count_[p.partner] != p.partner_count) {
+            if (static_cast<std::uint32_t>(body_[p.partner].count) != p.partner_count) {
                 ++stats_.invalid;
                 predict_full(i);
                 return;
@@ -468,8 +549,8 @@ private:
         } else {
             o = rule_.collide(body_[i].v, body_[j].v, wi, wj, n);
         }
-        ++count_[i];
-        ++count_[j];
+        ++body_[i].count;
+        ++body_[j].count;
         ++stats_.collisions;
         // energy_ tracks the translational energy (it sets the time scale for rescaling).
         if constexpr (Rule::kRotation) energy_ += 0.5 * (norm2(body_[i].v) + norm2(body_[j].v)) - tr_before;
@@ -501,7 +582,7 @@ private:
                 body_[i].r[d] = L_;
                 --image_[i][d];
             }
-            ++count_[i];
+            ++body_[i].count;
             predict_full(i);
             return;
         }
@@ -521,7 +602,7 @@ private:
         cc[d] = c;
         remove(i);
         insert(i, cc[0], cc[1], cc[2]);
-        if (p.partner >= 0 && count_[p.partner] != p.partner_count) {
+        if (p.partner >= 0 && static_cast<std::uint32_t>(body_[p.partner].count) != p.partner_count) {
             predict_full(i);
             return;
         }
@@ -563,7 +644,7 @@ private:
         std::vector<int> key(n_);
         for (std::size_t i = 0; i < n_; ++i) key[i] = cell_of(body_[i].r);
         const auto order = order_by_key(key);
-        permute(order, body_, image_, count_, window_counts_, id_, w_, last_, fixed_spin_);
+        permute(order, body_, image_, window_counts_, id_, w_, last_, fixed_spin_);
         clear_cells();
         for (std::size_t i = 0; i < n_; ++i) {
             const auto c = cell_coords(body_[i].r);
@@ -602,7 +683,7 @@ private:
         ++stats_.rescalings;
         window_start_ = stats_.collisions;
         window_time_ = 0.0;
-        window_counts_ = count_;
+        window_counts_ = counts();
         window_sqrt_t_ = std::sqrt(2.0 * energy_ / (3.0 * n_));
     }
 
@@ -615,7 +696,7 @@ private:
         const double ratio = expected > 0 ? static_cast<double>(window) / expected : kNever;
         if (ratio > opt_.collapse_rate_ratio) {
             std::vector<std::pair<std::uint64_t, int>> busy(n_);
-            for (std::size_t i = 0; i < n_; ++i) busy[i] = {count_[i] - window_counts_[i], id_[i]};
+            for (std::size_t i = 0; i < n_; ++i) busy[i] = {body_[i].count - window_counts_[i], id_[i]};
             std::partial_sort(busy.begin(), busy.begin() + std::min<std::size_t>(4, n_), busy.end(),
                               std::greater<>());
             std::string who;
@@ -630,7 +711,7 @@ private:
         }
         window_start_ = stats_.collisions;
         window_time_ = now_;
-        window_counts_ = count_;
+        window_counts_ = counts();
         window_sqrt_t_ = sqrt_t;
     }
 
@@ -669,6 +750,7 @@ private:
     }
 
     static constexpr std::size_t kReorderThreshold = 20000; // below, everything is in cache
+    static constexpr double kCellOccupancy = 0.35;
     Rule rule_;
     Options opt_;
     std::size_t n_;
@@ -680,17 +762,18 @@ private:
         Vec3 r;
         double t;
         Vec3 v;
+        std::uint64_t count; // collisions so far (the validity stamp of predictions)
     };
     std::vector<Body> body_;
     std::vector<Vec3> w_, fixed_spin_;
     std::vector<double> last_;
-    std::vector<std::uint64_t> count_;
     std::vector<int> id_; // internal index -> user's particle id
     std::vector<std::array<std::int32_t, 3>> image_;
     int nc_ = 1;
     double cw_ = 1.0;
     static constexpr int kCopy = 8; // slots copied per cell without a branch
     bool sparse_ = false;
+    bool prefetch_ = false; // large systems: fetch the next event's data ahead
     int kBlock_ = 8;                // particle indices per cell block
     std::vector<int> cell_, cells_, slot_, occ_;
     std::vector<int> cand_, cj_;           // scan scratch: candidate indices, survivors
