@@ -56,8 +56,6 @@ public:
         nc_ = static_cast<int>(std::floor(L_ / std::max(1.0, std::cbrt(kCellOccupancy * L_ * L_ * L_ / static_cast<double>(n_)))));
         if (nc_ < 3) nc_ = 1;
         cw_ = L_ / nc_;
-        // Below ~0.3 spheres per cell most cells are empty, and a test for that pays.
-        sparse_ = static_cast<double>(n_) < 0.3 * nc_ * nc_ * nc_;
         prefetch_ = n_ >= kReorderThreshold;
         occ_.assign(static_cast<std::size_t>(nc_) * nc_ * nc_, 0);
         cells_.assign(occ_.size() * kBlock_ + kCopy, 0);
@@ -284,9 +282,9 @@ private:
     // ----------------------------------------------------------------------- cell bookkeeping
     // Cell c holds occ_[c] particles, their indices in the block of kBlock_ ints at
     // cells_[c * kBlock_]. Blocks are read with fixed-width copies (no pointer chasing, no
-    // branch per cell in dense gases); the block size doubles if a cell ever overflows (cells
-    // wider than about 4/3 diameter). The occupancies sit apart, so that a dilute gas, whose
-    // cells are mostly empty, reads little more than them.
+    // branch per cell); the block size doubles if a cell ever overflows (in practice only in
+    // boxes too small for three cells per side). (The occupancy as the block's first int was
+    // measured no faster, at N = 1372 and 256000.)
     int* block(int c) { return &cells_[static_cast<std::size_t>(c) * kBlock_]; }
     const int* block(int c) const { return &cells_[static_cast<std::size_t>(c) * kBlock_]; }
     void clear_cells() { std::fill(occ_.begin(), occ_.end(), 0); }
@@ -353,10 +351,6 @@ private:
     /// branch-free passes: gather the candidates, keep the approaching pairs whose paths meet
     /// (b < 0, discriminant > 0), and solve for the contact time of those only.
     void scan_block(int i, const Vec3& ri, const int lo[3], const int hi[3], Pending& p) {
-        if (sparse_) scan_block<true>(i, ri, lo, hi, p);
-        else scan_block<false>(i, ri, lo, hi, p);
-    }
-    template <bool kSparse> void scan_block(int i, const Vec3& ri, const int lo[3], const int hi[3], Pending& p) {
         const auto& cc = cc_[i];
         const int nc = nc_, kb = kBlock_;
         const int* __restrict occ = occ_.data();
@@ -377,8 +371,6 @@ private:
                     const int s = (dz + 1) * 9 + (dy + 1) * 3 + (dx + 1);
                     const int c = row + w[0][dx + 1];
                     const int m = occ[c];
-                    if constexpr (kSparse)
-                        if (m == 0) continue; // predictable when most cells are empty
                     shift[s][0] = sh[0][dx + 1], shift[s][1] = sh[1][dy + 1], shift[s][2] = sh[2][dz + 1];
                     const int* b = cells + static_cast<std::size_t>(c) * kb;
                     std::memcpy(cand + k, b, kCopy * sizeof(int));
@@ -772,7 +764,6 @@ private:
     int nc_ = 1;
     double cw_ = 1.0;
     static constexpr int kCopy = 8; // slots copied per cell without a branch
-    bool sparse_ = false;
     bool prefetch_ = false; // large systems: fetch the next event's data ahead
     int kBlock_ = 8;                // particle indices per cell block
     std::vector<int> cell_, cells_, slot_, occ_;
