@@ -56,7 +56,10 @@ public:
         ev_.assign(n_, Pending{});
         // Cells at least one diameter wide, wider in dilute gases (about kCellOccupancy spheres
         // each): fewer crossing events for a few more candidates per scan.
+        // (Never fewer than 3 per side where one-diameter cells allow 3: the single-cell mode
+        // scans 27 images of everything.)
         nc_ = static_cast<int>(std::floor(L_ / std::max(1.0, std::cbrt(kCellOccupancy * L_ * L_ * L_ / static_cast<double>(n_)))));
+        nc_ = std::max(nc_, std::min(3, static_cast<int>(std::floor(L_))));
         if (nc_ < 3) nc_ = 1;
         cw_ = L_ / nc_;
         prefetch_ = n_ >= kReorderThreshold;
@@ -356,7 +359,7 @@ private:
     void scan_block(int i, const Vec3& ri, const int lo[3], const int hi[3], Pending& p) {
         const auto& cc = cc_[i];
         const int nc = nc_, kb = kBlock_;
-        const int* __restrict occ = occ_.data();
+        const std::uint16_t* __restrict occ = occ_.data();
         const int* __restrict cells = cells_.data();
         int* __restrict cand = cand_.data();
         unsigned char* __restrict code = code_.data();
@@ -797,7 +800,8 @@ private:
     static constexpr int kCopy = 8; // slots copied per cell without a branch
     bool prefetch_ = false; // large systems: fetch the next event's data ahead
     int kBlock_ = 8;                // particle indices per cell block
-    std::vector<int> cell_, cells_, slot_, occ_;
+    std::vector<int> cell_, cells_, slot_;
+    std::vector<std::uint16_t> occ_;
     std::vector<int> cand_, cj_;           // scan scratch: candidate indices, survivors
     std::vector<unsigned char> code_;      // image code of each candidate
     std::vector<double> cb_, cc2_, cd_;    // b, c, discriminant of the survivors

@@ -1,7 +1,9 @@
 #pragma once
 // The slow, obviously-correct twin of the edmd engine: every event, all particles are streamed
-// to the present and every pair is checked against all 27 periodic images. O(N^2) per event;
-// for tests with a few dozen spheres only.
+// to the present and wrapped into the box, and every pair is checked against the 125 periodic
+// images within two boxes (in a small dilute box a sphere can fly further than one box before
+// its next collision). O(N^2) per event; for tests with a few dozen spheres only.
+#include <cmath>
 #include <limits>
 #include <vector>
 
@@ -27,8 +29,8 @@ public:
         const int n = static_cast<int>(s_.size());
         for (int i = 0; i < n; ++i)
             for (int j = i + 1; j < n; ++j)
-                for (int k = 0; k < 27; ++k) {
-                    const Vec3 shift{(k % 3 - 1) * L, ((k / 3) % 3 - 1) * L, (k / 9 - 1) * L};
+                for (int k = 0; k < 125; ++k) {
+                    const Vec3 shift{(k % 5 - 2) * L, ((k / 5) % 5 - 2) * L, (k / 25 - 2) * L};
                     const double dt = edmd::contact_time(s_.position[j] + shift - s_.position[i],
                                                          s_.velocity[j] - s_.velocity[i], 1.0);
                     if (dt < best.t) {
@@ -36,6 +38,7 @@ public:
                         best_shift = shift;
                     }
                 }
+        if (best.i < 0) return best; // nothing approaches: no collision ever
         for (int i = 0; i < n; ++i) s_.position[i] += s_.velocity[i] * best.t;
         now_ += best.t;
         const Vec3 dr = s_.position[best.j] + best_shift - s_.position[best.i];
@@ -43,6 +46,8 @@ public:
         Vec3* wi = Rule::kRotation ? &s_.angular_velocity[best.i] : nullptr;
         Vec3* wj = Rule::kRotation ? &s_.angular_velocity[best.j] : nullptr;
         rule_.collide(s_.velocity[best.i], s_.velocity[best.j], wi, wj, nrm);
+        for (auto& r : s_.position)
+            for (int d = 0; d < 3; ++d) r[d] -= L * std::floor(r[d] / L);
         return {now_, best.i, best.j};
     }
     const ParticleState& state() const { return s_; }

@@ -57,6 +57,14 @@ TEST(EdmdVsReference, SmoothSingleCellMode) {
     compare_with_reference(sc, edmd::SmoothRule{0.9}, 100); // 10 per particle: before chaos amplifies round-off to 1e-9
 }
 
+TEST(EdmdVsReference, DiluteWideCells) {
+    // phi = 0.05: cells sized for ~0.35 spheres, 1.5-1.9 diameters wide. N = 40: L = 7.5, 4 cells
+    // per side; N = 8: L = 4.4, where that sizing gives 2 per side and the grid keeps 3.
+    // Long flights amplify round-off fast (here past 1e-9 after ~130 and ~30 collisions).
+    compare_with_reference(test::gas(40, 0.05, 0.8), edmd::SmoothRule{0.8}, 100);
+    compare_with_reference(test::gas(8, 0.05, 0.8), edmd::SmoothRule{0.8}, 24);
+}
+
 TEST(EdmdVsReference, RoughWalton) {
     const auto sc = test::gas(60, 0.2, 0.7, 0.2);
     compare_with_reference(sc, edmd::RoughWaltonRule{0.7, 0.2, 0.33}, 300);
