@@ -799,7 +799,7 @@ private:
     double cw_ = 1.0;
     static constexpr int kCopy = 8; // slots copied per cell without a branch
     bool prefetch_ = false; // large systems: fetch the next event's data ahead
-    int kBlock_ = 8;                // particle indices per cell block
+    int kBlock_ = 4; // particle indices per cell block (4: 16 bytes a cell; grows on overflow)
     std::vector<int> cell_, cells_, slot_;
     std::vector<std::uint16_t> occ_;
     std::vector<int> cand_, cj_;           // scan scratch: candidate indices, survivors
