@@ -402,9 +402,12 @@ private:
         // x and y in one register, z apart; every lane does the scalar code's operations in
         // the scalar code's order, so the results are the same bits.
         const __m128d ri_xy = _mm_loadu_pd(&ri.x), vi_xy = _mm_loadu_pd(&bi.v.x);
+        const auto sum = [](__m128d xy, double z) { return _mm_cvtsd_f64(xy) + _mm_cvtsd_f64(_mm_unpackhi_pd(xy, xy)) + z; };
+#endif
         for (int q = 0; q < k; ++q) {
             const Body& bj = body[cand[q]];
             const double* o = shift[code[q]];
+#if defined(__SSE2__)
             const double dts = now - bj.t;
             const __m128d vxy = _mm_loadu_pd(&bj.v.x);
             const __m128d drxy = _mm_sub_pd(
@@ -413,33 +416,22 @@ private:
             const double drz = bj.r.z + bj.v.z * dts + o[2] - ri.z;
             const __m128d dvxy = _mm_sub_pd(vxy, vi_xy);
             const double dvz = bj.v.z - bi.v.z;
-            const __m128d pb = _mm_mul_pd(drxy, dvxy), pc = _mm_mul_pd(drxy, drxy), pa = _mm_mul_pd(dvxy, dvxy);
-            const double b = _mm_cvtsd_f64(pb) + _mm_cvtsd_f64(_mm_unpackhi_pd(pb, pb)) + drz * dvz;
-            const double c = _mm_cvtsd_f64(pc) + _mm_cvtsd_f64(_mm_unpackhi_pd(pc, pc)) + drz * drz - 1.0;
-            const double a2 = _mm_cvtsd_f64(pa) + _mm_cvtsd_f64(_mm_unpackhi_pd(pa, pa)) + dvz * dvz;
-            const double disc = b * b - a2 * c;
-            cb[m] = b;
-            cc2[m] = c;
-            cd[m] = disc;
-            cj[m] = q;
-            m += (b < 0.0) & (disc > 0.0);
-        }
+            const double b = sum(_mm_mul_pd(drxy, dvxy), drz * dvz);
+            const double c = sum(_mm_mul_pd(drxy, drxy), drz * drz) - 1.0;
+            const double disc = b * b - sum(_mm_mul_pd(dvxy, dvxy), dvz * dvz) * c;
 #else
-        for (int q = 0; q < k; ++q) {
-            const Body& bj = body[cand[q]];
-            const double* o = shift[code[q]];
             const Vec3 dr = bj.r + bj.v * (now - bj.t) + Vec3{o[0], o[1], o[2]} - ri;
             const Vec3 dv = bj.v - bi.v;
             const double b = dot(dr, dv);
             const double c = norm2(dr) - 1.0;
             const double disc = b * b - norm2(dv) * c;
+#endif
             cb[m] = b;
             cc2[m] = c;
             cd[m] = disc;
             cj[m] = q;
             m += (b < 0.0) & (disc > 0.0);
         }
-#endif
         double best_t = p.coll_t;
         int best = -1;
         int best_j = p.partner;
