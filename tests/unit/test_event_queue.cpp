@@ -68,3 +68,26 @@ TEST(CalendarQueue, SurvivesGapsRewindsAndFarFuture) {
         }
     }
 }
+
+TEST(CalendarQueue, SecondIsTheNextTopWhenTheTopLeaves) {
+    // second() is the engine's prefetch hint: whenever it names a particle, that particle's
+    // event is the earliest once the top's event is gone.
+    const std::size_t n = 500;
+    gg::edmd::CalendarQueue q(n);
+    gg::Rng rng(5);
+    double now = 0;
+    for (std::size_t i = 0; i < n; ++i) q.update(static_cast<int>(i), rng.uniform());
+    int named = 0;
+    for (int step = 0; step < 20000; ++step) {
+        const int top = q.top();
+        now = q.top_time();
+        const int second = q.second();
+        q.update(top, std::numeric_limits<double>::infinity());
+        if (second >= 0) {
+            ASSERT_EQ(q.top(), second) << "step " << step;
+            ++named;
+        }
+        q.update(top, now + rng.uniform());
+    }
+    EXPECT_GT(named, 10000); // the hint is there most of the time
+}
