@@ -16,6 +16,10 @@ namespace gg::edmd {
 
 inline constexpr double kNever = std::numeric_limits<double>::infinity();
 
+/// The earlier root for an approaching pair (b < 0) whose paths meet (disc = b^2 - a c > 0):
+/// touching or overlapping (c <= 0) means now.
+inline double contact_root(double b, double c, double disc) { return c <= 0.0 ? 0.0 : c / (-b + std::sqrt(disc)); }
+
 /// Time from now until contact at distance sigma (squared: sigma2), or kNever.
 inline double contact_time(const Vec3& dr, const Vec3& dv, double sigma2) {
     const double b = dot(dr, dv);
@@ -25,7 +29,7 @@ inline double contact_time(const Vec3& dr, const Vec3& dv, double sigma2) {
     const double a = norm2(dv);
     const double disc = b * b - a * c;
     if (disc <= 0.0) return kNever;
-    return c / (-b + std::sqrt(disc));
+    return contact_root(b, c, disc);
 }
 
 /// Time until the coordinate x (velocity v) leaves [lo, hi], and through which face (+1/-1).

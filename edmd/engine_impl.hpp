@@ -267,6 +267,8 @@ private:
         double face_t[3];
         int face_dir[3];
     };
+    /// p's collision candidate is void: its partner has collided since the prediction.
+    bool stale(const Pending& p) const { return static_cast<std::uint32_t>(body_[p.partner].count) != p.partner_count; }
     std::vector<std::uint64_t> counts() const {
         std::vector<std::uint64_t> c(n_);
         for (std::size_t i = 0; i < n_; ++i) c[i] = body_[i].count;
@@ -288,9 +290,9 @@ private:
     // ----------------------------------------------------------------------- cell bookkeeping
     // Cell c holds occ_[c] particles, their indices in the block of kBlock_ ints at
     // cells_[c * kBlock_]. Blocks are read with fixed-width copies (no pointer chasing, no
-    // branch per cell); the block size doubles if a cell ever overflows (in practice only in
-    // boxes too small for three cells per side). (The occupancy as the block's first int was
-    // measured no faster, at N = 1372 and 256000.)
+    // branch per cell); the block size doubles when a cell overflows (4 slots at first: dense
+    // gases grow to 8 early, the single-cell mode of tiny boxes further). (The occupancy as the
+    // block's first int was measured no faster, at N = 1372 and 256000.)
     int* block(int c) { return &cells_[static_cast<std::size_t>(c) * kBlock_]; }
     const int* block(int c) const { return &cells_[static_cast<std::size_t>(c) * kBlock_]; }
     void clear_cells() { std::fill(occ_.begin(), occ_.end(), 0); }
@@ -436,9 +438,7 @@ private:
         int best = -1;
         int best_j = p.partner;
         for (int q = 0; q < m; ++q) {
-            // contact_time(): the root without cancellation; touching or overlapping -> now.
-            const double dt = cc2[q] <= 0.0 ? 0.0 : cc2[q] / (-cb[q] + std::sqrt(cd[q]));
-            const double t = now + dt;
+            const double t = now + contact_root(cb[q], cc2[q], cd[q]);
             const int j = cand[cj[q]];
             if (t < best_t || (t == best_t && best_j >= 0 && id_[j] < id_[best_j])) {
                 best_t = t;
@@ -529,7 +529,7 @@ private:
         ++stats_.events;
         Pending& p = ev_[i];
         if (p.coll_t <= p.cross_t) {
-            if (static_cast<std::uint32_t>(body_[p.partner].count) != p.partner_count) {
+            if (stale(p)) {
                 ++stats_.invalid;
                 predict_full(i);
                 return;
@@ -620,7 +620,7 @@ private:
         cc[d] = c;
         remove(i);
         insert(i, cc[0], cc[1], cc[2]);
-        if (p.partner >= 0 && static_cast<std::uint32_t>(body_[p.partner].count) != p.partner_count) {
+        if (p.partner >= 0 && stale(p)) {
             predict_full(i);
             return;
         }
