@@ -61,14 +61,12 @@ public:
         nc_ = static_cast<int>(std::floor(L_ / std::max(1.0, std::cbrt(kCellOccupancy * L_ * L_ * L_ / static_cast<double>(n_)))));
         nc_ = std::max(nc_, std::min(3, static_cast<int>(std::floor(L_))));
         if (nc_ < 3) nc_ = 1;
+        nc_ = std::min(nc_, kMaxCellsPerSide); // wider cells beyond: still correct
         cw_ = L_ / nc_;
         prefetch_ = n_ >= kReorderThreshold;
         occ_.assign(static_cast<std::size_t>(nc_) * nc_ * nc_, 0);
         cells_.assign(occ_.size() * kBlock_ + kCopy, 0);
-        slot_.assign(n_, 0);
-        cell_.assign(n_, 0);
         size_scratch();
-        cc_.assign(n_, {0, 0, 0});
         energy_ = translational_energy();
         energy0_ = energy_;
         energy_ref_ = energy_;
@@ -183,7 +181,9 @@ public:
         w.put_vector("edmd.count", counts());
         w.put_vector("edmd.id", id_);
         w.put_vector("edmd.image", image_);
-        w.put_vector("edmd.cell", cell_);
+        std::vector<int> cell(n_);
+        for (std::size_t i = 0; i < n_; ++i) cell[i] = ev_[i].cell;
+        w.put_vector("edmd.cell", cell);
         std::vector<SavedEvent> events(n_);
         for (std::size_t i = 0; i < n_; ++i) {
             const Pending& p = ev_[i];
@@ -208,15 +208,7 @@ public:
         last_ = r.get_vector<double>("edmd.last", last_.size());
         id_ = r.get_vector<int>("edmd.id", n_);
         image_ = r.get_vector<std::array<std::int32_t, 3>>("edmd.image", n_);
-        cell_ = r.get_vector<int>("edmd.cell", n_);
-        // The order within a cell is not part of the state: ties between candidates are broken
-        // by particle id (scan_block), so the cells are refilled in index order.
-        clear_cells();
-        for (std::size_t i = 0; i < n_; ++i) {
-            int c[3];
-            coords(cell_[i], c);
-            insert(static_cast<int>(i), c[0], c[1], c[2]);
-        }
+        const auto cell = r.get_vector<int>("edmd.cell", n_);
         const auto events = r.get_vector<SavedEvent>("edmd.events", n_);
         for (std::size_t i = 0; i < n_; ++i) {
             const SavedEvent& e = events[i];
@@ -226,6 +218,17 @@ public:
             p.shift = static_cast<std::int8_t>(e.shift), p.cross_dim = static_cast<std::int8_t>(e.cross_dim);
             p.cross_dir = static_cast<std::int8_t>(e.cross_dir);
             for (int d = 0; d < 3; ++d) p.face_t[d] = e.face_t[d], p.face_dir[d] = static_cast<std::int8_t>(e.face_dir[d]);
+        }
+        // The order within a cell is not part of the state: ties between candidates are broken
+        // by particle id (scan_block), so the cells are refilled in index order.
+        clear_cells();
+        for (std::size_t i = 0; i < n_; ++i) {
+            if (cell[i] < 0 || cell[i] >= static_cast<int>(occ_.size()))
+                throw IoError(fmt::format("checkpoint {}: particle {} is in cell {}, outside the {} cells of this box",
+                                          r.path(), i, cell[i], occ_.size()));
+            int c[3];
+            coords(cell[i], c);
+            insert(static_cast<int>(i), c[0], c[1], c[2]);
         }
         using Clock = std::array<double, 11>;
         const Clock c = r.get<Clock>("edmd.clock");
@@ -240,17 +243,21 @@ public:
     }
 
 private:
-    // One cache line per particle.
+    // A particle's pending event and its place in the cell grid: one cache line, so that a
+    // touched particle costs one miss here (large systems wait on memory).
     struct alignas(64) Pending {
         double coll_t = kNever;
         double cross_t = kNever;
         double face_t[3] = {kNever, kNever, kNever}; // next face crossing per dimension
         int partner = -1;
         std::uint32_t partner_count = 0; // low bits of the partner's count at prediction
+        int cell = 0;                    // index of the cell holding the particle
+        std::int16_t cc[3] = {0, 0, 0};  // its coordinates (kMaxCellsPerSide bounds them)
         std::int8_t shift = 13;          // image offset code (single-cell mode), 13 = none
         std::int8_t cross_dim = 0, cross_dir = 0;
         std::int8_t face_dir[3] = {0, 0, 0};
     };
+    static_assert(sizeof(Pending) == 64);
 
     // Checkpoint layouts of a particle and its pending event.
     struct SavedBody {
@@ -300,17 +307,21 @@ private:
     void insert(int i, int x, int y, int z) {
         const int c = (z * nc_ + y) * nc_ + x;
         if (occ_[c] == kBlock_) grow_cells();
-        slot_[i] = occ_[c]++;
-        block(c)[slot_[i]] = i;
-        cell_[i] = c;
-        cc_[i] = {x, y, z};
+        block(c)[occ_[c]++] = i;
+        Pending& p = ev_[i];
+        p.cell = c;
+        p.cc[0] = static_cast<std::int16_t>(x), p.cc[1] = static_cast<std::int16_t>(y), p.cc[2] = static_cast<std::int16_t>(z);
     }
+    /// Takes i out of its cell; the cell's last particle fills the gap. (i is found by a search
+    /// of the block, which is in cache by then: a slot index per particle would cost large
+    /// systems a cache miss on the moved particle.)
     void remove(int i) {
-        const int c = cell_[i];
+        const int c = ev_[i].cell;
         int* b = block(c);
-        const int last = b[--occ_[c]];
-        b[slot_[i]] = last;
-        slot_[last] = slot_[i];
+        const int last = --occ_[c];
+        int k = 0;
+        while (b[k] != i) ++k;
+        b[k] = b[last];
     }
     void grow_cells() {
         const int old = kBlock_;
@@ -359,7 +370,7 @@ private:
     /// branch-free passes: gather the candidates, keep the approaching pairs whose paths meet
     /// (b < 0, discriminant > 0), and solve for the contact time of those only.
     void scan_block(int i, const Vec3& ri, const int lo[3], const int hi[3], Pending& p) {
-        const auto& cc = cc_[i];
+        const std::int16_t* cc = ev_[i].cc;
         const int nc = nc_, kb = kBlock_;
         const std::uint16_t* __restrict occ = occ_.data();
         const int* __restrict cells = cells_.data();
@@ -469,8 +480,7 @@ private:
     }
     /// All three face times (after a velocity change).
     void predict_crossing(int i, Pending& p) const {
-        const auto& cc = cc_[i];
-        for (int d = 0; d < 3; ++d) face(i, d, cc[d], p);
+        for (int d = 0; d < 3; ++d) face(i, d, p.cc[d], p);
         pick_crossing(p);
     }
     void schedule(int i) { queue_.update(i, std::min(ev_[i].coll_t, ev_[i].cross_t)); }
@@ -498,14 +508,12 @@ private:
             __builtin_prefetch(&body_[next]);
             __builtin_prefetch(reinterpret_cast<const char*>(&body_[next]) + 55);
             __builtin_prefetch(&ev_[next]);
-            __builtin_prefetch(reinterpret_cast<const char*>(&ev_[next]) + sizeof(Pending) - 1);
-            __builtin_prefetch(&cc_[next]);
         }
         process_event();
         if (next >= 0) prefetch_cells(next);
     }
     void prefetch_cells(int i) const {
-        const auto& cc = cc_[i];
+        const std::int16_t* cc = ev_[i].cc;
         if (nc_ == 1) return;
         for (int dz = -1; dz <= 1; ++dz) {
             const int z = (cc[2] + dz + nc_) % nc_;
@@ -604,7 +612,7 @@ private:
             predict_full(i);
             return;
         }
-        auto cc = cc_[i];
+        int cc[3] = {p.cc[0], p.cc[1], p.cc[2]};
         int c = cc[d] + dir;
         if (c < 0) {
             c = nc_ - 1;
@@ -769,6 +777,7 @@ private:
 
     static constexpr std::size_t kReorderThreshold = 20000; // below, everything is in cache
     static constexpr double kCellOccupancy = 0.35;
+    static constexpr int kMaxCellsPerSide = 1290; // cell indices fit an int, coordinates an int16
     Rule rule_;
     Options opt_;
     std::size_t n_;
@@ -792,12 +801,11 @@ private:
     static constexpr int kCopy = 8; // slots copied per cell without a branch
     bool prefetch_ = false; // large systems: fetch the next event's data ahead
     int kBlock_ = 4; // particle indices per cell block (4: 16 bytes a cell; grows on overflow)
-    std::vector<int> cell_, cells_, slot_;
+    std::vector<int> cells_;
     std::vector<std::uint16_t> occ_;
     std::vector<int> cand_, cj_;           // scan scratch: candidate indices, survivors
     std::vector<unsigned char> code_;      // image code of each candidate
     std::vector<double> cb_, cc2_, cd_;    // b, c, discriminant of the survivors
-    std::vector<std::array<int, 3>> cc_; // cell coordinates of each particle
     std::vector<Pending> ev_;
     CalendarQueue queue_;
     double now_ = 0.0, t_off_ = 0.0, lambda_ = 1.0, inv_lambda_ = 1.0;
