@@ -18,6 +18,8 @@
 #include <limits>
 #include <vector>
 
+#include "huge_pages.hpp"
+
 namespace gg::edmd {
 
 class CalendarQueue {
@@ -50,11 +52,24 @@ public:
     int second() const {
         const std::size_t n = heap_.size();
         if (n < 2) return -1;
-        std::size_t best = 1;
-        for (std::size_t k = 2; k < std::min<std::size_t>(n, kArity + 1); ++k)
-            if (before(heap_[k], heap_[best])) best = k;
-        return heap_[best].id;
+        return heap_[min_child(0, std::size_t(-1))].id;
     }
+    /// The particles whose events are most likely the next two after top() (second() and the
+    /// one after it in the heap), -1 where the heap holds too few.
+    std::pair<int, int> upcoming() const {
+        const std::size_t n = heap_.size();
+        if (n < 2) return {-1, -1};
+        const std::size_t s = min_child(0, std::size_t(-1));
+        // The third is the rest of the root's children or the second's earliest child.
+        std::size_t t = min_child(0, s);
+        if (kArity * s + 1 < n) {
+            const std::size_t c = min_child(s, std::size_t(-1));
+            if (t >= n || before(heap_[c], heap_[t])) t = c;
+        }
+        return {heap_[s].id, t < n ? heap_[t].id : -1};
+    }
+    /// Where particle i's entry lives (a prefetch hint for the engine).
+    const void* entry_address(int i) const { return &node_[i]; }
 
     /// Sets particle i's event time.
     void update(int i, double t) {
@@ -206,6 +221,14 @@ private:
     static bool before(const Entry& a, const Entry& b) {
         return a.time < b.time || (a.time == b.time && a.id < b.id);
     }
+    /// The earliest child of heap slot `slot` other than slot `skip`, or heap_.size() if none.
+    std::size_t min_child(std::size_t slot, std::size_t skip) const {
+        const std::size_t n = heap_.size(), first = kArity * slot + 1, last = std::min(first + kArity, n);
+        std::size_t best = n;
+        for (std::size_t c = first; c < last; ++c)
+            if (c != skip && (best == n || before(heap_[c], heap_[best]))) best = c;
+        return best;
+    }
     void put(std::size_t slot, const Entry& e) {
         heap_[slot] = e;
         node_[e.id].pos = static_cast<int>(slot);
@@ -267,8 +290,8 @@ private:
         int next = -1, prev = -1; // in its list
         int pos = -1;             // in the heap
     };
-    std::vector<Node> node_;
-    std::vector<int> head_;
+    BigVector<Node> node_;
+    BigVector<int> head_;
     int buckets_ = 64, overflow_ = 64;
     std::vector<Entry> heap_;
     double origin_ = 0.0, width_ = 1e-3, inv_width_ = 1e3;

@@ -28,6 +28,7 @@
 #include "engine.hpp"
 #include "error.hpp"
 #include "calendar_queue.hpp"
+#include "huge_pages.hpp"
 #include "io/checkpoint.hpp"
 #include "renumbering.hpp"
 
@@ -325,7 +326,7 @@ private:
     }
     void grow_cells() {
         const int old = kBlock_;
-        std::vector<int> cells(occ_.size() * 2 * old + kCopy, 0);
+        BigVector<int> cells(occ_.size() * 2 * old + kCopy, 0);
         for (std::size_t c = 0; c < occ_.size(); ++c) std::copy_n(&cells_[c * old], old, &cells[c * 2 * old]);
         kBlock_ = 2 * old;
         cells_ = std::move(cells);
@@ -501,16 +502,44 @@ private:
             process_event();
             return;
         }
-        // Large systems wait on memory: the next event is usually the root's earliest child,
-        // so its records are fetched while this event is processed, and its cells after.
-        const int next = queue_.second();
+        // Large systems wait on memory. The next events are usually those of the heap's next
+        // entries, so their data are fetched in stages: the records of the event two ahead, the
+        // cells and the partner of the event one ahead (its record arrived during this event),
+        // and, after this event, the spheres in those cells.
+        const auto [next, after] = queue_.upcoming();
+        if (after >= 0) {
+            __builtin_prefetch(&body_[after]);
+            __builtin_prefetch(&ev_[after]);
+            __builtin_prefetch(queue_.entry_address(after));
+        }
         if (next >= 0) {
-            __builtin_prefetch(&body_[next]);
-            __builtin_prefetch(reinterpret_cast<const char*>(&body_[next]) + 55);
-            __builtin_prefetch(&ev_[next]);
+            prefetch_cells(next);
+            const Pending& pn = ev_[next];
+            if (pn.coll_t <= pn.cross_t && pn.partner >= 0) {
+                __builtin_prefetch(&body_[pn.partner]);
+                __builtin_prefetch(&ev_[pn.partner]);
+                __builtin_prefetch(queue_.entry_address(pn.partner));
+            }
         }
         process_event();
-        if (next >= 0) prefetch_cells(next);
+        if (next >= 0) prefetch_neighbours(next);
+    }
+    /// Prefetches the spheres in the 27 cells around i (their cells are in cache by now).
+    void prefetch_neighbours(int i) const {
+        if (nc_ == 1) return;
+        const std::int16_t* cc = ev_[i].cc;
+        for (int dz = -1; dz <= 1; ++dz) {
+            const int z = (cc[2] + dz + nc_) % nc_;
+            for (int dy = -1; dy <= 1; ++dy) {
+                const int y = (cc[1] + dy + nc_) % nc_;
+                const int row = (z * nc_ + y) * nc_;
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const int c = row + (cc[0] + dx + nc_) % nc_;
+                    const int* b = block(c);
+                    for (int k = 0, m = occ_[c]; k < m; ++k) __builtin_prefetch(&body_[b[k]]);
+                }
+            }
+        }
     }
     void prefetch_cells(int i) const {
         const std::int16_t* cc = ev_[i].cc;
@@ -791,7 +820,7 @@ private:
         Vec3 v;
         std::uint64_t count; // collisions so far (the validity stamp of predictions)
     };
-    std::vector<Body> body_;
+    BigVector<Body> body_;
     std::vector<Vec3> w_, fixed_spin_;
     std::vector<double> last_;
     std::vector<int> id_; // internal index -> user's particle id
@@ -801,12 +830,12 @@ private:
     static constexpr int kCopy = 8; // slots copied per cell without a branch
     bool prefetch_ = false; // large systems: fetch the next event's data ahead
     int kBlock_ = 4; // particle indices per cell block (4: 16 bytes a cell; grows on overflow)
-    std::vector<int> cells_;
-    std::vector<std::uint16_t> occ_;
+    BigVector<int> cells_;
+    BigVector<std::uint16_t> occ_;
     std::vector<int> cand_, cj_;           // scan scratch: candidate indices, survivors
     std::vector<unsigned char> code_;      // image code of each candidate
     std::vector<double> cb_, cc2_, cd_;    // b, c, discriminant of the survivors
-    std::vector<Pending> ev_;
+    BigVector<Pending> ev_;
     CalendarQueue queue_;
     double now_ = 0.0, t_off_ = 0.0, lambda_ = 1.0, inv_lambda_ = 1.0;
     double energy_ = 0.0, energy0_ = 0.0, energy_ref_ = 0.0;

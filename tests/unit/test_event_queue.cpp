@@ -91,3 +91,30 @@ TEST(CalendarQueue, SecondIsTheNextTopWhenTheTopLeaves) {
     }
     EXPECT_GT(named, 10000); // the hint is there most of the time
 }
+
+TEST(CalendarQueue, UpcomingNamesTheNextTwoTopsWhenNothingNewComesFirst) {
+    // upcoming() is the engine's two-deep prefetch hint: when it names particles, they are the
+    // tops once the top's event, and then the second's, are gone (nothing rescheduled earlier).
+    const std::size_t n = 500;
+    gg::edmd::CalendarQueue q(n);
+    gg::Rng rng(7);
+    for (std::size_t i = 0; i < n; ++i) q.update(static_cast<int>(i), rng.uniform());
+    int named = 0;
+    for (int step = 0; step < 20000; ++step) {
+        const int top = q.top();
+        const double now = q.top_time();
+        const auto [second, third] = q.upcoming();
+        ASSERT_EQ(second, q.second());
+        q.update(top, std::numeric_limits<double>::infinity());
+        if (third >= 0) {
+            ASSERT_EQ(q.top(), second) << "step " << step;
+            const double t2 = q.top_time();
+            q.update(second, std::numeric_limits<double>::infinity());
+            ASSERT_EQ(q.top(), third) << "step " << step;
+            q.update(second, t2 + rng.uniform());
+            ++named;
+        }
+        q.update(top, now + rng.uniform());
+    }
+    EXPECT_GT(named, 5000); // the hint is there most of the time
+}
