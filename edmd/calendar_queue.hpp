@@ -93,13 +93,17 @@ public:
                 rebase(top_time());
             }
         }
-        if (heap_.empty()) advance();
+        if (heap_.size() < min_heap_) advance();
     }
+    /// Keeps at least k events in the heap where the queue has them (k = 3 makes upcoming()
+    /// name both particles nearly always; k = 1, the default, pulls a block in only when the
+    /// heap is empty). The pop order does not depend on k.
+    void keep_in_heap(std::size_t k) { min_heap_ = std::max<std::size_t>(k, 1); }
 
 private:
     static constexpr double kInf = std::numeric_limits<double>::infinity();
     static constexpr int kHeap = -1; // Node::where of an entry in the heap
-    static constexpr double kTargetPerBlock = 8.0;
+    static constexpr double kTargetPerBlock = 32.0;
     static constexpr int kArity = 4;
     struct Entry {
         double time;
@@ -142,9 +146,11 @@ private:
         head_[list] = i;
     }
 
-    /// Moves to the next block with events (the heap is empty).
+    /// Moves to the next block with events while the heap is empty, and takes the next
+    /// blocks in early while it holds fewer than min_heap_ events (upcoming()'s hints; the
+    /// heap then spans more than one block, which leaves the pop order as it is).
     void advance() {
-        while (heap_.empty() && finite_ > 0) {
+        while (finite_ > 0 && (heap_.empty() || (heap_.size() < min_heap_ && bucketed_ > 0))) {
             if (bucketed_ == 0) {
                 // Nothing in the ring: jump to the block of the earliest overflow event.
                 double first = kInf;
@@ -294,6 +300,7 @@ private:
     BigVector<int> head_;
     int buckets_ = 64, overflow_ = 64;
     std::vector<Entry> heap_;
+    std::size_t min_heap_ = 1;
     double origin_ = 0.0, width_ = 1e-3, inv_width_ = 1e3;
     std::int64_t block_ = 0;
     std::int64_t finite_ = 0, bucketed_ = 0;

@@ -73,6 +73,7 @@ public:
         energy_ref_ = energy_;
         update_tc_clock();
         queue_.reset(n_);
+        if (prefetch_) queue_.keep_in_heap(3); // upcoming() names the next two events
         window_counts_ = counts();
         window_sqrt_t_ = std::sqrt(2.0 * energy_ / (3.0 * n_));
         reorder();
@@ -513,7 +514,7 @@ private:
             __builtin_prefetch(queue_.entry_address(after));
         }
         if (next >= 0) {
-            prefetch_cells(next);
+            prefetch_cells(next, crossing_next(next));
             const Pending& pn = ev_[next];
             if (pn.coll_t <= pn.cross_t && pn.partner >= 0) {
                 __builtin_prefetch(&body_[pn.partner]);
@@ -522,41 +523,48 @@ private:
             }
         }
         process_event();
-        if (next >= 0) prefetch_neighbours(next);
+        // The spheres around the real next event's particle (usually `next`, whose cells are here).
+        const int top = queue_.top();
+        prefetch_neighbours(top, crossing_next(top));
     }
-    /// Prefetches the spheres in the 27 cells around i (their cells are in cache by now).
-    void prefetch_neighbours(int i) const {
+    /// Calls f(c) for every cell that i's next event reads (crossing: whether that is a cell
+    /// crossing): for a collision the 27 around i, for a crossing the cell left, the cell
+    /// entered and the layer of 9 beyond it.
+    template <class F> void for_scan_cells(int i, bool crossing, F f) const {
         if (nc_ == 1) return;
-        const std::int16_t* cc = ev_[i].cc;
-        for (int dz = -1; dz <= 1; ++dz) {
-            const int z = (cc[2] + dz + nc_) % nc_;
-            for (int dy = -1; dy <= 1; ++dy) {
-                const int y = (cc[1] + dy + nc_) % nc_;
-                const int row = (z * nc_ + y) * nc_;
-                for (int dx = -1; dx <= 1; ++dx) {
-                    const int c = row + (cc[0] + dx + nc_) % nc_;
-                    const int* b = block(c);
-                    for (int k = 0, m = occ_[c]; k < m; ++k) __builtin_prefetch(&body_[b[k]]);
-                }
+        const Pending& p = ev_[i];
+        const int nc = nc_;
+        auto wrap = [nc](int x) { return x < 0 ? x + nc : (x >= nc ? x - nc : x); };
+        int base[3] = {p.cc[0], p.cc[1], p.cc[2]}, lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
+        if (crossing) {
+            const int d = p.cross_dim;
+            f(p.cell);
+            base[d] = wrap(base[d] + p.cross_dir);
+            f((base[2] * nc + base[1]) * nc + base[0]);
+            base[d] = wrap(base[d] + p.cross_dir);
+            lo[d] = hi[d] = 0;
+        }
+        for (int dz = lo[2]; dz <= hi[2]; ++dz) {
+            const int z = wrap(base[2] + dz);
+            for (int dy = lo[1]; dy <= hi[1]; ++dy) {
+                const int row = (z * nc + wrap(base[1] + dy)) * nc;
+                for (int dx = lo[0]; dx <= hi[0]; ++dx) f(row + wrap(base[0] + dx));
             }
         }
     }
-    void prefetch_cells(int i) const {
-        const std::int16_t* cc = ev_[i].cc;
-        if (nc_ == 1) return;
-        for (int dz = -1; dz <= 1; ++dz) {
-            const int z = (cc[2] + dz + nc_) % nc_;
-            for (int dy = -1; dy <= 1; ++dy) {
-                const int y = (cc[1] + dy + nc_) % nc_;
-                const int row = (z * nc_ + y) * nc_;
-                for (int dx = -1; dx <= 1; dx += 2) {
-                    const int c = row + (cc[0] + dx + nc_) % nc_;
-                    __builtin_prefetch(&occ_[c]);
-                    __builtin_prefetch(block(c));
-                }
-                __builtin_prefetch(block(row + cc[0]));
-            }
-        }
+    bool crossing_next(int i) const { return ev_[i].cross_t < ev_[i].coll_t; }
+    void prefetch_cells(int i, bool crossing) const {
+        for_scan_cells(i, crossing, [this](int c) {
+            __builtin_prefetch(&occ_[c]);
+            __builtin_prefetch(block(c));
+        });
+    }
+    /// The spheres in the cells of i's next event (the cells are in cache by now).
+    void prefetch_neighbours(int i, bool crossing) const {
+        for_scan_cells(i, crossing, [this](int c) {
+            const int* b = block(c);
+            for (int k = 0, m = occ_[c]; k < m; ++k) __builtin_prefetch(&body_[b[k]]);
+        });
     }
     void process_event() {
         const int i = queue_.top();
@@ -578,6 +586,8 @@ private:
     }
 
     void collide(int i, int j, int shift_code) {
+        // j's neighbourhood is partly outside i's: fetched while i's is scanned.
+        if (prefetch_) prefetch_cells(j, false);
         stream(i);
         stream(j);
         Vec3 dr;
@@ -618,6 +628,7 @@ private:
         }
         if (log_) log_->push_back({phys(now_), id_[i], id_[j]});
         predict_full(i);
+        if (prefetch_) prefetch_neighbours(j, false);
         predict_full(j);
         after_collision();
     }

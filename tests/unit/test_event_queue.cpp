@@ -7,9 +7,11 @@
 #include "reference_event_queue.hpp"
 #include "rng.hpp"
 
-template <class Queue> void match_reference() {
+template <class Queue> void match_reference(std::size_t keep_in_heap = 1) {
     for (std::size_t n : {1u, 2u, 5u, 64u, 1000u}) {
         Queue q(n);
+        if constexpr (std::is_same_v<Queue, gg::edmd::CalendarQueue>)
+            q.keep_in_heap(keep_in_heap);
         gg::edmd::ReferenceEventQueue ref(n);
         gg::Rng rng(n);
         double now = 0;
@@ -37,34 +39,42 @@ template <class Queue> void match_reference() {
 
 TEST(EventQueue, MatchesReferenceOnRandomUpdates) { match_reference<gg::edmd::EventQueue>(); }
 TEST(CalendarQueue, MatchesReferenceOnRandomUpdates) { match_reference<gg::edmd::CalendarQueue>(); }
+TEST(CalendarQueue, MatchesReferenceWhenKeepingBlocksAhead) {
+    match_reference<gg::edmd::CalendarQueue>(3);
+}
 
 TEST(CalendarQueue, SurvivesGapsRewindsAndFarFuture) {
     // Events far beyond the ring (the overflow list), a long gap with nothing in the ring (the
     // jump), huge times (the rebase), a reset to a new origin as at an engine rescaling, and a
     // block width far from the event rate (the retuning): the order must stay exact.
-    const std::size_t n = 300;
-    gg::edmd::CalendarQueue q(n);
-    gg::edmd::ReferenceEventQueue ref(n);
-    gg::Rng rng(11);
-    double now = 0;
-    auto both = [&](int i, double t) {
-        q.update(i, t);
-        ref.update(i, t);
-    };
-    for (int phase = 0; phase < 4; ++phase) {
-        const double spread = phase == 0 ? 1e-6 : phase == 1 ? 1.0 : phase == 2 ? 1e6 : 1e30;
-        for (std::size_t i = 0; i < n; ++i) both(static_cast<int>(i), now + spread * rng.uniform());
-        for (int step = 0; step < 20000; ++step) {
-            ASSERT_EQ(q.top_time(), ref.top_time()) << "phase " << phase << " step " << step;
-            ASSERT_EQ(q.top(), ref.top());
-            now = ref.top_time();
-            const double gap = rng.uniform() < 0.001 ? 1e4 * spread : spread;
-            both(ref.top(), now + gap * rng.uniform());
-        }
-        if (phase == 1) {
-            q.reset(n, 0.0);
-            ref.reset(n);
-            now = 0;
+    // Both with the plain heap and with blocks taken in early (the engine's prefetch mode).
+    for (std::size_t keep : {1u, 3u}) {
+        const std::size_t n = 300;
+        gg::edmd::CalendarQueue q(n);
+        q.keep_in_heap(keep);
+        gg::edmd::ReferenceEventQueue ref(n);
+        gg::Rng rng(11);
+        double now = 0;
+        auto both = [&](int i, double t) {
+            q.update(i, t);
+            ref.update(i, t);
+        };
+        for (int phase = 0; phase < 4; ++phase) {
+            const double spread = phase == 0 ? 1e-6 : phase == 1 ? 1.0 : phase == 2 ? 1e6 : 1e30;
+            for (std::size_t i = 0; i < n; ++i)
+                both(static_cast<int>(i), now + spread * rng.uniform());
+            for (int step = 0; step < 20000; ++step) {
+                ASSERT_EQ(q.top_time(), ref.top_time()) << "phase " << phase << " step " << step;
+                ASSERT_EQ(q.top(), ref.top());
+                now = ref.top_time();
+                const double gap = rng.uniform() < 0.001 ? 1e4 * spread : spread;
+                both(ref.top(), now + gap * rng.uniform());
+            }
+            if (phase == 1) {
+                q.reset(n, 0.0);
+                ref.reset(n);
+                now = 0;
+            }
         }
     }
 }
@@ -76,7 +86,8 @@ TEST(CalendarQueue, SecondIsTheNextTopWhenTheTopLeaves) {
     gg::edmd::CalendarQueue q(n);
     gg::Rng rng(5);
     double now = 0;
-    for (std::size_t i = 0; i < n; ++i) q.update(static_cast<int>(i), rng.uniform());
+    for (std::size_t i = 0; i < n; ++i)
+        q.update(static_cast<int>(i), rng.uniform());
     int named = 0;
     for (int step = 0; step < 20000; ++step) {
         const int top = q.top();
@@ -97,8 +108,10 @@ TEST(CalendarQueue, UpcomingNamesTheNextTwoTopsWhenNothingNewComesFirst) {
     // tops once the top's event, and then the second's, are gone (nothing rescheduled earlier).
     const std::size_t n = 500;
     gg::edmd::CalendarQueue q(n);
+    q.keep_in_heap(3); // as the engine sets it when it prefetches
     gg::Rng rng(7);
-    for (std::size_t i = 0; i < n; ++i) q.update(static_cast<int>(i), rng.uniform());
+    for (std::size_t i = 0; i < n; ++i)
+        q.update(static_cast<int>(i), rng.uniform());
     int named = 0;
     for (int step = 0; step < 20000; ++step) {
         const int top = q.top();
@@ -116,5 +129,5 @@ TEST(CalendarQueue, UpcomingNamesTheNextTwoTopsWhenNothingNewComesFirst) {
         }
         q.update(top, now + rng.uniform());
     }
-    EXPECT_GT(named, 5000); // the hint is there most of the time
+    EXPECT_GT(named, 19000); // with three events kept in the heap, nearly always
 }
