@@ -15,9 +15,6 @@
 #include <array>
 #include <cmath>
 #include <cstring>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 #include <fmt/format.h>
 #include <numeric>
 
@@ -29,6 +26,7 @@
 #include "error.hpp"
 #include "calendar_queue.hpp"
 #include "huge_pages.hpp"
+#include "pair_scan.hpp"
 #include "io/checkpoint.hpp"
 #include "renumbering.hpp"
 
@@ -381,9 +379,26 @@ private:
         // Wrapped cell coordinate and image shift for each offset -1, 0, 1 in each dimension.
         int w[3][3];
         double sh[3][3];
+        bool wraps = false;
         for (int d = 0; d < 3; ++d)
-            for (int o = lo[d]; o <= hi[d]; ++o) w[d][o + 1] = wrap_cell(cc[d] + o, sh[d][o + 1]);
-        double shift[27][3]; // per image code; only the codes scanned are set
+            for (int o = lo[d]; o <= hi[d]; ++o) {
+                w[d][o + 1] = wrap_cell(cc[d] + o, sh[d][o + 1]);
+                wraps |= sh[d][o + 1] != 0.0;
+            }
+        // Image offset (x, y, z, 0) per image code (dz + 1) * 9 + (dy + 1) * 3 + dx + 1: only
+        // scans at the box's faces need one; the others read zeros.
+        alignas(32) double table[27][4];
+        const double(*shift)[4] = kNoShift;
+        if (wraps) {
+            for (int dz = lo[2]; dz <= hi[2]; ++dz)
+                for (int dy = lo[1]; dy <= hi[1]; ++dy)
+                    for (int dx = lo[0]; dx <= hi[0]; ++dx) {
+                        double* t = table[(dz + 1) * 9 + (dy + 1) * 3 + (dx + 1)];
+                        t[0] = sh[0][dx + 1], t[1] = sh[1][dy + 1], t[2] = sh[2][dz + 1], t[3] = 0.0;
+                    }
+            table[13][0] = table[13][1] = table[13][2] = table[13][3] = 0.0; // the padding's
+            shift = table;
+        }
         int k = 0;
         for (int dz = lo[2]; dz <= hi[2]; ++dz) {
             for (int dy = lo[1]; dy <= hi[1]; ++dy) {
@@ -392,7 +407,6 @@ private:
                     const int s = (dz + 1) * 9 + (dy + 1) * 3 + (dx + 1);
                     const int c = row + w[0][dx + 1];
                     const int m = occ[c];
-                    shift[s][0] = sh[0][dx + 1], shift[s][1] = sh[1][dy + 1], shift[s][2] = sh[2][dz + 1];
                     const int* b = cells + static_cast<std::size_t>(c) * kb;
                     std::memcpy(cand + k, b, kCopy * sizeof(int));
                     std::memset(code + k, s, kCopy);
@@ -404,58 +418,27 @@ private:
                 }
             }
         }
-        // i itself (dr = 0, or a whole period in the single-cell mode, and dv = 0) has b = 0.
+        // i itself (dr = 0, or a whole period in the single-cell mode, and dv = 0) has b = 0,
+        // so it pads the list to a multiple of the kernel's width.
+        for (int q = k; q < k + 3; ++q) cand[q] = i, code[q] = 13;
         const Body& bi = body_[i];
-        double* __restrict cb = cb_.data();
-        double* __restrict cc2 = cc2_.data();
-        double* __restrict cd = cd_.data();
-        int* __restrict cj = cj_.data();
-        const Body* __restrict body = body_.data();
         const double now = now_;
-        int m = 0;
-#if defined(__SSE2__)
-        // x and y in one register, z apart; every lane does the scalar code's operations in
-        // the scalar code's order, so the results are the same bits.
-        const __m128d ri_xy = _mm_loadu_pd(&ri.x), vi_xy = _mm_loadu_pd(&bi.v.x);
-        const auto sum = [](__m128d xy, double z) { return _mm_cvtsd_f64(xy) + _mm_cvtsd_f64(_mm_unpackhi_pd(xy, xy)) + z; };
-#endif
-        for (int q = 0; q < k; ++q) {
-            const Body& bj = body[cand[q]];
-            const double* o = shift[code[q]];
-#if defined(__SSE2__)
-            const double dts = now - bj.t;
-            const __m128d vxy = _mm_loadu_pd(&bj.v.x);
-            const __m128d drxy = _mm_sub_pd(
-                _mm_add_pd(_mm_add_pd(_mm_loadu_pd(&bj.r.x), _mm_mul_pd(vxy, _mm_set1_pd(dts))), _mm_loadu_pd(o)),
-                ri_xy);
-            const double drz = bj.r.z + bj.v.z * dts + o[2] - ri.z;
-            const __m128d dvxy = _mm_sub_pd(vxy, vi_xy);
-            const double dvz = bj.v.z - bi.v.z;
-            const double b = sum(_mm_mul_pd(drxy, dvxy), drz * dvz);
-            const double c = sum(_mm_mul_pd(drxy, drxy), drz * drz) - 1.0;
-            const double disc = b * b - sum(_mm_mul_pd(dvxy, dvxy), dvz * dvz) * c;
-#else
-            const Vec3 dr = bj.r + bj.v * (now - bj.t) + Vec3{o[0], o[1], o[2]} - ri;
-            const Vec3 dv = bj.v - bi.v;
-            const double b = dot(dr, dv);
-            const double c = norm2(dr) - 1.0;
-            const double disc = b * b - norm2(dv) * c;
-#endif
-            cb[m] = b;
-            cc2[m] = c;
-            cd[m] = disc;
-            cj[m] = q;
-            m += (b < 0.0) & (disc > 0.0);
-        }
+        const PairScanIn in{body_.data(), cand, code, shift, k, ri, bi.v, now};
+        double* cb = cb_.data();
+        double* cc2 = cc2_.data();
+        double* cd = cd_.data();
+        const int* cj = cj_.data();
+        const int m = kernel_(in, {cb, cc2, cd, cj_.data()});
         double best_t = p.coll_t;
         int best = -1;
         int best_j = p.partner;
-        for (int q = 0; q < m; ++q) {
+        for (int s = 0; s < m; ++s) {
+            const int q = cj[s];
             const double t = now + contact_root(cb[q], cc2[q], cd[q]);
-            const int j = cand[cj[q]];
+            const int j = cand[q];
             if (t < best_t || (t == best_t && best_j >= 0 && id_[j] < id_[best_j])) {
                 best_t = t;
-                best = cj[q];
+                best = q;
                 best_j = j;
             }
         }
@@ -817,20 +800,13 @@ private:
 
     static constexpr std::size_t kReorderThreshold = 20000; // below, everything is in cache
     static constexpr double kCellOccupancy = 0.35;
+    alignas(32) static constexpr double kNoShift[27][4] = {}; // the image offsets inside the box
     static constexpr int kMaxCellsPerSide = 1290; // cell indices fit an int, coordinates an int16
     Rule rule_;
     Options opt_;
     std::size_t n_;
     PeriodicBox box_;
     double L_, nu_;
-    // Position (at the particle's own time stamp t), time stamp and velocity side by side: one
-    // cache line per particle in the pair scans.
-    struct Body {
-        Vec3 r;
-        double t;
-        Vec3 v;
-        std::uint64_t count; // collisions so far (the validity stamp of predictions)
-    };
     BigVector<Body> body_;
     std::vector<Vec3> w_, fixed_spin_;
     std::vector<double> last_;
@@ -840,6 +816,7 @@ private:
     double cw_ = 1.0;
     static constexpr int kCopy = 8; // slots copied per cell without a branch
     bool prefetch_ = false; // large systems: fetch the next event's data ahead
+    PairKernel kernel_ = best_pair_kernel();
     int kBlock_ = 4; // particle indices per cell block (4: 16 bytes a cell; grows on overflow)
     BigVector<int> cells_;
     BigVector<std::uint16_t> occ_;

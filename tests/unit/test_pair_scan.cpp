@@ -1,0 +1,124 @@
+// The pair-scan kernels (pair_scan.hpp): the portable and the AVX2 kernel give the same bits for
+// every candidate, the survivors are exactly the approaching pairs whose paths meet, in order,
+// and the contact time from a survivor's (b, c, disc) is contact_time()'s.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "contact_time.hpp"
+#include "pair_scan.hpp"
+#include "rng.hpp"
+
+namespace {
+
+using gg::Vec3;
+using namespace gg::edmd;
+
+struct Case {
+    std::vector<Body> body;
+    std::vector<int> cand;
+    std::vector<unsigned char> code;
+    alignas(32) double shift[27][4] = {};
+    Vec3 ri, vi;
+    double now = 0.0;
+};
+
+/// k candidates whose image (offset by their code's shift) is near a sphere at ri at time now,
+/// so that many meet it; time stamps in the past; the last quarter repeats earlier spheres (a
+/// sphere can be a candidate twice in small boxes).
+Case make_case(int k, std::uint64_t seed) {
+    gg::Rng rng(seed);
+    Case c;
+    const double box = 6.0;
+    for (int s = 0; s < 27; ++s) {
+        c.shift[s][0] = (s % 3 - 1) * box, c.shift[s][1] = ((s / 3) % 3 - 1) * box, c.shift[s][2] = (s / 9 - 1) * box;
+    }
+    c.now = 3.0;
+    c.ri = {rng.uniform() * box, rng.uniform() * box, rng.uniform() * box};
+    c.vi = {rng.normal(), rng.normal(), rng.normal()};
+    for (int q = 0; q < k + 3; ++q) { // 3 of padding, as the engine leaves
+        const auto code = static_cast<unsigned char>(rng.below(27));
+        if (q >= 1 && q >= k - k / 4 && q < k) {
+            c.cand.push_back(static_cast<int>(rng.below(c.body.size())));
+        } else {
+            Body b;
+            b.t = c.now - rng.uniform();
+            b.v = {rng.normal(), rng.normal(), rng.normal()};
+            const double* o = c.shift[code];
+            const Vec3 near{rng.uniform(-1.6, 1.6), rng.uniform(-1.6, 1.6), rng.uniform(-1.6, 1.6)};
+            b.r = c.ri + near - Vec3{o[0], o[1], o[2]} - b.v * (c.now - b.t);
+            b.count = static_cast<std::uint64_t>(q);
+            c.cand.push_back(static_cast<int>(c.body.size()));
+            c.body.push_back(b);
+        }
+        c.code.push_back(code);
+    }
+    return c;
+}
+
+struct Result {
+    std::vector<double> b, c, disc;
+    std::vector<int> survivors;
+    int m = 0;
+};
+
+Result run(PairKernel kernel, const Case& cs, int k) {
+    Result r;
+    r.b.assign(k + 4, 0.0), r.c.assign(k + 4, 0.0), r.disc.assign(k + 4, 0.0);
+    r.survivors.assign(k + 4, -1);
+    const PairScanIn in{cs.body.data(), cs.cand.data(), cs.code.data(), cs.shift, k, cs.ri, cs.vi, cs.now};
+    r.m = kernel(in, {r.b.data(), r.c.data(), r.disc.data(), r.survivors.data()});
+    return r;
+}
+
+} // namespace
+
+TEST(PairScan, PortableKernelKeepsExactlyTheMeetingApproachingPairs) {
+    for (int k : {1, 2, 3, 4, 5, 7, 8, 13, 64}) {
+        const Case cs = make_case(k, 100 + k);
+        const Result r = run(pair_kernel_portable, cs, k);
+        int m = 0;
+        for (int q = 0; q < k; ++q) {
+            // The quantities of contact_time.hpp for this pair and image.
+            const Body& bj = cs.body[cs.cand[q]];
+            const double* o = cs.shift[cs.code[q]];
+            const Vec3 dr = Vec3{bj.r.x + o[0], bj.r.y + o[1], bj.r.z + o[2]} + bj.v * (cs.now - bj.t) - cs.ri;
+            const Vec3 dv = bj.v - cs.vi;
+            EXPECT_EQ(r.b[q], dot(dr, dv));
+            EXPECT_EQ(r.c[q], norm2(dr) - 1.0);
+            // Same operations in the same order as contact_time(): the same verdict, exactly.
+            const double t_ref = contact_time(dr, dv, 1.0);
+            if (t_ref < kNever) {
+                ASSERT_LT(m, r.m) << "k " << k << " q " << q;
+                EXPECT_EQ(r.survivors[m], q);
+                ++m;
+                EXPECT_EQ(contact_root(r.b[q], r.c[q], r.disc[q]), t_ref);
+            }
+        }
+        EXPECT_EQ(m, r.m) << "k " << k;
+        if (k >= 8) {
+            EXPECT_GT(r.m, 0) << "k " << k; // the case is dense enough to test something
+        }
+    }
+}
+
+#if defined(__x86_64__) || defined(__i386__)
+TEST(PairScan, Avx2KernelGivesThePortableKernelsBits) {
+    if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "this CPU has no AVX2";
+    for (int k : {1, 2, 3, 4, 5, 6, 7, 8, 9, 27, 100}) {
+        for (std::uint64_t seed = 0; seed < 20; ++seed) {
+            const Case cs = make_case(k, 1000 * seed + k);
+            const Result p = run(pair_kernel_portable, cs, k), a = run(pair_kernel_avx2, cs, k);
+            ASSERT_EQ(a.m, p.m) << "k " << k << " seed " << seed;
+            for (int q = 0; q < k; ++q) {
+                // Bit equality (EXPECT_EQ on doubles compares exactly).
+                ASSERT_EQ(a.b[q], p.b[q]) << "k " << k << " q " << q;
+                ASSERT_EQ(a.c[q], p.c[q]);
+                ASSERT_EQ(a.disc[q], p.disc[q]);
+            }
+            for (int s = 0; s < p.m; ++s) ASSERT_EQ(a.survivors[s], p.survivors[s]);
+        }
+    }
+}
+#endif
