@@ -8,7 +8,7 @@
 // so the pop order is exactly that of EventQueue and ReferenceEventQueue (tests).
 //
 // The block width tunes itself: once per turn of the ring it is rescaled if the events popped
-// per block strayed by more than a factor 4 from kTargetPerBlock, and at once if one block
+// per block strayed by more than a factor 4 from the target (8 by default), and at once if one block
 // holds more than 16 times that. Times must not run backwards
 // by more than the current block (an EDMD schedules at or after now); reset() starts afresh
 // from a new time origin (the engine calls it when it restarts its clock).
@@ -30,9 +30,9 @@ public:
     void reset(std::size_t n, double origin = 0.0) {
         node_.assign(n, Node{});
         heap_.clear();
-        // The ring spans about 4 N events (kTargetPerBlock per block): a few times the mean time
+        // The ring spans about 4 N events (target_ per block): a few times the mean time
         // between two events of one particle, so few events overflow.
-        buckets_ = std::max<int>(64, static_cast<int>(4.0 * static_cast<double>(n) / kTargetPerBlock));
+        buckets_ = std::max<int>(64, static_cast<int>(4.0 * static_cast<double>(n) / target_));
         overflow_ = buckets_;
         head_.assign(static_cast<std::size_t>(buckets_) + 1, -1); // the last list is the overflow
         for (std::size_t i = n; i-- > 0;) link(static_cast<int>(i), overflow_);
@@ -86,9 +86,9 @@ public:
         }
         if (was_top) { // the event at the top was processed and replaced
             ++pops_;
-            if (++pops_in_block_ > 16 * kTargetPerBlock && std::isfinite(top_time())) {
+            if (++pops_in_block_ > 16 * target_ && std::isfinite(top_time())) {
                 // Blocks far too wide: everything piles up in the heap. Narrow them now.
-                width_ *= kTargetPerBlock / static_cast<double>(pops_in_block_);
+                width_ *= target_ / static_cast<double>(pops_in_block_);
                 inv_width_ = 1.0 / width_;
                 rebase(top_time());
             }
@@ -99,11 +99,13 @@ public:
     /// name both particles nearly always; k = 1, the default, pulls a block in only when the
     /// heap is empty). The pop order does not depend on k.
     void keep_in_heap(std::size_t k) { min_heap_ = std::max<std::size_t>(k, 1); }
+    /// The number of events per block the width is tuned for (8 by default; more makes the heap
+    /// deeper and the ring shorter, which suits large systems). Takes effect at the next reset().
+    void set_events_per_block(double target) { target_ = std::max(target, 1.0); }
 
 private:
     static constexpr double kInf = std::numeric_limits<double>::infinity();
     static constexpr int kHeap = -1; // Node::where of an entry in the heap
-    static constexpr double kTargetPerBlock = 32.0;
     static constexpr int kArity = 4;
     struct Entry {
         double time;
@@ -196,9 +198,9 @@ private:
         if (blocks_ < static_cast<std::uint64_t>(buckets_) || pops_ == 0) return false;
         const double per_block = static_cast<double>(pops_) / static_cast<double>(blocks_);
         pops_ = blocks_ = 0;
-        if (per_block < kTargetPerBlock / 4 || per_block > 4 * kTargetPerBlock) {
+        if (per_block < target_ / 4 || per_block > 4 * target_) {
             const double start = origin_ + static_cast<double>(block_) * width_;
-            width_ *= std::clamp(kTargetPerBlock / per_block, 1e-3, 1e3);
+            width_ *= std::clamp(target_ / per_block, 1e-3, 1e3);
             inv_width_ = 1.0 / width_;
             rebase(start);
             // The new block 0 is in the heap already; go on from it.
@@ -301,6 +303,7 @@ private:
     int buckets_ = 64, overflow_ = 64;
     std::vector<Entry> heap_;
     std::size_t min_heap_ = 1;
+    double target_ = 8.0; // events per block
     double origin_ = 0.0, width_ = 1e-3, inv_width_ = 1e3;
     std::int64_t block_ = 0;
     std::int64_t finite_ = 0, bucketed_ = 0;

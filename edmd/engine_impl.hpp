@@ -70,8 +70,11 @@ public:
         energy0_ = energy_;
         energy_ref_ = energy_;
         update_tc_clock();
+        if (prefetch_) {
+            queue_.keep_in_heap(3);             // upcoming() names the next two events
+            queue_.set_events_per_block(32.0); // measured 4-7 % faster at N = 256000, 1-3 % slower at 1372
+        }
         queue_.reset(n_);
-        if (prefetch_) queue_.keep_in_heap(3); // upcoming() names the next two events
         window_counts_ = counts();
         window_sqrt_t_ = std::sqrt(2.0 * energy_ / (3.0 * n_));
         reorder();

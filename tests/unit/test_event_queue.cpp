@@ -11,7 +11,11 @@ template <class Queue> void match_reference(std::size_t keep_in_heap = 1) {
     for (std::size_t n : {1u, 2u, 5u, 64u, 1000u}) {
         Queue q(n);
         if constexpr (std::is_same_v<Queue, gg::edmd::CalendarQueue>)
-            q.keep_in_heap(keep_in_heap);
+            if (keep_in_heap > 1) { // as the engine sets the queue up for large systems
+                q.keep_in_heap(keep_in_heap);
+                q.set_events_per_block(32);
+                q.reset(n);
+            }
         gg::edmd::ReferenceEventQueue ref(n);
         gg::Rng rng(n);
         double now = 0;
@@ -51,7 +55,11 @@ TEST(CalendarQueue, SurvivesGapsRewindsAndFarFuture) {
     for (std::size_t keep : {1u, 3u}) {
         const std::size_t n = 300;
         gg::edmd::CalendarQueue q(n);
-        q.keep_in_heap(keep);
+        if (keep > 1) { // as the engine sets the queue up for large systems
+            q.keep_in_heap(keep);
+            q.set_events_per_block(32);
+            q.reset(n);
+        }
         gg::edmd::ReferenceEventQueue ref(n);
         gg::Rng rng(11);
         double now = 0;
