@@ -47,15 +47,9 @@ public:
     int top() const { return heap_.empty() ? head_[overflow_] : heap_[0].id; }
     double top_time() const { return heap_.empty() ? kInf : heap_[0].time; }
     double time(int i) const { return node_[i].time; }
-    /// The particle whose event is most likely next after top() (a hint for prefetching: the
-    /// earliest child of the heap's root), or -1 if the heap holds only the top.
-    int second() const {
-        const std::size_t n = heap_.size();
-        if (n < 2) return -1;
-        return heap_[min_child(0, std::size_t(-1))].id;
-    }
-    /// The particles whose events are most likely the next two after top() (second() and the
-    /// one after it in the heap), -1 where the heap holds too few.
+    /// The particles whose events are most likely the next two after top(): the second and
+    /// third in the heap's order (hints for prefetching: they are the next two tops unless an
+    /// update schedules something earlier), -1 where the heap holds too few.
     std::pair<int, int> upcoming() const {
         const std::size_t n = heap_.size();
         if (n < 2) return {-1, -1};

@@ -87,9 +87,9 @@ TEST(CalendarQueue, SurvivesGapsRewindsAndFarFuture) {
     }
 }
 
-TEST(CalendarQueue, SecondIsTheNextTopWhenTheTopLeaves) {
-    // second() is the engine's prefetch hint: whenever it names a particle, that particle's
-    // event is the earliest once the top's event is gone.
+TEST(CalendarQueue, UpcomingFirstIsTheNextTopWhenTheTopLeaves) {
+    // upcoming().first: whenever it names a particle, that particle's event is the earliest
+    // once the top's event is gone.
     const std::size_t n = 500;
     gg::edmd::CalendarQueue q(n);
     gg::Rng rng(5);
@@ -100,7 +100,7 @@ TEST(CalendarQueue, SecondIsTheNextTopWhenTheTopLeaves) {
     for (int step = 0; step < 20000; ++step) {
         const int top = q.top();
         now = q.top_time();
-        const int second = q.second();
+        const int second = q.upcoming().first;
         q.update(top, std::numeric_limits<double>::infinity());
         if (second >= 0) {
             ASSERT_EQ(q.top(), second) << "step " << step;
@@ -125,7 +125,6 @@ TEST(CalendarQueue, UpcomingNamesTheNextTwoTopsWhenNothingNewComesFirst) {
         const int top = q.top();
         const double now = q.top_time();
         const auto [second, third] = q.upcoming();
-        ASSERT_EQ(second, q.second());
         q.update(top, std::numeric_limits<double>::infinity());
         if (third >= 0) {
             ASSERT_EQ(q.top(), second) << "step " << step;
