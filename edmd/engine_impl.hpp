@@ -227,8 +227,8 @@ public:
         clear_cells();
         for (std::size_t i = 0; i < n_; ++i) {
             if (cell[i] < 0 || cell[i] >= static_cast<int>(occ_.size()))
-                throw IoError(fmt::format("checkpoint {}: particle {} is in cell {}, outside the {} cells of this box",
-                                          r.path(), i, cell[i], occ_.size()));
+                throw ConfigError(fmt::format("checkpoint {}: particle {} is in cell {}, outside the {} cells of this box",
+                                              r.path(), i, cell[i], occ_.size()));
             int c[3];
             coords(cell[i], c);
             insert(static_cast<int>(i), c[0], c[1], c[2]);

@@ -118,3 +118,29 @@ TEST(Checkpoint, CorruptAndTruncatedFilesAreRefused) {
     std::filesystem::remove(path);
     EXPECT_THROW(CheckpointReader{tmp_file("gg_missing.ckpt")}, ConfigError);
 }
+
+TEST(Checkpoint, EdmdRefusesAParticleInACellOutsideTheBox) {
+    // A checkpoint that passes its checksum but was not written for this box (here: one cell
+    // index out of range) must be refused with a message naming the particle and the cell, not
+    // index past the cell arrays.
+    const std::string path = tmp_file("gg_bad_cell.ckpt");
+    const Scene sc = test::gas(500, 0.2, 0.9, 0.0, 3);
+    auto sim = edmd::make_simulation(sc, make_initial_state(sc));
+    sim->advance_collisions(1000);
+    CheckpointWriter w;
+    sim->save(w);
+    std::vector<int> cell(500, 0);
+    cell[7] = 1 << 30;
+    w.put_vector("edmd.cell", cell); // the later record wins
+    w.commit(path);
+    auto fresh = edmd::make_simulation(sc, make_initial_state(sc));
+    try {
+        fresh->load(CheckpointReader{path});
+        ADD_FAILURE() << "the checkpoint was accepted";
+    } catch (const ConfigError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("particle 7"), std::string::npos) << what;
+        EXPECT_NE(what.find("cell 1073741824"), std::string::npos) << what;
+    }
+    std::filesystem::remove(path);
+}
