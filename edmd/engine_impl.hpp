@@ -430,8 +430,8 @@ private:
         double* cb = cb_.data();
         double* cc2 = cc2_.data();
         double* cd = cd_.data();
-        const int* cj = cj_.data();
-        const int m = kernel_(in, {cb, cc2, cd, cj_.data()});
+        int* cj = cj_.data();
+        const int m = kernel_(in, {cb, cc2, cd, cj});
         double best_t = p.coll_t;
         int best = -1;
         int best_j = p.partner;
@@ -501,11 +501,11 @@ private:
         }
         if (next >= 0) {
             prefetch_cells(next, crossing_next(next));
-            const Pending& pn = ev_[next];
-            if (pn.coll_t <= pn.cross_t && pn.partner >= 0) {
-                __builtin_prefetch(&body_[pn.partner]);
-                __builtin_prefetch(&ev_[pn.partner]);
-                __builtin_prefetch(queue_.entry_address(pn.partner));
+            const int partner = ev_[next].partner;
+            if (!crossing_next(next) && partner >= 0) {
+                __builtin_prefetch(&body_[partner]);
+                __builtin_prefetch(&ev_[partner]);
+                __builtin_prefetch(queue_.entry_address(partner));
             }
         }
         process_event();
@@ -520,7 +520,10 @@ private:
         if (nc_ == 1) return;
         const Pending& p = ev_[i];
         const int nc = nc_;
-        auto wrap = [nc](int x) { return x < 0 ? x + nc : (x >= nc ? x - nc : x); };
+        auto wrap = [this](int x) {
+            double unused;
+            return wrap_cell(x, unused);
+        };
         int base[3] = {p.cc[0], p.cc[1], p.cc[2]}, lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
         if (crossing) {
             const int d = p.cross_dim;
@@ -538,6 +541,7 @@ private:
             }
         }
     }
+    /// Whether i's pending event is a cell crossing (else a collision, valid or not).
     bool crossing_next(int i) const { return ev_[i].cross_t < ev_[i].coll_t; }
     void prefetch_cells(int i, bool crossing) const {
         for_scan_cells(i, crossing, [this](int c) {
@@ -559,7 +563,7 @@ private:
         now_ = t;
         ++stats_.events;
         Pending& p = ev_[i];
-        if (p.coll_t <= p.cross_t) {
+        if (!crossing_next(i)) {
             if (stale(p)) {
                 ++stats_.invalid;
                 predict_full(i);
