@@ -7,6 +7,7 @@
 // Robustness rules (Bannerman et al. 2014): receding or parallel pairs (b >= 0) never collide;
 // a pair found overlapping by round-off (c < 0) and approaching collides at once (t = 0), so it
 // can never tunnel through its partner.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -32,18 +33,16 @@ inline double contact_time(const Vec3& dr, const Vec3& dv, double sigma2) {
     return contact_root(b, c, disc);
 }
 
-/// Time until the coordinate x (velocity v) leaves [lo, hi], and through which face (+1/-1).
+/// Time until the coordinate x (velocity v) leaves [lo, hi], and through which face (+1/-1;
+/// 0 and kNever at rest). Written without branches: the sign of v is a coin toss per dimension,
+/// so branches on it would be mispredicted half the time.
 inline double face_time(double x, double v, double lo, double hi, int& dir) {
-    if (v > 0.0) {
-        dir = 1;
-        return std::max(0.0, (hi - x) / v);
-    }
-    if (v < 0.0) {
-        dir = -1;
-        return std::max(0.0, (lo - x) / v);
-    }
-    dir = 0;
-    return kNever;
+    // (Selections by index: compilers turn conditional expressions on doubles into branches.)
+    const int up = v > 0.0, moving = v != 0.0;
+    dir = up - (v < 0.0);
+    const double wall[2] = {lo, hi}, divisor[2] = {1.0, v};
+    const double t[2] = {kNever, std::max(0.0, (wall[up] - x) / divisor[moving])};
+    return t[moving];
 }
 
 } // namespace gg::edmd
