@@ -369,61 +369,25 @@ private:
     /// The earliest collision of i (at ri, now) with a sphere in the cells at offsets
     /// (ox, oy, oz), each o in its [lo, hi] range, if earlier than p's candidate; ties go to the
     /// lower particle id, so the result depends neither on the order within the cells nor on
-    /// the internal renumbering. Three
-    /// branch-free passes: gather the candidates, keep the approaching pairs whose paths meet
-    /// (b < 0, discriminant > 0), and solve for the contact time of those only.
+    /// the internal renumbering. Three branch-free passes: gather the candidates, keep the
+    /// approaching pairs whose paths meet (b < 0, discriminant > 0), and solve for the contact
+    /// time of those only. Most scans lie inside the box: their cells are fixed offsets from
+    /// i's own and need no image offsets (gather_inside, and the kernel without offsets); the
+    /// others wrap (gather_wrapped).
     void scan_block(int i, const Vec3& ri, const int lo[3], const int hi[3], Pending& p) {
         const std::int16_t* cc = ev_[i].cc;
-        const int nc = nc_, kb = kBlock_;
-        const std::uint16_t* __restrict occ = occ_.data();
-        const int* __restrict cells = cells_.data();
+        bool inside = true;
+        for (int d = 0; d < 3; ++d) inside &= cc[d] + lo[d] >= 0 && cc[d] + hi[d] < nc_;
         int* __restrict cand = cand_.data();
         unsigned char* __restrict code = code_.data();
-        // Wrapped cell coordinate and image shift for each offset -1, 0, 1 in each dimension.
-        int w[3][3];
-        double sh[3][3];
-        bool wraps = false;
-        for (int d = 0; d < 3; ++d)
-            for (int o = lo[d]; o <= hi[d]; ++o) {
-                w[d][o + 1] = wrap_cell(cc[d] + o, sh[d][o + 1]);
-                wraps |= sh[d][o + 1] != 0.0;
-            }
-        // Image offset (x, y, z, 0) per image code (dz + 1) * 9 + (dy + 1) * 3 + dx + 1: only
-        // scans at the box's faces need one; the others read zeros.
         alignas(32) double table[27][4];
-        const double(*shift)[4] = kNoShift;
-        if (wraps) {
-            for (int dz = lo[2]; dz <= hi[2]; ++dz)
-                for (int dy = lo[1]; dy <= hi[1]; ++dy)
-                    for (int dx = lo[0]; dx <= hi[0]; ++dx) {
-                        double* t = table[(dz + 1) * 9 + (dy + 1) * 3 + (dx + 1)];
-                        t[0] = sh[0][dx + 1], t[1] = sh[1][dy + 1], t[2] = sh[2][dz + 1], t[3] = 0.0;
-                    }
-            table[13][0] = table[13][1] = table[13][2] = table[13][3] = 0.0; // the padding's
-            shift = table;
-        }
-        int k = 0;
-        for (int dz = lo[2]; dz <= hi[2]; ++dz) {
-            for (int dy = lo[1]; dy <= hi[1]; ++dy) {
-                const int row = (w[2][dz + 1] * nc + w[1][dy + 1]) * nc;
-                for (int dx = lo[0]; dx <= hi[0]; ++dx) {
-                    const int s = (dz + 1) * 9 + (dy + 1) * 3 + (dx + 1);
-                    const int c = row + w[0][dx + 1];
-                    const int m = occ[c];
-                    const int* b = cells + static_cast<std::size_t>(c) * kb;
-                    std::memcpy(cand + k, b, kCopy * sizeof(int));
-                    std::memset(code + k, s, kCopy);
-                    if (m > kCopy) [[unlikely]] {
-                        std::memcpy(cand + k + kCopy, b + kCopy, (m - kCopy) * sizeof(int));
-                        std::memset(code + k + kCopy, s, m - kCopy);
-                    }
-                    k += m;
-                }
-            }
-        }
+        const double(*shift)[4] = nullptr;
+        const int k = inside ? gather_inside(ev_[i].cell, lo, hi) : gather_wrapped(cc, lo, hi, table, shift);
         // i itself (dr = 0, or a whole period in the single-cell mode, and dv = 0) has b = 0,
         // so it pads the list to a multiple of the kernel's width.
-        for (int q = k; q < k + 3; ++q) cand[q] = i, code[q] = 13;
+        const int pad[4] = {i, i, i, i};
+        std::memcpy(cand + k, pad, sizeof pad);
+        std::memset(code + k, 13, 4);
         const Body& bi = body_[i];
         const double now = now_;
         const PairScanIn in{body_.data(), cand, code, shift, k, ri, bi.v, now};
@@ -448,9 +412,77 @@ private:
         if (best >= 0) {
             p.coll_t = best_t;
             p.partner = best_j;
-            p.shift = code[best];
+            p.shift = inside ? 13 : code[best];
             p.partner_count = static_cast<std::uint32_t>(body_[best_j].count);
         }
+    }
+    /// Copies the particle indices of the cells at offsets [lo, hi] around cell `center` (no
+    /// wrap possible) into cand_; returns their number.
+    int gather_inside(int center, const int lo[3], const int hi[3]) {
+        const int nc = nc_, kb = kBlock_;
+        const std::uint16_t* __restrict occ = occ_.data();
+        const int* __restrict cells = cells_.data();
+        int* __restrict cand = cand_.data();
+        int k = 0;
+        for (int dz = lo[2]; dz <= hi[2]; ++dz) {
+            for (int dy = lo[1]; dy <= hi[1]; ++dy) {
+                const int row = center + (dz * nc + dy) * nc;
+                for (int dx = lo[0]; dx <= hi[0]; ++dx) {
+                    const int c = row + dx;
+                    const int m = occ[c];
+                    const int* b = cells + static_cast<std::size_t>(c) * kb;
+                    std::memcpy(cand + k, b, kCopy * sizeof(int));
+                    if (m > kCopy) [[unlikely]]
+                        std::memcpy(cand + k + kCopy, b + kCopy, (m - kCopy) * sizeof(int));
+                    k += m;
+                }
+            }
+        }
+        return k;
+    }
+    /// The same for a scan that crosses the box's faces: each candidate gets the code of its
+    /// image offset, (dz + 1) * 9 + (dy + 1) * 3 + dx + 1, and `shift` points at `table`, the
+    /// offsets (x, y, z, 0) per code.
+    int gather_wrapped(const std::int16_t* cc, const int lo[3], const int hi[3], double (&table)[27][4],
+                       const double (*&shift)[4]) {
+        const int nc = nc_, kb = kBlock_;
+        const std::uint16_t* __restrict occ = occ_.data();
+        const int* __restrict cells = cells_.data();
+        int* __restrict cand = cand_.data();
+        unsigned char* __restrict code = code_.data();
+        // Wrapped cell coordinate and image shift for each offset -1, 0, 1 in each dimension.
+        int w[3][3];
+        double sh[3][3];
+        for (int d = 0; d < 3; ++d)
+            for (int o = lo[d]; o <= hi[d]; ++o) w[d][o + 1] = wrap_cell(cc[d] + o, sh[d][o + 1]);
+        for (int dz = lo[2]; dz <= hi[2]; ++dz)
+            for (int dy = lo[1]; dy <= hi[1]; ++dy)
+                for (int dx = lo[0]; dx <= hi[0]; ++dx) {
+                    double* t = table[(dz + 1) * 9 + (dy + 1) * 3 + (dx + 1)];
+                    t[0] = sh[0][dx + 1], t[1] = sh[1][dy + 1], t[2] = sh[2][dz + 1], t[3] = 0.0;
+                }
+        table[13][0] = table[13][1] = table[13][2] = table[13][3] = 0.0; // the padding's
+        shift = table;
+        int k = 0;
+        for (int dz = lo[2]; dz <= hi[2]; ++dz) {
+            for (int dy = lo[1]; dy <= hi[1]; ++dy) {
+                const int row = (w[2][dz + 1] * nc + w[1][dy + 1]) * nc;
+                for (int dx = lo[0]; dx <= hi[0]; ++dx) {
+                    const int s = (dz + 1) * 9 + (dy + 1) * 3 + (dx + 1);
+                    const int c = row + w[0][dx + 1];
+                    const int m = occ[c];
+                    const int* b = cells + static_cast<std::size_t>(c) * kb;
+                    std::memcpy(cand + k, b, kCopy * sizeof(int));
+                    std::memset(code + k, s, kCopy);
+                    if (m > kCopy) [[unlikely]] {
+                        std::memcpy(cand + k + kCopy, b + kCopy, (m - kCopy) * sizeof(int));
+                        std::memset(code + k + kCopy, s, m - kCopy);
+                    }
+                    k += m;
+                }
+            }
+        }
+        return k;
     }
     void face(int i, int d, int cell_coord, Pending& p) const {
         const double lo = nc_ == 1 ? 0.0 : cell_coord * cw_, hi = nc_ == 1 ? L_ : (cell_coord + 1) * cw_;
@@ -807,7 +839,6 @@ private:
 
     static constexpr std::size_t kReorderThreshold = 20000; // below, everything is in cache
     static constexpr double kCellOccupancy = 0.35;
-    alignas(32) static constexpr double kNoShift[27][4] = {}; // the image offsets inside the box
     static constexpr int kMaxCellsPerSide = 1290; // cell indices fit an int, coordinates an int16
     Rule rule_;
     Options opt_;

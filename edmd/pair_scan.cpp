@@ -14,11 +14,13 @@ static_assert(sizeof(Body) == 64 && offsetof(Body, t) == 24 && offsetof(Body, v)
 //   rj' = r_j + image offset;  dr = (rj' + v_j (now - t_j)) - r_i;  dv = v_j - v_i
 //   b = dr.dv;  c = |dr|^2 - 1;  disc = b^2 - |dv|^2 c
 
-int pair_kernel_portable(const PairScanIn& in, const PairScanOut& out) {
+namespace {
+template <bool kShift> int portable(const PairScanIn& in, const PairScanOut& out) {
+    static constexpr double kZero[4] = {};
     int m = 0;
     for (int q = 0; q < in.k; ++q) {
         const Body& bj = in.body[in.cand[q]];
-        const double* o = in.shift[in.code[q]];
+        const double* o = kShift ? in.shift[in.code[q]] : kZero;
         const double dts = in.now - bj.t;
         const double dx = ((bj.r.x + o[0]) + bj.v.x * dts) - in.ri.x;
         const double dy = ((bj.r.y + o[1]) + bj.v.y * dts) - in.ri.y;
@@ -35,6 +37,13 @@ int pair_kernel_portable(const PairScanIn& in, const PairScanOut& out) {
     }
     return m;
 }
+} // namespace
+
+// Without image offsets the offset's zero is still added (r + 0 is r, bit for bit, except that
+// -0 becomes +0, which changes no later result: the next operation adds the flight).
+int pair_kernel_portable(const PairScanIn& in, const PairScanOut& out) {
+    return in.shift ? portable<true>(in, out) : portable<false>(in, out);
+}
 
 #if defined(__x86_64__) || defined(__i386__)
 namespace {
@@ -43,9 +52,8 @@ alignas(16) constexpr std::int32_t kLanes[16][4] = {
     {0, 0, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {2, 0, 0, 0}, {0, 2, 0, 0},
     {1, 2, 0, 0}, {0, 1, 2, 0}, {3, 0, 0, 0}, {0, 3, 0, 0}, {1, 3, 0, 0}, {0, 1, 3, 0},
     {2, 3, 0, 0}, {0, 2, 3, 0}, {1, 2, 3, 0}, {0, 1, 2, 3}};
-} // namespace
 
-__attribute__((target("avx2"))) int pair_kernel_avx2(const PairScanIn& in, const PairScanOut& out) {
+template <bool kShift> __attribute__((target("avx2"))) int avx2(const PairScanIn& in, const PairScanOut& out) {
     const __m256d rix = _mm256_set1_pd(in.ri.x), riy = _mm256_set1_pd(in.ri.y), riz = _mm256_set1_pd(in.ri.z);
     const __m256d vix = _mm256_set1_pd(in.vi.x), viy = _mm256_set1_pd(in.vi.y), viz = _mm256_set1_pd(in.vi.z);
     const __m256d now = _mm256_set1_pd(in.now), one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
@@ -56,7 +64,7 @@ __attribute__((target("avx2"))) int pair_kernel_avx2(const PairScanIn& in, const
         __m256d a[4], u[4];
         for (int l = 0; l < 4; ++l) {
             const double* p = base + 8 * static_cast<std::ptrdiff_t>(in.cand[q + l]);
-            a[l] = _mm256_add_pd(_mm256_loadu_pd(p), _mm256_loadu_pd(in.shift[in.code[q + l]]));
+            a[l] = kShift ? _mm256_add_pd(_mm256_loadu_pd(p), _mm256_loadu_pd(in.shift[in.code[q + l]])) : _mm256_loadu_pd(p);
             u[l] = _mm256_loadu_pd(p + 4);
         }
         const __m256d a01l = _mm256_unpacklo_pd(a[0], a[1]), a01h = _mm256_unpackhi_pd(a[0], a[1]);
@@ -90,6 +98,11 @@ __attribute__((target("avx2"))) int pair_kernel_avx2(const PairScanIn& in, const
         m += __builtin_popcount(static_cast<unsigned>(mask));
     }
     return m;
+}
+} // namespace
+
+__attribute__((target("avx2"))) int pair_kernel_avx2(const PairScanIn& in, const PairScanOut& out) {
+    return in.shift ? avx2<true>(in, out) : avx2<false>(in, out);
 }
 #endif
 

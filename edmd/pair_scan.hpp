@@ -24,7 +24,7 @@ struct alignas(64) Body {
 
 /// The scan's inputs: candidate indices into `body` and their image code (0-26) into `shift`,
 /// k of them with room for 3 more past the end; sphere i's position ri and velocity vi at
-/// time `now`.
+/// time `now`. shift == nullptr: no image offsets (the codes are not read).
 struct PairScanIn {
     const Body* body;
     const int* cand;

@@ -63,11 +63,11 @@ struct Result {
     int m = 0;
 };
 
-Result run(PairKernel kernel, const Case& cs, int k) {
+Result run(PairKernel kernel, const Case& cs, int k, bool offsets = true) {
     Result r;
     r.b.assign(k + 4, 0.0), r.c.assign(k + 4, 0.0), r.disc.assign(k + 4, 0.0);
     r.survivors.assign(k + 4, -1);
-    const PairScanIn in{cs.body.data(), cs.cand.data(), cs.code.data(), cs.shift, k, cs.ri, cs.vi, cs.now};
+    const PairScanIn in{cs.body.data(), cs.cand.data(), cs.code.data(), offsets ? cs.shift : nullptr, k, cs.ri, cs.vi, cs.now};
     r.m = kernel(in, {r.b.data(), r.c.data(), r.disc.data(), r.survivors.data()});
     return r;
 }
@@ -122,3 +122,41 @@ TEST(PairScan, Avx2KernelGivesThePortableKernelsBits) {
     }
 }
 #endif
+
+TEST(PairScan, WithoutImageOffsetsBothKernelsGiveTheZeroOffsetBits) {
+    // Scans inside the box pass no offset table (shift == nullptr, codes unread): the result
+    // must be that of a table of zeros, bit for bit, in both kernels.
+    std::vector<PairKernel> kernels{pair_kernel_portable};
+#if defined(__x86_64__) || defined(__i386__)
+    if (__builtin_cpu_supports("avx2")) kernels.push_back(pair_kernel_avx2);
+#endif
+    for (PairKernel kernel : kernels) {
+        int met = 0;
+        for (int k : {1, 3, 4, 5, 9, 27, 100}) {
+            for (std::uint64_t seed = 0; seed < 10; ++seed) {
+                Case cs = make_case(k, 7000 * seed + k);
+                // Each sphere moved to the image it was placed near i through, then no offsets.
+                std::vector<bool> moved(cs.body.size(), false);
+                for (std::size_t q = 0; q < cs.cand.size(); ++q) {
+                    const int j = cs.cand[q];
+                    if (moved[j]) continue;
+                    const double* o = cs.shift[cs.code[q]];
+                    cs.body[j].r += Vec3{o[0], o[1], o[2]};
+                    moved[j] = true;
+                }
+                for (auto& row : cs.shift)
+                    for (double& x : row) x = 0.0;
+                const Result zero = run(kernel, cs, k), none = run(kernel, cs, k, false);
+                ASSERT_EQ(none.m, zero.m) << "k " << k << " seed " << seed;
+                for (int q = 0; q < k; ++q) {
+                    ASSERT_EQ(none.b[q], zero.b[q]) << "k " << k << " q " << q;
+                    ASSERT_EQ(none.c[q], zero.c[q]);
+                    ASSERT_EQ(none.disc[q], zero.disc[q]);
+                }
+                for (int s = 0; s < zero.m; ++s) ASSERT_EQ(none.survivors[s], zero.survivors[s]);
+                met += zero.m;
+            }
+        }
+        EXPECT_GT(met, 200); // the cases test something
+    }
+}
