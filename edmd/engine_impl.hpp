@@ -62,6 +62,7 @@ public:
         if (nc_ < 3) nc_ = 1;
         nc_ = std::min(nc_, kMaxCellsPerSide); // wider cells beyond: still correct
         cw_ = L_ / nc_;
+        make_offsets();
         prefetch_ = n_ >= kReorderThreshold;
         occ_.assign(static_cast<std::size_t>(nc_) * nc_ * nc_, 0);
         cells_.assign(occ_.size() * kBlock_ + kCopy, 0);
@@ -331,6 +332,7 @@ private:
         BigVector<int> cells(occ_.size() * 2 * old + kCopy, 0);
         for (std::size_t c = 0; c < occ_.size(); ++c) std::copy_n(&cells_[c * old], old, &cells[c * 2 * old]);
         kBlock_ = 2 * old;
+        ++kBlockShift_;
         cells_ = std::move(cells);
         size_scratch();
     }
@@ -374,7 +376,8 @@ private:
     /// time of those only. Most scans lie inside the box: their cells are fixed offsets from
     /// i's own and need no image offsets (gather_inside, and the kernel without offsets); the
     /// others wrap (gather_wrapped).
-    void scan_block(int i, const Vec3& ri, const int lo[3], const int hi[3], Pending& p) {
+    template <int N>
+    void scan_block(int i, const Vec3& ri, const int lo[3], const int hi[3], const int (&off)[N], Pending& p) {
         const std::int16_t* cc = ev_[i].cc;
         bool inside = true;
         for (int d = 0; d < 3; ++d) inside &= cc[d] + lo[d] >= 0 && cc[d] + hi[d] < nc_;
@@ -382,7 +385,7 @@ private:
         unsigned char* __restrict code = code_.data();
         alignas(32) double table[27][4];
         const double(*shift)[4] = nullptr;
-        const int k = inside ? gather_inside(ev_[i].cell, lo, hi) : gather_wrapped(cc, lo, hi, table, shift);
+        const int k = inside ? gather_inside(ev_[i].cell, off) : gather_wrapped(cc, lo, hi, table, shift);
         // i itself (dr = 0, or a whole period in the single-cell mode, and dv = 0) has b = 0,
         // so it pads the list to a multiple of the kernel's width.
         const int pad[4] = {i, i, i, i};
@@ -416,29 +419,43 @@ private:
             p.partner_count = static_cast<std::uint32_t>(body_[best_j].count);
         }
     }
-    /// Copies the particle indices of the cells at offsets [lo, hi] around cell `center` (no
-    /// wrap possible) into cand_; returns their number.
-    int gather_inside(int center, const int lo[3], const int hi[3]) {
-        const int nc = nc_, kb = kBlock_;
+    /// Copies the particle indices of the cells at index offsets `off` from cell `center` (the
+    /// scan does not reach the box's faces) into cand_; returns their number. Unrolled: the
+    /// offsets are the same for every scan (make_offsets()).
+    template <int N> int gather_inside(int center, const int (&off)[N]) {
+        const int shift = kBlockShift_;
         const std::uint16_t* __restrict occ = occ_.data();
         const int* __restrict cells = cells_.data();
         int* __restrict cand = cand_.data();
         int k = 0;
-        for (int dz = lo[2]; dz <= hi[2]; ++dz) {
-            for (int dy = lo[1]; dy <= hi[1]; ++dy) {
-                const int row = center + (dz * nc + dy) * nc;
-                for (int dx = lo[0]; dx <= hi[0]; ++dx) {
-                    const int c = row + dx;
-                    const int m = occ[c];
-                    const int* b = cells + static_cast<std::size_t>(c) * kb;
-                    std::memcpy(cand + k, b, kCopy * sizeof(int));
-                    if (m > kCopy) [[unlikely]]
-                        std::memcpy(cand + k + kCopy, b + kCopy, (m - kCopy) * sizeof(int));
-                    k += m;
-                }
-            }
+        for (int s = 0; s < N; ++s) {
+            const int c = center + off[s];
+            const int m = occ[c];
+            const int* b = cells + (static_cast<std::size_t>(c) << shift);
+            std::memcpy(cand + k, b, kCopy * sizeof(int));
+            if (m > kCopy) [[unlikely]]
+                std::memcpy(cand + k + kCopy, b + kCopy, (m - kCopy) * sizeof(int));
+            k += m;
         }
         return k;
+    }
+    /// The cell index offsets of a full scan's 27 cells and of the 9 cells of each layer that a
+    /// crossing brings into the neighbourhood (layer_[2 d + (dir > 0)]), in the scans' order.
+    void make_offsets() {
+        int k = 0;
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) full_[k++] = (dz * nc_ + dy) * nc_ + dx;
+        for (int d = 0; d < 3; ++d)
+            for (int dir = -1; dir <= 1; dir += 2) {
+                int lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
+                lo[d] = hi[d] = dir;
+                int* out = layer_[2 * d + (dir > 0)];
+                k = 0;
+                for (int dz = lo[2]; dz <= hi[2]; ++dz)
+                    for (int dy = lo[1]; dy <= hi[1]; ++dy)
+                        for (int dx = lo[0]; dx <= hi[0]; ++dx) out[k++] = (dz * nc_ + dy) * nc_ + dx;
+            }
     }
     /// The same for a scan that crosses the box's faces: each candidate gets the code of its
     /// image offset, (dz + 1) * 9 + (dy + 1) * 3 + dx + 1, and `shift` points at `table`, the
@@ -510,7 +527,7 @@ private:
         p.partner = -1;
         const Vec3 ri = body_[i].r + body_[i].v * (now_ - body_[i].t);
         static constexpr int lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
-        scan_block(i, ri, lo, hi, p);
+        scan_block(i, ri, lo, hi, full_, p);
         predict_crossing(i, p);
         schedule(i);
     }
@@ -697,7 +714,7 @@ private:
         // Only the layer of 9 cells that entered the neighbourhood is new.
         int lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
         lo[d] = hi[d] = dir;
-        scan_block(i, body_[i].r, lo, hi, p);
+        scan_block(i, body_[i].r, lo, hi, layer_[2 * d + (dir > 0)], p);
         // The velocity is unchanged: only the face time in the crossed dimension is new.
         face(i, d, c, p);
         pick_crossing(p);
@@ -856,6 +873,8 @@ private:
     bool prefetch_ = false; // large systems: fetch the next event's data ahead
     PairKernel kernel_ = best_pair_kernel();
     int kBlock_ = 4; // particle indices per cell block (4: 16 bytes a cell; grows on overflow)
+    int kBlockShift_ = 2; // its base-2 logarithm
+    int full_[27] = {}, layer_[6][9] = {}; // cell index offsets of the scans (make_offsets())
     BigVector<int> cells_;
     BigVector<std::uint16_t> occ_;
     std::vector<int> cand_, cj_;           // scan scratch: candidate indices, survivors
