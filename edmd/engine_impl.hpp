@@ -383,9 +383,8 @@ private:
         for (int d = 0; d < 3; ++d) inside &= cc[d] + lo[d] >= 0 && cc[d] + hi[d] < nc_;
         int* __restrict cand = cand_.data();
         unsigned char* __restrict code = code_.data();
-        alignas(32) double table[27][4];
         const double(*shift)[4] = nullptr;
-        const int k = inside ? gather_inside(ev_[i].cell, off) : gather_wrapped(cc, lo, hi, table, shift);
+        const int k = inside ? gather_inside(ev_[i].cell, off) : gather_wrapped(cc, lo, hi, shift);
         // i itself (dr = 0, or a whole period in the single-cell mode, and dv = 0) has b = 0,
         // so it pads the list to a multiple of the kernel's width.
         const int pad[4] = {i, i, i, i};
@@ -440,8 +439,22 @@ private:
         return k;
     }
     /// The cell index offsets of a full scan's 27 cells and of the 9 cells of each layer that a
-    /// crossing brings into the neighbourhood (layer_[2 d + (dir > 0)]), in the scans' order.
+    /// crossing brings into the neighbourhood (layer_[2 d + (dir > 0)]), in the scans' order;
+    /// and the image offsets of the 27 cells around a cell at the box's faces, per place: in
+    /// each dimension at the low face (0), inside (1) or at the high face (2), the table
+    /// (z * 3 + y) * 3 + x; the single-cell mode's, where every offset wraps, is the 28th.
     void make_offsets() {
+        shift_table_.assign(28, ShiftTable{});
+        for (int type = 0; type < 28; ++type) {
+            const int side[3] = {type % 3, (type / 3) % 3, type / 9};
+            for (int code = 0; code < 27; ++code) {
+                const int o[3] = {code % 3 - 1, (code / 3) % 3 - 1, code / 9 - 1};
+                for (int d = 0; d < 3; ++d) {
+                    const bool wraps = type == 27 ? o[d] != 0 : (side[d] == 0 && o[d] < 0) || (side[d] == 2 && o[d] > 0);
+                    shift_table_[type].row[code][d] = wraps ? o[d] * L_ : 0.0;
+                }
+            }
+        }
         int k = 0;
         for (int dz = -1; dz <= 1; ++dz)
             for (int dy = -1; dy <= 1; ++dy)
@@ -458,28 +471,25 @@ private:
             }
     }
     /// The same for a scan that crosses the box's faces: each candidate gets the code of its
-    /// image offset, (dz + 1) * 9 + (dy + 1) * 3 + dx + 1, and `shift` points at `table`, the
-    /// offsets (x, y, z, 0) per code.
-    int gather_wrapped(const std::int16_t* cc, const int lo[3], const int hi[3], double (&table)[27][4],
-                       const double (*&shift)[4]) {
+    /// image offset, (dz + 1) * 9 + (dy + 1) * 3 + dx + 1, and `shift` points at the offsets
+    /// (x, y, z, 0) per code for i's place in the box (make_offsets()).
+    int gather_wrapped(const std::int16_t* cc, const int lo[3], const int hi[3], const double (*&shift)[4]) {
         const int nc = nc_, kb = kBlock_;
         const std::uint16_t* __restrict occ = occ_.data();
         const int* __restrict cells = cells_.data();
         int* __restrict cand = cand_.data();
         unsigned char* __restrict code = code_.data();
-        // Wrapped cell coordinate and image shift for each offset -1, 0, 1 in each dimension.
+        int type = 27; // the single-cell mode's
+        if (nc > 1) {
+            auto side = [nc](int c) { return c == 0 ? 0 : c == nc - 1 ? 2 : 1; };
+            type = (side(cc[2]) * 3 + side(cc[1])) * 3 + side(cc[0]);
+        }
+        shift = shift_table_[type].row;
+        // Wrapped cell coordinate for each offset -1, 0, 1 in each dimension.
         int w[3][3];
-        double sh[3][3];
+        double unused;
         for (int d = 0; d < 3; ++d)
-            for (int o = lo[d]; o <= hi[d]; ++o) w[d][o + 1] = wrap_cell(cc[d] + o, sh[d][o + 1]);
-        for (int dz = lo[2]; dz <= hi[2]; ++dz)
-            for (int dy = lo[1]; dy <= hi[1]; ++dy)
-                for (int dx = lo[0]; dx <= hi[0]; ++dx) {
-                    double* t = table[(dz + 1) * 9 + (dy + 1) * 3 + (dx + 1)];
-                    t[0] = sh[0][dx + 1], t[1] = sh[1][dy + 1], t[2] = sh[2][dz + 1], t[3] = 0.0;
-                }
-        table[13][0] = table[13][1] = table[13][2] = table[13][3] = 0.0; // the padding's
-        shift = table;
+            for (int o = lo[d]; o <= hi[d]; ++o) w[d][o + 1] = wrap_cell(cc[d] + o, unused);
         int k = 0;
         for (int dz = lo[2]; dz <= hi[2]; ++dz) {
             for (int dy = lo[1]; dy <= hi[1]; ++dy) {
@@ -875,6 +885,10 @@ private:
     int kBlock_ = 4; // particle indices per cell block (4: 16 bytes a cell; grows on overflow)
     int kBlockShift_ = 2; // its base-2 logarithm
     int full_[27] = {}, layer_[6][9] = {}; // cell index offsets of the scans (make_offsets())
+    struct alignas(32) ShiftTable {
+        double row[27][4]; // image offset (x, y, z, 0) per image code
+    };
+    std::vector<ShiftTable> shift_table_; // per place of a cell at the faces (make_offsets())
     BigVector<int> cells_;
     BigVector<std::uint16_t> occ_;
     std::vector<int> cand_, cj_;           // scan scratch: candidate indices, survivors
