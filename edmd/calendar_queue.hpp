@@ -32,7 +32,10 @@ public:
         heap_.clear();
         // The ring spans about 4 N events (target_ per block): a few times the mean time
         // between two events of one particle, so few events overflow.
-        buckets_ = std::max<int>(64, static_cast<int>(4.0 * static_cast<double>(n) / target_));
+        // (A power of two: the block's list is then a mask, not a division.)
+        buckets_ = 64;
+        while (buckets_ < 4.0 * static_cast<double>(n) / target_) buckets_ *= 2;
+        mask_ = buckets_ - 1;
         overflow_ = buckets_;
         head_.assign(static_cast<std::size_t>(buckets_) + 1, -1); // the last list is the overflow
         for (std::size_t i = n; i-- > 0;) link(static_cast<int>(i), overflow_);
@@ -107,17 +110,24 @@ private:
     };
 
     std::int64_t block_of(double t) const {
-        const double b = std::floor((t - origin_) * inv_width_);
+        const double b = floor((t - origin_) * inv_width_);
         // The past goes to the heap (the current block); the far future and infinity to the
         // overflow list (block_ + buckets_ or more). Both keep the cast to an integer in range.
         if (!(b > static_cast<double>(block_))) return std::isnan(b) ? block_ + buckets_ : block_;
         return b < static_cast<double>(block_ + buckets_) ? static_cast<std::int64_t>(b) : block_ + buckets_;
     }
+    /// std::floor(x) (up to the sign of a zero): baseline x86-64 has no rounding instruction,
+    /// and the library's costs about 20 instructions, once per update.
+    static double floor(double x) {
+        if (!(std::fabs(x) < 0x1p52)) return std::floor(x); // huge, infinite or NaN
+        const auto b = static_cast<std::int64_t>(x);          // exact: |x| < 2^52
+        return static_cast<double>(b - (static_cast<double>(b) > x));
+    }
     void place(int i, std::int64_t b) {
         if (b <= block_) {
             heap_push(i);
         } else if (b < block_ + buckets_) {
-            link(i, static_cast<int>(b % buckets_));
+            link(i, static_cast<int>(b & mask_));
             ++bucketed_;
         } else {
             link(i, overflow_);
@@ -162,11 +172,11 @@ private:
             ++block_;
             ++blocks_;
             pops_in_block_ = 0;
-            if (block_ % buckets_ == 0) {
+            if ((block_ & mask_) == 0) {
                 if (retune()) continue;
                 redistribute();
             }
-            const int list = static_cast<int>(block_ % buckets_);
+            const int list = static_cast<int>(block_ & mask_);
             for (int i = head_[list], next; i >= 0; i = next) {
                 next = node_[i].next;
                 --bucketed_;
@@ -295,6 +305,7 @@ private:
     BigVector<Node> node_;
     BigVector<int> head_;
     int buckets_ = 64, overflow_ = 64;
+    std::int64_t mask_ = 63; // buckets_ - 1
     std::vector<Entry> heap_;
     std::size_t min_heap_ = 1;
     double target_ = 8.0; // events per block
