@@ -377,14 +377,21 @@ private:
     /// i's own and need no image offsets (gather_inside, and the kernel without offsets); the
     /// others wrap (gather_wrapped).
     template <int N>
-    void scan_block(int i, const Vec3& ri, const int lo[3], const int hi[3], const int (&off)[N], Pending& p) {
+    void scan_block(int i, const Vec3& ri, const int lo[3], const int hi[3], int layer, Pending& p) {
         const std::int16_t* cc = ev_[i].cc;
         bool inside = true;
         for (int d = 0; d < 3; ++d) inside &= cc[d] + lo[d] >= 0 && cc[d] + hi[d] < nc_;
         int* __restrict cand = cand_.data();
         unsigned char* __restrict code = code_.data();
         const double(*shift)[4] = nullptr;
-        const int k = inside ? gather_inside(ev_[i].cell, off) : gather_wrapped(cc, lo, hi, shift);
+        int k;
+        if (inside) {
+            k = gather_inside(ev_[i].cell, offsets<N>(kInside, layer));
+        } else {
+            const int place = place_of(cc);
+            shift = shift_table_[place].row;
+            k = gather_wrapped(ev_[i].cell, offsets<N>(place, layer), codes<N>(layer));
+        }
         // i itself (dr = 0, or a whole period in the single-cell mode, and dv = 0) has b = 0,
         // so it pads the list to a multiple of the kernel's width.
         const int pad[4] = {i, i, i, i};
@@ -438,78 +445,91 @@ private:
         }
         return k;
     }
-    /// The cell index offsets of a full scan's 27 cells and of the 9 cells of each layer that a
-    /// crossing brings into the neighbourhood (layer_[2 d + (dir > 0)]), in the scans' order;
-    /// and the image offsets of the 27 cells around a cell at the box's faces, per place: in
-    /// each dimension at the low face (0), inside (1) or at the high face (2), the table
-    /// (z * 3 + y) * 3 + x; the single-cell mode's, where every offset wraps, is the 28th.
-    void make_offsets() {
-        shift_table_.assign(28, ShiftTable{});
-        for (int type = 0; type < 28; ++type) {
-            const int side[3] = {type % 3, (type / 3) % 3, type / 9};
-            for (int code = 0; code < 27; ++code) {
-                const int o[3] = {code % 3 - 1, (code / 3) % 3 - 1, code / 9 - 1};
-                for (int d = 0; d < 3; ++d) {
-                    const bool wraps = type == 27 ? o[d] != 0 : (side[d] == 0 && o[d] < 0) || (side[d] == 2 && o[d] > 0);
-                    shift_table_[type].row[code][d] = wraps ? o[d] * L_ : 0.0;
-                }
-            }
-        }
-        int k = 0;
-        for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) full_[k++] = (dz * nc_ + dy) * nc_ + dx;
-        for (int d = 0; d < 3; ++d)
-            for (int dir = -1; dir <= 1; dir += 2) {
-                int lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
-                lo[d] = hi[d] = dir;
-                int* out = layer_[2 * d + (dir > 0)];
-                k = 0;
-                for (int dz = lo[2]; dz <= hi[2]; ++dz)
-                    for (int dy = lo[1]; dy <= hi[1]; ++dy)
-                        for (int dx = lo[0]; dx <= hi[0]; ++dx) out[k++] = (dz * nc_ + dy) * nc_ + dx;
-            }
-    }
-    /// The same for a scan that crosses the box's faces: each candidate gets the code of its
-    /// image offset, (dz + 1) * 9 + (dy + 1) * 3 + dx + 1, and `shift` points at the offsets
-    /// (x, y, z, 0) per code for i's place in the box (make_offsets()).
-    int gather_wrapped(const std::int16_t* cc, const int lo[3], const int hi[3], const double (*&shift)[4]) {
-        const int nc = nc_, kb = kBlock_;
+    /// The same for a scan that reaches the box's faces, the offsets being those of the cell's
+    /// place (wrapped); each candidate gets the image code of its cell, from `code`.
+    template <int N> int gather_wrapped(int center, const int (&off)[N], const unsigned char (&image)[N]) {
+        const int shift = kBlockShift_;
         const std::uint16_t* __restrict occ = occ_.data();
         const int* __restrict cells = cells_.data();
         int* __restrict cand = cand_.data();
         unsigned char* __restrict code = code_.data();
-        int type = 27; // the single-cell mode's
-        if (nc > 1) {
-            auto side = [nc](int c) { return c == 0 ? 0 : c == nc - 1 ? 2 : 1; };
-            type = (side(cc[2]) * 3 + side(cc[1])) * 3 + side(cc[0]);
-        }
-        shift = shift_table_[type].row;
-        // Wrapped cell coordinate for each offset -1, 0, 1 in each dimension.
-        int w[3][3];
-        double unused;
-        for (int d = 0; d < 3; ++d)
-            for (int o = lo[d]; o <= hi[d]; ++o) w[d][o + 1] = wrap_cell(cc[d] + o, unused);
         int k = 0;
-        for (int dz = lo[2]; dz <= hi[2]; ++dz) {
-            for (int dy = lo[1]; dy <= hi[1]; ++dy) {
-                const int row = (w[2][dz + 1] * nc + w[1][dy + 1]) * nc;
-                for (int dx = lo[0]; dx <= hi[0]; ++dx) {
-                    const int s = (dz + 1) * 9 + (dy + 1) * 3 + (dx + 1);
-                    const int c = row + w[0][dx + 1];
-                    const int m = occ[c];
-                    const int* b = cells + static_cast<std::size_t>(c) * kb;
-                    std::memcpy(cand + k, b, kCopy * sizeof(int));
-                    std::memset(code + k, s, kCopy);
-                    if (m > kCopy) [[unlikely]] {
-                        std::memcpy(cand + k + kCopy, b + kCopy, (m - kCopy) * sizeof(int));
-                        std::memset(code + k + kCopy, s, m - kCopy);
-                    }
-                    k += m;
-                }
+        for (int s = 0; s < N; ++s) {
+            const int c = center + off[s];
+            const int m = occ[c];
+            const int* b = cells + (static_cast<std::size_t>(c) << shift);
+            std::memcpy(cand + k, b, kCopy * sizeof(int));
+            std::memset(code + k, image[s], kCopy);
+            if (m > kCopy) [[unlikely]] {
+                std::memcpy(cand + k + kCopy, b + kCopy, (m - kCopy) * sizeof(int));
+                std::memset(code + k + kCopy, image[s], m - kCopy);
             }
+            k += m;
         }
         return k;
+    }
+    /// A cell's place in the box: per dimension at the low face (0), inside (1) or at the high
+    /// face (2), combined as (z * 3 + y) * 3 + x; kSingle in the single-cell mode.
+    int place_of(const std::int16_t* cc) const {
+        if (nc_ == 1) return kSingle;
+        const int nc = nc_;
+        auto side = [nc](int c) { return c == 0 ? 0 : c == nc - 1 ? 2 : 1; };
+        return (side(cc[2]) * 3 + side(cc[1])) * 3 + side(cc[0]);
+    }
+    /// The cell index offsets of a scan (layer < 0: the full 27 cells; else the 9 cells that a
+    /// crossing brings into the neighbourhood, layer = 2 d + (dir > 0)) from a cell at `place`.
+    template <int N> const int (&offsets(int place, int layer) const)[N] {
+        if constexpr (N == 27) return scan_[place].full;
+        else return scan_[place].layer[layer];
+    }
+    template <int N> const unsigned char (&codes(int layer) const)[N] {
+        if constexpr (N == 27) return code_full_;
+        else return code_layer_[layer];
+    }
+    /// The scans' tables, per place of the scanning particle's cell: the cells' index offsets
+    /// (wrapped at the faces) and, per image code (dz + 1) * 9 + (dy + 1) * 3 + dx + 1, the
+    /// image offsets (x, y, z, 0); and each cell's image code, in the scans' order.
+    void make_offsets() {
+        scan_.assign(kSingle + 1, ScanOffsets{});
+        shift_table_.assign(kSingle + 1, ShiftTable{});
+        for (int place = 0; place <= kSingle; ++place) {
+            const int side[3] = {place % 3, (place / 3) % 3, place / 9};
+            // The wrap of offset o in dimension d: whole periods, in cells (nc) and in length.
+            auto wraps = [&](int d, int o) {
+                if (place == kSingle) return -o; // every offset is the same cell, a period away
+                return side[d] == 0 && o < 0 ? 1 : side[d] == 2 && o > 0 ? -1 : 0;
+            };
+            auto offset = [&](int dx, int dy, int dz) {
+                const int o[3] = {dx, dy, dz};
+                int w[3];
+                for (int d = 0; d < 3; ++d) w[d] = o[d] + wraps(d, o[d]) * nc_;
+                return (w[2] * nc_ + w[1]) * nc_ + w[0];
+            };
+            for (int code = 0; code < 27; ++code) {
+                const int o[3] = {code % 3 - 1, (code / 3) % 3 - 1, code / 9 - 1};
+                for (int d = 0; d < 3; ++d) shift_table_[place].row[code][d] = -wraps(d, o[d]) * L_;
+            }
+            int k = 0;
+            for (int dz = -1; dz <= 1; ++dz)
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        scan_[place].full[k] = offset(dx, dy, dz);
+                        code_full_[k++] = static_cast<unsigned char>((dz + 1) * 9 + (dy + 1) * 3 + dx + 1);
+                    }
+            for (int d = 0; d < 3; ++d)
+                for (int dir = -1; dir <= 1; dir += 2) {
+                    int lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
+                    lo[d] = hi[d] = dir;
+                    const int layer = 2 * d + (dir > 0);
+                    k = 0;
+                    for (int dz = lo[2]; dz <= hi[2]; ++dz)
+                        for (int dy = lo[1]; dy <= hi[1]; ++dy)
+                            for (int dx = lo[0]; dx <= hi[0]; ++dx) {
+                                scan_[place].layer[layer][k] = offset(dx, dy, dz);
+                                code_layer_[layer][k++] = static_cast<unsigned char>((dz + 1) * 9 + (dy + 1) * 3 + dx + 1);
+                            }
+                }
+        }
     }
     void face(int i, int d, int cell_coord, Pending& p) const {
         const double lo = nc_ == 1 ? 0.0 : cell_coord * cw_, hi = nc_ == 1 ? L_ : (cell_coord + 1) * cw_;
@@ -537,7 +557,7 @@ private:
         p.partner = -1;
         const Vec3 ri = body_[i].r + body_[i].v * (now_ - body_[i].t);
         static constexpr int lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
-        scan_block(i, ri, lo, hi, full_, p);
+        scan_block<27>(i, ri, lo, hi, -1, p);
         predict_crossing(i, p);
         schedule(i);
     }
@@ -724,7 +744,7 @@ private:
         // Only the layer of 9 cells that entered the neighbourhood is new.
         int lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
         lo[d] = hi[d] = dir;
-        scan_block(i, body_[i].r, lo, hi, layer_[2 * d + (dir > 0)], p);
+        scan_block<9>(i, body_[i].r, lo, hi, 2 * d + (dir > 0), p);
         // The velocity is unchanged: only the face time in the crossed dimension is new.
         face(i, d, c, p);
         pick_crossing(p);
@@ -884,11 +904,18 @@ private:
     PairKernel kernel_ = best_pair_kernel();
     int kBlock_ = 4; // particle indices per cell block (4: 16 bytes a cell; grows on overflow)
     int kBlockShift_ = 2; // its base-2 logarithm
-    int full_[27] = {}, layer_[6][9] = {}; // cell index offsets of the scans (make_offsets())
+    // The scans' tables (make_offsets()), per place of a cell (place_of()).
+    static constexpr int kInside = 13, kSingle = 27;
+    struct ScanOffsets {
+        int full[27];
+        int layer[6][9];
+    };
     struct alignas(32) ShiftTable {
         double row[27][4]; // image offset (x, y, z, 0) per image code
     };
-    std::vector<ShiftTable> shift_table_; // per place of a cell at the faces (make_offsets())
+    std::vector<ScanOffsets> scan_;
+    std::vector<ShiftTable> shift_table_;
+    unsigned char code_full_[27] = {}, code_layer_[6][9] = {};
     BigVector<int> cells_;
     BigVector<std::uint16_t> occ_;
     std::vector<int> cand_, cj_;           // scan scratch: candidate indices, survivors
