@@ -300,10 +300,12 @@ private:
 
     // ----------------------------------------------------------------------- cell bookkeeping
     // Cell c holds occ_[c] particles, their indices in the block of kBlock_ ints at
-    // cells_[c * kBlock_]. Blocks are read with fixed-width copies (no pointer chasing, no
-    // branch per cell); the block size doubles when a cell overflows (4 slots at first: dense
-    // gases grow to 8 early, the single-cell mode of tiny boxes further). (The occupancy as the
-    // block's first int was measured no faster, at N = 1372 and 256000.)
+    // cells_[c * kBlock_]. Blocks are read with fixed-width copies of kCopy = 4 slots (no
+    // pointer chasing; the rest of a fuller cell behind a branch that even at phi = 0.4, 0.8
+    // spheres a cell, is rarely taken; 8 slots cost 4-5 % more instructions); the block size
+    // doubles when a cell overflows (4 slots at first: dense gases grow to 8 early, the
+    // single-cell mode of tiny boxes further). (The occupancy as the block's first int was
+    // measured no faster, at N = 1372 and 256000.)
     int* block(int c) { return &cells_[static_cast<std::size_t>(c) * kBlock_]; }
     const int* block(int c) const { return &cells_[static_cast<std::size_t>(c) * kBlock_]; }
     void clear_cells() { std::fill(occ_.begin(), occ_.end(), 0); }
@@ -899,7 +901,7 @@ private:
     std::vector<std::array<std::int32_t, 3>> image_;
     int nc_ = 1;
     double cw_ = 1.0;
-    static constexpr int kCopy = 8; // slots copied per cell without a branch
+    static constexpr int kCopy = 4; // slots copied per cell without a branch
     bool prefetch_ = false; // large systems: fetch the next event's data ahead
     PairKernel kernel_ = best_pair_kernel();
     int kBlock_ = 4; // particle indices per cell block (4: 16 bytes a cell; grows on overflow)
