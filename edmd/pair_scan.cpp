@@ -58,13 +58,22 @@ template <bool kShift> __attribute__((target("avx2"))) int avx2(const PairScanIn
     const __m256d vix = _mm256_set1_pd(in.vi.x), viy = _mm256_set1_pd(in.vi.y), viz = _mm256_set1_pd(in.vi.z);
     const __m256d now = _mm256_set1_pd(in.now), one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
     const double* base = reinterpret_cast<const double*>(in.body);
+    // Locals: the survivors are ints, so through `in` every store would reload k and cand.
+    const int k = in.k;
+    const int* __restrict cand = in.cand;
+    const unsigned char* __restrict code = in.code;
+    const double(*shift)[4] = in.shift;
+    double* __restrict ob = out.b;
+    double* __restrict oc = out.c;
+    double* __restrict od = out.disc;
+    int* __restrict survivors = out.survivors;
     int m = 0;
-    for (int q = 0; q < in.k; q += 4) {
+    for (int q = 0; q < k; q += 4) {
         // Four records as rows (r + offset, t) and (v, count), transposed into lanes.
         __m256d a[4], u[4];
         for (int l = 0; l < 4; ++l) {
-            const double* p = base + 8 * static_cast<std::ptrdiff_t>(in.cand[q + l]);
-            a[l] = kShift ? _mm256_add_pd(_mm256_loadu_pd(p), _mm256_loadu_pd(in.shift[in.code[q + l]])) : _mm256_loadu_pd(p);
+            const double* p = base + 8 * static_cast<std::ptrdiff_t>(cand[q + l]);
+            a[l] = kShift ? _mm256_add_pd(_mm256_loadu_pd(p), _mm256_loadu_pd(shift[code[q + l]])) : _mm256_loadu_pd(p);
             u[l] = _mm256_loadu_pd(p + 4);
         }
         const __m256d a01l = _mm256_unpacklo_pd(a[0], a[1]), a01h = _mm256_unpackhi_pd(a[0], a[1]);
@@ -86,15 +95,15 @@ template <bool kShift> __attribute__((target("avx2"))) int avx2(const PairScanIn
             _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz)), one);
         const __m256d aa = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ux, ux), _mm256_mul_pd(uy, uy)), _mm256_mul_pd(uz, uz));
         const __m256d disc = _mm256_sub_pd(_mm256_mul_pd(b, b), _mm256_mul_pd(aa, c));
-        _mm256_storeu_pd(out.b + q, b);
-        _mm256_storeu_pd(out.c + q, c);
-        _mm256_storeu_pd(out.disc + q, disc);
+        _mm256_storeu_pd(ob + q, b);
+        _mm256_storeu_pd(oc + q, c);
+        _mm256_storeu_pd(od + q, disc);
         // Lanes past k are masked off; the survivors' q are appended in order.
-        const int valid = in.k - q >= 4 ? 0xf : (1 << (in.k - q)) - 1;
+        const int valid = k - q >= 4 ? 0xf : (1 << (k - q)) - 1;
         const int mask = valid & _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(b, zero, _CMP_LT_OQ),
                                                                    _mm256_cmp_pd(disc, zero, _CMP_GT_OQ)));
         const __m128i lanes = _mm_add_epi32(_mm_load_si128(reinterpret_cast<const __m128i*>(kLanes[mask])), _mm_set1_epi32(q));
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(out.survivors + m), lanes);
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(survivors + m), lanes);
         m += __builtin_popcount(static_cast<unsigned>(mask));
     }
     return m;
