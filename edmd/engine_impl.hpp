@@ -375,9 +375,9 @@ private:
     /// lower particle id, so the result depends neither on the order within the cells nor on
     /// the internal renumbering. Three branch-free passes: gather the candidates, keep the
     /// approaching pairs whose paths meet (b < 0, discriminant > 0), and solve for the contact
-    /// time of those only. Most scans lie inside the box: their cells are fixed offsets from
-    /// i's own and need no image offsets (gather_inside, and the kernel without offsets); the
-    /// others wrap (gather_wrapped).
+    /// time of those only. The cells are fixed index offsets from i's own, per place of that
+    /// cell (inside the box or at its faces, wrapped: make_offsets()); scans that stay inside
+    /// the box, most of them, need no image offsets (nor the kernel's offset loads).
     template <int N>
     void scan_block(int i, const Vec3& ri, const int lo[3], const int hi[3], int layer, Pending& p) {
         const std::int16_t* cc = ev_[i].cc;
@@ -388,11 +388,11 @@ private:
         const double(*shift)[4] = nullptr;
         int k;
         if (inside) {
-            k = gather_inside(ev_[i].cell, offsets<N>(kInside, layer));
+            k = gather<false>(ev_[i].cell, offsets<N>(kInside, layer), codes<N>(layer));
         } else {
             const int place = place_of(cc);
             shift = shift_table_[place].row;
-            k = gather_wrapped(ev_[i].cell, offsets<N>(place, layer), codes<N>(layer));
+            k = gather<true>(ev_[i].cell, offsets<N>(place, layer), codes<N>(layer));
         }
         // i itself (dr = 0, or a whole period in the single-cell mode, and dv = 0) has b = 0,
         // so it pads the list to a multiple of the kernel's width.
@@ -427,29 +427,11 @@ private:
             p.partner_count = static_cast<std::uint32_t>(body_[best_j].count);
         }
     }
-    /// Copies the particle indices of the cells at index offsets `off` from cell `center` (the
-    /// scan does not reach the box's faces) into cand_; returns their number. Unrolled: the
-    /// offsets are the same for every scan (make_offsets()).
-    template <int N> int gather_inside(int center, const int (&off)[N]) {
-        const int shift = kBlockShift_;
-        const std::uint16_t* __restrict occ = occ_.data();
-        const int* __restrict cells = cells_.data();
-        int* __restrict cand = cand_.data();
-        int k = 0;
-        for (int s = 0; s < N; ++s) {
-            const int c = center + off[s];
-            const int m = occ[c];
-            const int* b = cells + (static_cast<std::size_t>(c) << shift);
-            std::memcpy(cand + k, b, kCopy * sizeof(int));
-            if (m > kCopy) [[unlikely]]
-                std::memcpy(cand + k + kCopy, b + kCopy, (m - kCopy) * sizeof(int));
-            k += m;
-        }
-        return k;
-    }
-    /// The same for a scan that reaches the box's faces, the offsets being those of the cell's
-    /// place (wrapped); each candidate gets the image code of its cell, from `code`.
-    template <int N> int gather_wrapped(int center, const int (&off)[N], const unsigned char (&image)[N]) {
+    /// Copies the particle indices of the cells at index offsets `off` from cell `center` into
+    /// cand_; returns their number. Unrolled: the offsets are the same for every scan
+    /// (make_offsets()). Where the scan reaches the box's faces (kImages), each candidate also
+    /// gets the image code of its cell, from `image`.
+    template <bool kImages, int N> int gather(int center, const int (&off)[N], const unsigned char (&image)[N]) {
         const int shift = kBlockShift_;
         const std::uint16_t* __restrict occ = occ_.data();
         const int* __restrict cells = cells_.data();
@@ -461,10 +443,10 @@ private:
             const int m = occ[c];
             const int* b = cells + (static_cast<std::size_t>(c) << shift);
             std::memcpy(cand + k, b, kCopy * sizeof(int));
-            std::memset(code + k, image[s], kCopy);
+            if constexpr (kImages) std::memset(code + k, image[s], kCopy);
             if (m > kCopy) [[unlikely]] {
                 std::memcpy(cand + k + kCopy, b + kCopy, (m - kCopy) * sizeof(int));
-                std::memset(code + k + kCopy, image[s], m - kCopy);
+                if constexpr (kImages) std::memset(code + k + kCopy, image[s], m - kCopy);
             }
             k += m;
         }
