@@ -72,6 +72,17 @@ Result run(PairKernel kernel, const Case& cs, int k, bool offsets = true) {
     return r;
 }
 
+/// a and b agree bit for bit (EXPECT_EQ on doubles compares exactly) on the k candidates.
+void expect_same_bits(const Result& a, const Result& b, int k) {
+    ASSERT_EQ(a.m, b.m) << "k " << k;
+    for (int q = 0; q < k; ++q) {
+        ASSERT_EQ(a.b[q], b.b[q]) << "k " << k << " q " << q;
+        ASSERT_EQ(a.c[q], b.c[q]) << "k " << k << " q " << q;
+        ASSERT_EQ(a.disc[q], b.disc[q]) << "k " << k << " q " << q;
+    }
+    for (int s = 0; s < a.m; ++s) ASSERT_EQ(a.survivors[s], b.survivors[s]) << "k " << k << " s " << s;
+}
+
 } // namespace
 
 TEST(PairScan, PortableKernelKeepsExactlyTheMeetingApproachingPairs) {
@@ -109,15 +120,8 @@ TEST(PairScan, Avx2KernelGivesThePortableKernelsBits) {
     for (int k : {1, 2, 3, 4, 5, 6, 7, 8, 9, 27, 100}) {
         for (std::uint64_t seed = 0; seed < 20; ++seed) {
             const Case cs = make_case(k, 1000 * seed + k);
-            const Result p = run(pair_kernel_portable, cs, k), a = run(pair_kernel_avx2, cs, k);
-            ASSERT_EQ(a.m, p.m) << "k " << k << " seed " << seed;
-            for (int q = 0; q < k; ++q) {
-                // Bit equality (EXPECT_EQ on doubles compares exactly).
-                ASSERT_EQ(a.b[q], p.b[q]) << "k " << k << " q " << q;
-                ASSERT_EQ(a.c[q], p.c[q]);
-                ASSERT_EQ(a.disc[q], p.disc[q]);
-            }
-            for (int s = 0; s < p.m; ++s) ASSERT_EQ(a.survivors[s], p.survivors[s]);
+            SCOPED_TRACE(seed);
+            expect_same_bits(run(pair_kernel_avx2, cs, k), run(pair_kernel_portable, cs, k), k);
         }
     }
 }
@@ -147,13 +151,8 @@ TEST(PairScan, WithoutImageOffsetsBothKernelsGiveTheZeroOffsetBits) {
                 for (auto& row : cs.shift)
                     for (double& x : row) x = 0.0;
                 const Result zero = run(kernel, cs, k), none = run(kernel, cs, k, false);
-                ASSERT_EQ(none.m, zero.m) << "k " << k << " seed " << seed;
-                for (int q = 0; q < k; ++q) {
-                    ASSERT_EQ(none.b[q], zero.b[q]) << "k " << k << " q " << q;
-                    ASSERT_EQ(none.c[q], zero.c[q]);
-                    ASSERT_EQ(none.disc[q], zero.disc[q]);
-                }
-                for (int s = 0; s < zero.m; ++s) ASSERT_EQ(none.survivors[s], zero.survivors[s]);
+                SCOPED_TRACE(seed);
+                expect_same_bits(none, zero, k);
                 met += zero.m;
             }
         }
