@@ -347,18 +347,8 @@ private:
         cd_.resize(m);
         cj_.resize(m);
     }
-    int wrap_cell(int c, double& shift) const {
-        if (c < 0) {
-            shift = -L_;
-            return c + nc_;
-        }
-        if (c >= nc_) {
-            shift = L_;
-            return c - nc_;
-        }
-        shift = 0.0;
-        return c;
-    }
+    /// A cell coordinate one cell past the box's faces, wrapped into it.
+    int wrap_cell(int c) const { return c < 0 ? c + nc_ : c >= nc_ ? c - nc_ : c; }
     void coords(int c, int out[3]) const {
         out[0] = c % nc_;
         out[1] = (c / nc_) % nc_;
@@ -583,10 +573,7 @@ private:
         if (nc_ == 1) return;
         const Pending& p = ev_[i];
         const int nc = nc_;
-        auto wrap = [this](int x) {
-            double unused;
-            return wrap_cell(x, unused);
-        };
+        auto wrap = [this](int x) { return wrap_cell(x); };
         int base[3] = {p.cc[0], p.cc[1], p.cc[2]}, lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
         if (crossing) {
             const int d = p.cross_dim;
