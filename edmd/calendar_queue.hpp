@@ -3,9 +3,10 @@
 // 615 (2007)): time is cut into blocks of width w; the events of the current block (and any
 // scheduled before its end) sit in a small indexed 4-ary heap, the events of the next B blocks
 // in unsorted per-block lists (O(1) insert and removal), later ones in an overflow list that is
-// sorted into the blocks once per turn of the ring (B ~ N / 4 blocks). Most new events of an EDMD lie blocks
-// ahead, so they never touch the heap. One entry per particle; ties broken by particle index,
-// so the pop order is exactly that of EventQueue and ReferenceEventQueue (tests).
+// sorted into the blocks once per turn of the ring (B the power of two at or above
+// 4 N / (events per block)). Most new events of an EDMD lie blocks ahead, so they never touch
+// the heap. One entry per particle; ties broken by particle index, so the pop order is exactly
+// that of EventQueue and ReferenceEventQueue (tests).
 //
 // The block width tunes itself: once per turn of the ring it is rescaled if the events popped
 // per block strayed by more than a factor 4 from the target (8 by default), and at once if one block
@@ -30,7 +31,7 @@ public:
     void reset(std::size_t n, double origin = 0.0) {
         node_.assign(n, Node{});
         heap_.clear();
-        // The ring spans about 4 N events (target_ per block): a few times the mean time
+        // The ring spans 4-8 N events (target_ per block): a few times the mean time
         // between two events of one particle, so few events overflow.
         // (A power of two: the block's list is then a mask, not a division.)
         buckets_ = 64;
