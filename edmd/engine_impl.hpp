@@ -360,8 +360,13 @@ private:
     }
 
     // ------------------------------------------------------------------------------ prediction
-    /// The earliest collision of i (at ri, now) with a sphere in the cells at offsets
-    /// (ox, oy, oz), each o in its [lo, hi] range, if earlier than p's candidate; ties go to the
+    /// The earliest collision of i (at ri, now) with a sphere in the 27 cells around its own
+    /// (layer < 0) or in the layer of 9 that a crossing in dimension d, direction dir brought
+    /// into its neighbourhood (layer = 2 d + (dir > 0)), if earlier than p's candidate. [lo, hi]
+    /// are the same cells as offset ranges per dimension, for the test whether they stay inside
+    /// the box (passed rather than derived from the layer: constants for the full scan, and
+    /// deriving them here measured 3 % slower at N = 1372, phi 0.4, by changing what the
+    /// compiler inlines). Ties go to the
     /// lower particle id, so the result depends neither on the order within the cells nor on
     /// the internal renumbering. Three branch-free passes: gather the candidates, keep the
     /// approaching pairs whose paths meet (b < 0, discriminant > 0), and solve for the contact
@@ -572,24 +577,17 @@ private:
     template <class F> void for_scan_cells(int i, bool crossing, F f) const {
         if (nc_ == 1) return;
         const Pending& p = ev_[i];
-        const int nc = nc_;
-        auto wrap = [this](int x) { return wrap_cell(x); };
-        int base[3] = {p.cc[0], p.cc[1], p.cc[2]}, lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
-        if (crossing) {
-            const int d = p.cross_dim;
-            f(p.cell);
-            base[d] = wrap(base[d] + p.cross_dir);
-            f((base[2] * nc + base[1]) * nc + base[0]);
-            base[d] = wrap(base[d] + p.cross_dir);
-            lo[d] = hi[d] = 0;
+        if (!crossing) {
+            for (const int off : offsets<27>(place_of(p.cc), -1)) f(p.cell + off);
+            return;
         }
-        for (int dz = lo[2]; dz <= hi[2]; ++dz) {
-            const int z = wrap(base[2] + dz);
-            for (int dy = lo[1]; dy <= hi[1]; ++dy) {
-                const int row = (z * nc + wrap(base[1] + dy)) * nc;
-                for (int dx = lo[0]; dx <= hi[0]; ++dx) f(row + wrap(base[0] + dx));
-            }
-        }
+        const int d = p.cross_dim;
+        std::int16_t cc[3] = {p.cc[0], p.cc[1], p.cc[2]};
+        cc[d] = static_cast<std::int16_t>(wrap_cell(cc[d] + p.cross_dir));
+        const int entered = (cc[2] * nc_ + cc[1]) * nc_ + cc[0];
+        f(p.cell);
+        f(entered);
+        for (const int off : offsets<9>(place_of(cc), 2 * d + (p.cross_dir > 0))) f(entered + off);
     }
     /// Whether i's pending event is a cell crossing (else a collision, valid or not).
     bool crossing_next(int i) const { return ev_[i].cross_t < ev_[i].coll_t; }
