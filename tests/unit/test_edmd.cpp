@@ -183,3 +183,20 @@ TEST(Edmd, SimultaneousContactsGoToTheLowerIndex) {
         EXPECT_DOUBLE_EQ(log[0].time, 1.5 / (1.5 + std::sqrt(0.75))) << "y1 = " << y1;
     }
 }
+
+TEST(Edmd, LargeSystemModeKeepsAnElasticGasExact) {
+    // From N = 20000 on the engine prefetches the next events' cells and spheres (read through
+    // the scans' offset tables) and renumbers the particles in cell order every other window of
+    // 10 N collisions; no other test runs that mode, and the ASan/UBSan build runs this one
+    // (an out-of-range cell in the prefetch walk would be caught there). 4.5e5 collisions pass
+    // the first renumbering (at 4e5). An elastic gas keeps its energy to round-off (the elastic
+    // validation test holds 1e-12 over 1e6 collisions) and never overlaps.
+    const auto sc = test::gas(20000, 0.2, 1.0);
+    auto sim = edmd::make_simulation(sc, make_initial_state(sc));
+    const double e0 = sim->state().translational_energy();
+    sim->advance_collisions(450000);
+    const auto st = sim->state();
+    EXPECT_NEAR(st.translational_energy() / e0, 1.0, 1e-12);
+    EXPECT_GT(minimum_pair_distance(st), 1.0 - 1e-9);
+    EXPECT_EQ(sim->stats().collisions, 450000u);
+}
