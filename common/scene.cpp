@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <numbers>
@@ -383,11 +384,114 @@ void derive(Scene& s) {
 }
 
 void validate_cross(const Scene& s) {
-    if (s.run.energy_ratio > 0.0 && s.contact.restitution >= 1.0)
+    // Rough spheres dissipate in sliding contacts (and sticking ones with |beta0| < 1) even at
+    // e = 1; only smooth elastic spheres keep their energy.
+    if (s.run.energy_ratio > 0.0 && s.contact.restitution >= 1.0 && !s.rough())
         throw ConfigError(fmt::format(
-            "scene: run.energy_ratio = {} can never be reached with contact.restitution = 1 "
-            "(elastic gas); use run.duration or run.collisions_per_particle",
+            "scene: run.energy_ratio = {} can never be reached with contact.restitution = 1 and "
+            "contact.friction = 0 (smooth elastic gas); use run.duration or run.collisions_per_particle",
             format_double(s.run.energy_ratio)));
+}
+
+// Every quantity the engines and observers derive from the keys must be a normal double: keys in
+// range can still multiply out of it (a diameter of 1e300 m gives an infinite volume, one of
+// 5e-324 m a zero one), and a NaN or infinity there used to crash an observer or report "ok"
+// with null energies.
+void validate_derived(const Scene& s) {
+    const Units u = s.units();
+    const double N = static_cast<double>(s.particles.count);
+    const std::string keys = "particles.diameter, particles.mass, initial.velocity_std, box.solid_fraction";
+    auto require = [&](std::string_view what, double v, std::string_view unit) {
+        if (std::isnormal(v) && v > 0.0) return;
+        throw ConfigError(fmt::format(
+            "scene: the derived {} is {} {}, outside the range of double precision ({} give it); hard-sphere "
+            "cooling is scale-free, so give particles.diameter, particles.mass and initial.velocity_std in "
+            "ordinary SI sizes (here diameter = {} m, mass = {} kg, velocity_std = {} m/s)",
+            what, format_double(v), unit, keys, format_double(s.particles.diameter), format_double(s.particles.mass),
+            format_double(s.initial.velocity_std)));
+    };
+    const auto& d = s.derived;
+    require("box side", d.box_side, "m");
+    require("sphere volume", s.particles.diameter * s.particles.diameter * s.particles.diameter, "m^3");
+    require("number density", d.number_density, "m^-3");
+    require("initial temperature m v0^2", d.temperature0, "J");
+    require("initial kinetic energy", 1.5 * N * d.temperature0, "J");
+    require("time unit d/v0", u.time(), "s");
+    require("momentum unit m v0", u.momentum(), "kg m/s");
+    require("angular-velocity unit v0/d", u.angular_velocity(), "1/s");
+    require("force unit m v0^2/d", u.force(), "N");
+    require("stiffness unit m v0^2/d^2", u.stiffness(), "N/m");
+    require("pressure unit m v0^2/d^3", u.pressure(), "Pa");
+    require("pressure scale n T0", d.number_density * d.temperature0, "Pa");
+    require("Enskog collision rate", d.enskog_rate, "1/s");
+    require("mean free time", d.mean_free_time, "s");
+    if (s.contact.restitution < 1.0) require("Haff time", d.haff_tau, "s");
+    if (s.initial.angular_velocity_std > 0.0) {
+        const double w = s.initial.angular_velocity_std / u.angular_velocity();
+        if (!(std::isnormal(w) && w < 1e100))
+            throw ConfigError(fmt::format("scene: initial.angular_velocity_std = {} rad/s is {} in units of "
+                                          "velocity_std/diameter; it must lie within 1e-300..1e100 of that unit",
+                                          format_double(s.initial.angular_velocity_std), format_double(w)));
+    }
+    if (s.output.first_sample > 0.0 && !std::isnormal(u.to_reduced_time(s.output.first_sample)))
+        throw ConfigError(fmt::format("scene: output.first_sample = {} s is {} time units d/v0; it must be a normal "
+                                      "double in those units",
+                                      format_double(s.output.first_sample),
+                                      format_double(u.to_reduced_time(s.output.first_sample))));
+    if (!std::isnormal(u.to_reduced_time(s.run.duration)))
+        throw ConfigError(fmt::format("scene: run.duration = {} s is {} time units d/v0; it must be a normal double "
+                                      "in those units",
+                                      format_double(s.run.duration), format_double(u.to_reduced_time(s.run.duration))));
+}
+
+// A run's time and energy must stay doubles: after C collisions per particle Haff's law gives
+// E/E0 = exp(-C (1 - e^2)/3) and t = tau (exp(C (1 - e^2)/6) - 1) (docs/theory.md), so a deep
+// collision-count run leaves the range of double precision (t > 1e308 s) long before it ends;
+// such a run used to loop without end. It is refused here with the largest depth this scene can
+// reach; the engines also stop cleanly (exit 3) if a run gets there anyway (clustering, rough).
+constexpr double kMinEnergyRatio = 1e-280;  // E/E0 at the stop
+constexpr double kMinEnergySi = 1e-290;     // J, total kinetic energy at the stop
+constexpr double kMaxTime = 1e300;          // s and d/v0 units
+
+void validate_depth(const Scene& s) {
+    const double e0 = 1.5 * static_cast<double>(s.particles.count) * s.derived.temperature0; // J
+    const double floor_ratio = std::max(kMinEnergyRatio, kMinEnergySi / e0);
+    const double t_unit = s.units().time();
+    const double t_max = std::min(kMaxTime, kMaxTime * t_unit); // s
+    const double tau = s.derived.haff_tau;
+    if (s.run.energy_ratio > 0.0) {
+        if (s.run.energy_ratio < floor_ratio)
+            throw ConfigError(fmt::format(
+                "scene: run.energy_ratio = {} is below what double precision can follow for this scene: the "
+                "smallest ratio is {:.3g} (E at the stop must stay above {} J and E/E0 above {}; E0 = {:.4g} J)",
+                format_double(s.run.energy_ratio), floor_ratio, kMinEnergySi, kMinEnergyRatio, e0));
+        if (std::isfinite(tau)) {
+            const double t = tau * (1.0 / std::sqrt(s.run.energy_ratio) - 1.0);
+            if (!(t < t_max))
+                throw ConfigError(fmt::format(
+                    "scene: run.energy_ratio = {} would be reached at t ~ {:.3g} s (Haff's law, tau = {:.4g} s), "
+                    "beyond the largest time this scene can represent ({:.3g} s)",
+                    format_double(s.run.energy_ratio), t, tau, t_max));
+        }
+    }
+    const double C = s.run.collisions_per_particle;
+    const double loss = 1.0 - s.contact.restitution * s.contact.restitution;
+    if (C > 0.0 && loss > 0.0) {
+        // The smooth-sphere loss is a lower bound for rough spheres, so this refuses only runs
+        // that cannot fit; the engines' own guard covers the rest.
+        const double log_ratio = -C * loss / 3.0;              // ln(E/E0)
+        const double log_time = std::log(tau) + C * loss / 6.0; // ln(t / s), t >> tau
+        const double c_max = std::min(-3.0 * std::log(floor_ratio) / loss,
+                                      6.0 * (std::log(t_max) - std::log(tau)) / loss);
+        if (log_ratio < std::log(floor_ratio) || log_time > std::log(t_max))
+            throw ConfigError(fmt::format(
+                "scene: run.collisions_per_particle = {} is too deep for double precision: Haff's law "
+                "(e = {}) puts E/E0 at ~1e{:.0f} and t at ~1e{:.0f} s there, and this scene can follow the "
+                "cooling only while E/E0 > {:.3g} and t < {:.3g} s, i.e. up to about {:.0f} collisions per "
+                "particle; ask for at most that many",
+                format_double(C), format_double(s.contact.restitution), log_ratio / std::log(10.0),
+                log_time / std::log(10.0), floor_ratio, t_max, std::floor(c_max)));
+    }
 }
 
 } // namespace
@@ -419,15 +523,22 @@ Scene parse_scene(std::string_view text, std::string_view source_path,
     s.source_path = std::string(source_path);
     s.source_text = std::string(text);
     derive(s);
+    validate_derived(s);
+    validate_depth(s);
     return s;
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        throw ConfigError(fmt::format("scene: '{}' is a directory, not a scene file", path));
     std::ifstream in(path, std::ios::binary);
     if (!in)
         throw ConfigError(fmt::format("scene: cannot read scene file '{}' (missing or unreadable)", path));
     std::ostringstream ss;
     ss << in.rdbuf();
+    if (in.bad())
+        throw ConfigError(fmt::format("scene: cannot read scene file '{}' (read error)", path));
     return parse_scene(ss.str(), path, overrides);
 }
 

@@ -23,6 +23,58 @@ ContactModel model_of(const Scene& s) {
 double max_skin(const Scene& s) { return std::min(2.0, 0.99 * (0.5 * s.derived.box_side / s.particles.diameter - 1.0)); }
 
 void validate(const Scene& s) {
+    // The derived contact quantities are checked as strictly as the keys: a step of 0 or NaN
+    // (tiny mass, huge match velocity or modulus) used to loop for ever, a huge one to fling
+    // spheres a million box lengths with "0 collisions, ok".
+    const auto& d = s.derived;
+    const std::string from = s.softdem.loading_stiffness ? "softdem.loading_stiffness"
+                                                         : "softdem.young_modulus, softdem.poisson_ratio, "
+                                                           "softdem.match_velocity, softdem.match";
+    auto finite_positive = [&](std::string_view what, double v, std::string_view unit, std::string_view keys) {
+        if (std::isnormal(v) && v > 0.0) return;
+        throw ConfigError(fmt::format("softdem: the derived {} is {} {} (from {}); it must be a finite positive "
+                                      "number: choose less extreme values",
+                                      what, v, unit, keys));
+    };
+    finite_positive("loading stiffness K1", d.loading_stiffness, "N/m", from);
+    finite_positive("unloading stiffness K2 = K1/e^2", d.unloading_stiffness, "N/m", from);
+    finite_positive("tangential stiffness k_t", d.tangential_stiffness, "N/m", "softdem.tangential_stiffness_ratio");
+    finite_positive("contact duration t_c", d.contact_duration, "s", from);
+    finite_positive("time step dt", d.time_step, "s", s.softdem.dt ? "softdem.dt" : from);
+    const Units u = s.units();
+    finite_positive("stiffness K1 in units of m v0^2/d^2", d.loading_stiffness / u.stiffness(), "", from);
+    finite_positive("time step in units of d/v0", d.time_step / u.time(), "", "softdem.dt, particles.diameter, "
+                    "initial.velocity_std");
+    // Velocity Verlet on the stiffer (unloading) spring is stable for dt < 2/omega_2, omega_2 =
+    // sqrt(K2/m*) (docs/theory.md); past that the integration blows up whatever the physics.
+    const double omega2 = std::sqrt(d.unloading_stiffness / (0.5 * s.particles.mass));
+    const double dt_stable = 2.0 / omega2;
+    if (!(d.time_step < dt_stable))
+        throw ConfigError(fmt::format(
+            "softdem.dt = {:.4g} s is beyond the stability limit of velocity Verlet on the unloading spring, "
+            "2 sqrt(m*/K2) = {:.4g} s (contact duration t_c = {:.4g} s, {:.3g} steps per contact); use dt <= "
+            "t_c/50 = {:.4g} s (omit softdem.dt)",
+            d.time_step, dt_stable, d.contact_duration, d.contact_duration / d.time_step, d.contact_duration / 50));
+    // One step must not carry a fast sphere (5 standard deviations of one velocity component)
+    // deeper into a contact than the overlap guard allows: such a step skips contacts unseen.
+    const double jump = 5.0 * s.initial.velocity_std * d.time_step / s.particles.diameter;
+    if (!(jump < s.softdem.max_overlap))
+        throw ConfigError(fmt::format(
+            "softdem.dt = {:.4g} s moves a sphere at 5 velocity_std {:.3g} diameters per step, more than "
+            "softdem.max_overlap = {}: contacts would be jumped over; use a smaller dt (the contact duration "
+            "t_c = {:.4g} s; t_c/50 = {:.4g} s) or stiffer springs",
+            d.time_step, jump, s.softdem.max_overlap, d.contact_duration, d.contact_duration / 50));
+    // A typical impact (normal speed 2 velocity_std; the Maxwellian mean is sqrt(pi) velocity_std)
+    // must compress the loading spring by less than the overlap guard, delta = v sqrt(m*/K1);
+    // otherwise every contact stops the run (exit 3) or the spheres pass through each other.
+    const double overlap = 2.0 * s.initial.velocity_std * std::sqrt(0.5 * s.particles.mass / d.loading_stiffness) /
+                           s.particles.diameter;
+    if (!(overlap < s.softdem.max_overlap))
+        throw ConfigError(fmt::format(
+            "softdem: the loading stiffness K1 = {:.4g} N/m (from {}) is so soft that an impact at 2 velocity_std "
+            "overlaps by {:.3g} diameters, more than softdem.max_overlap = {}; give stiffer springs or a smaller "
+            "initial.velocity_std",
+            d.loading_stiffness, from, overlap, s.softdem.max_overlap));
     const double side = s.derived.box_side / s.particles.diameter;
     if (side <= 2.02)
         throw ConfigError(fmt::format(

@@ -1,6 +1,8 @@
 // Scene parsing, overrides, derived quantities, and one test per validation rule.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fmt/format.h>
 #include <fstream>
 
 #include "error.hpp"
@@ -103,7 +105,11 @@ TEST(SceneValidation, StringChoices) {
     expect_error("[output]\nsampling = \"geometric\"\n", {"output.sampling", "\"log\"", "\"geometric\""});
 }
 TEST(SceneValidation, EnergyRatioNeedsDissipation) {
-    expect_error("[contact]\nrestitution = 1.0\n[run]\nenergy_ratio = 1e-3\n", {"run.energy_ratio", "restitution"});
+    expect_error("[contact]\nrestitution = 1.0\nfriction = 0.0\n[run]\nenergy_ratio = 1e-3\n",
+                 {"run.energy_ratio", "restitution", "friction"});
+    // Rough spheres dissipate in sliding and sticking contacts even at e = 1 (Walton's rule).
+    EXPECT_NO_THROW(gg::parse_scene("[contact]\nrestitution = 1.0\nfriction = 0.1\n[run]\nenergy_ratio = 1e-3\n",
+                                    "test"));
 }
 TEST(SceneValidation, SyntaxErrorNamesLine) { expect_error("[contact\nrestitution = 0.9\n", {"test:1"}); }
 TEST(SceneValidation, BadOverride) {
@@ -117,5 +123,53 @@ TEST(SceneValidation, MissingFile) {
         FAIL();
     } catch (const ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("/nonexistent/scene.toml"), std::string::npos);
+    }
+}
+
+// Keys in range whose products leave the doubles (issue 14): refused with exit 2 and a message
+// naming the keys, instead of a crash in an observer or an "ok" run with null energies.
+TEST(SceneValidation, ExtremeValuesOutsideDoublePrecisionAreRefused) {
+    expect_error("[particles]\ndiameter = 1e300\n", {"derived", "particles.diameter", "1e+300"});
+    expect_error("[particles]\ndiameter = 5e-324\n", {"derived", "particles.diameter"});
+    expect_error("[initial]\nvelocity_std = 1e300\n", {"derived", "initial.velocity_std"});
+    expect_error("[particles]\nmass = 1e-320\n", {"derived", "particles.mass"});
+    // Ordinary but unusual scales still pass: hard spheres are scale-free.
+    EXPECT_NO_THROW(scene("[particles]\ndiameter = 1e-9\nmass = 1e-24\n[initial]\nvelocity_std = 1e3\n"));
+    EXPECT_NO_THROW(scene("[particles]\ndiameter = 1e3\nmass = 1e9\n[initial]\nvelocity_std = 1e-3\n"));
+}
+
+// Haff's law: after C collisions per particle E/E0 = exp(-C (1 - e^2)/3) and t ~ tau exp(C (1 - e^2)/6)
+// (docs/theory.md). At e = 0.85, C = 20000 gives E/E0 ~ 1e-803: refused with the largest depth
+// that fits (about 2.1e3 / (1 - e^2) collisions per particle, ~7000 here).
+TEST(SceneValidation, RunsDeeperThanDoublePrecisionAreRefused) {
+    expect_error("[contact]\nrestitution = 0.85\nfriction = 0.0\n[run]\ncollisions_per_particle = 20000\n",
+                 {"run.collisions_per_particle", "20000", "double precision", "up to about"});
+    expect_error("[run]\nenergy_ratio = 1e-300\n", {"run.energy_ratio", "1e-300", "smallest ratio"});
+    EXPECT_NO_THROW(scene("[contact]\nrestitution = 0.85\nfriction = 0.0\n[run]\ncollisions_per_particle = 5000\n"));
+    EXPECT_NO_THROW(scene("[run]\nenergy_ratio = 1e-200\n"));
+    // The number in the message is the limit: one below it is accepted, twice it refused.
+    try {
+        scene("[contact]\nrestitution = 0.5\nfriction = 0.0\n[run]\ncollisions_per_particle = 1e6\n");
+        FAIL();
+    } catch (const ConfigError& e) {
+        const std::string msg = e.what();
+        const auto at = msg.find("up to about ");
+        ASSERT_NE(at, std::string::npos) << msg;
+        const double limit = std::stod(msg.substr(at + 12));
+        EXPECT_GT(limit, 1000.0);
+        EXPECT_NO_THROW(scene(fmt::format("[contact]\nrestitution = 0.5\nfriction = 0.0\n[run]\n"
+                                          "collisions_per_particle = {}\n", limit - 1)));
+        EXPECT_THROW(scene(fmt::format("[contact]\nrestitution = 0.5\nfriction = 0.0\n[run]\n"
+                                       "collisions_per_particle = {}\n", 2 * limit)),
+                     ConfigError);
+    }
+}
+
+TEST(SceneValidation, DirectoryIsNotASceneFile) {
+    try {
+        gg::load_scene(std::filesystem::temp_directory_path().string());
+        FAIL();
+    } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
     }
 }

@@ -286,9 +286,28 @@ TEST(SoftdemElasticGas, EnergyDriftIsSecondOrder) {
     EXPECT_LT(order, 2.5);
 }
 
+TEST(SoftdemStability, TooLargeTimeStepIsRefused) {
+    // dt = 1e-4 s is 32 contact durations: past velocity Verlet's stability limit 2 sqrt(m*/K2).
+    try {
+        softdem::validate(test::scene("[particles]\ncount = 500\n[box]\nsolid_fraction = 0.3\n[softdem]\ndt = 1e-4\n"));
+        FAIL() << "dt = 1e-4 s accepted";
+    } catch (const ConfigError& err) {
+        const std::string msg = err.what();
+        EXPECT_NE(msg.find("softdem.dt"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("stability limit"), std::string::npos) << msg;
+    }
+    // A step that would jump a fast sphere past the overlap guard, and springs too soft for a
+    // typical impact, are refused too.
+    EXPECT_THROW(softdem::validate(test::scene("[softdem]\ndt = 1e-5\nloading_stiffness = 1e3\n")), ConfigError);
+    EXPECT_THROW(softdem::validate(test::scene("[softdem]\nloading_stiffness = 1e-6\ndt = 1e-7\n")), ConfigError);
+}
+
 TEST(SoftdemStability, TooLargeTimeStepStops) {
-    const auto sc = test::scene("[particles]\ncount = 500\n[box]\nsolid_fraction = 0.3\n[softdem]\ndt = 1e-4\n");
-    auto sim = softdem::make_simulation(sc, make_initial_state(sc));
+    // The run-time guard behind the validation: the step is forced past the limit (Options.dt).
+    const auto sc = test::scene("[particles]\ncount = 500\n[box]\nsolid_fraction = 0.3\n");
+    softdem::Options o;
+    o.dt = 1e-4 / sc.units().time();
+    auto sim = softdem::make_simulation(sc, make_initial_state(sc), o);
     try {
         sim->advance_steps(100000);
         FAIL() << "no instability detected";
