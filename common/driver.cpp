@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -13,7 +15,9 @@
 #include "analysis/fits.hpp"
 #include "error.hpp"
 #include "initial_conditions.hpp"
+#include "io/files.hpp"
 #include "io/summary.hpp"
+#include "signals.hpp"
 
 namespace gg {
 
@@ -38,8 +42,8 @@ void Progress::update(double time_s, std::uint64_t count, double energy_ratio, d
     printed_ = true;
 }
 
-void Progress::done() {
-    if (!quiet_ && printed_) fmt::print(stderr, "  finished after {:.2f} s\n", elapsed());
+void Progress::done(bool finished) {
+    if (!quiet_ && printed_) fmt::print(stderr, "  {} after {:.2f} s\n", finished ? "finished" : "stopped", elapsed());
 }
 
 // ----------------------------------------------------------------------------------- Sampler
@@ -73,9 +77,15 @@ void Sampler::take(double time, std::span<const Vec3> position, std::span<const 
                          ctx.angular_velocity);
     last_ = ctx.time;
     ++index_;
+    advance_past_last();
+}
+
+void Sampler::advance_past_last() {
+    // Strictly increasing sample times, whatever the schedule's rounding; a schedule that runs
+    // out of doubles (a run far past its horizon) has no next sample rather than a loop.
     next_ = units_.to_reduced_time(schedule_.time(index_));
-    // Strictly increasing sample times, whatever the schedule's rounding.
-    while (next_ <= last_) next_ = units_.to_reduced_time(schedule_.time(++index_));
+    for (int guard = 0; next_ <= last_ && guard < 1000000; ++guard) next_ = units_.to_reduced_time(schedule_.time(++index_));
+    if (!std::isfinite(next_) || next_ <= last_) next_ = std::numeric_limits<double>::infinity();
 }
 
 void Sampler::save(CheckpointWriter& w) const {
@@ -84,44 +94,66 @@ void Sampler::save(CheckpointWriter& w) const {
 }
 
 void Sampler::load(const CheckpointReader& r) {
-    index_ = static_cast<std::size_t>(r.get<std::uint64_t>("sampler.index"));
+    const auto index = r.get<std::uint64_t>("sampler.index");
     last_ = r.get<double>("sampler.last");
-    std::size_t k = index_;
-    while (index_ > 0 && units_.to_reduced_time(schedule_.time(k)) <= last_) ++k;
-    next_ = units_.to_reduced_time(schedule_.time(k));
-    index_ = k;
+    r.require(index <= static_cast<std::uint64_t>(1e12) && std::isfinite(last_) && last_ >= 0.0 &&
+                  (index > 0 || last_ == 0.0),
+              fmt::format("sampler position out of range (sample {}, t = {})", index, last_));
+    index_ = static_cast<std::size_t>(index);
+    // The checkpointed run's schedule, carried on to this run's horizon if the stop condition
+    // changed (docs/cli.md): samples keep their spacing instead of one sample over the extension.
+    const SampleSchedule saved(parse_scene(r.get_string("scene"), r.path()));
+    schedule_ = saved.horizon() == schedule_.horizon() ? saved : saved.extended_to(schedule_.horizon());
+    snapshot_every_ = scene_.output.snapshots >= 2
+                          ? std::max<std::size_t>(1, (saved.count() - 1) / static_cast<std::size_t>(scene_.output.snapshots - 1))
+                          : 0;
+    if (index_ == 0) {
+        next_ = units_.to_reduced_time(schedule_.time(0));
+        return;
+    }
+    advance_past_last();
 }
 
 // ------------------------------------------------------------------------------ Checkpointer
 
-namespace {
-volatile std::sig_atomic_t g_signal = 0;
-extern "C" void on_signal(int sig) { g_signal = sig; }
-} // namespace
+void Checkpointer::install_signal_handlers() { install_stop_handlers(); }
 
-void Checkpointer::install_signal_handlers() {
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
-}
-
-bool Checkpointer::signalled() { return g_signal != 0; }
+bool Checkpointer::signalled() { return stop_requested(); }
 
 Checkpointer::Checkpointer(std::string path, double every_reduced, double every_wall_s, std::string_view engine,
-                           const Scene& scene, ObserverSet& observers, Sampler& sampler, H5mdWriter& writer)
+                           const Scene& scene, ObserverSet& observers, Sampler& sampler, H5mdWriter& writer,
+                           std::string run_id)
     : path_(std::move(path)), every_(every_reduced), every_wall_(every_wall_s), next_(every_reduced),
-      engine_(engine), scene_(scene), observers_(observers), sampler_(sampler), writer_(writer) {}
+      engine_(engine), run_id_(std::move(run_id)), scene_(scene), observers_(observers), sampler_(sampler),
+      writer_(writer) {}
+
+void Checkpointer::resume_after(double t) {
+    if (every_ <= 0) return;
+    // The first multiple of the interval after t: O(1) whatever t / every (was a loop adding
+    // `every` until it passed t, which took minutes for long runs and never ended for tiny
+    // intervals). Where t / every leaves the doubles, the next check is due at once.
+    const double k = std::floor(t / every_) + 1.0;
+    const double next = k * every_;
+    next_ = std::isfinite(next) && next > t ? next : std::nextafter(t, std::numeric_limits<double>::infinity());
+}
 
 bool Checkpointer::due(double t) const {
     if (signalled()) return true;
-    if (every_ > 0 && t >= next_) return true;
-    return every_wall_ > 0 &&
-           std::chrono::duration<double>(std::chrono::steady_clock::now() - last_wall_).count() >= every_wall_;
+    const bool by_time = every_ > 0 && t >= next_;
+    if (!by_time && every_wall_ <= 0) return false;
+    // Checkpoints cost at most ~10 % of the run: the next one waits at least ten times as long
+    // as the last one took to write, however small the interval asked for (a run to 1e8 s with
+    // --checkpoint-every 10 would otherwise write one every 1024 events).
+    const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_wall_).count();
+    if (since < 10.0 * last_cost_) return false;
+    return by_time || since >= every_wall_;
 }
 
 void Checkpointer::write_common(CheckpointWriter& w, double t) {
     w.put_string("engine", engine_);
     w.put_string("scene", scene_.resolved_toml());
     w.put_string("output", writer_.path());
+    if (!run_id_.empty()) w.put_string("run_id", run_id_);
     w.put("time", t);
     sampler_.save(w);
     observers_.save(w);
@@ -129,12 +161,11 @@ void Checkpointer::write_common(CheckpointWriter& w, double t) {
     writer_.save(w);
     w.commit(path_);
     ++written_;
-    if (every_ > 0)
-        while (next_ <= t) next_ += every_;
+    resume_after(t);
     last_wall_ = std::chrono::steady_clock::now();
+    last_cost_ = std::chrono::duration<double>(last_wall_ - write_start_).count();
     if (signalled())
-        throw Interrupted(fmt::format("interrupted by signal {}; checkpoint written to {}", static_cast<int>(g_signal),
-                                      path_));
+        throw Interrupted(fmt::format("interrupted by signal {}; checkpoint written to {}", stop_signal(), path_));
 }
 
 // ------------------------------------------------------------------------------- the command
@@ -146,7 +177,7 @@ struct Options {
     std::vector<std::string> sets;
     std::string output, summary, checkpoint, resume;
     double checkpoint_every = 0, checkpoint_wall = 0;
-    bool quiet = false;
+    bool quiet = false, overwrite = false;
     int threads = 1;
 };
 
@@ -228,14 +259,14 @@ RunSummary summarize(const Scene& scene, std::string_view engine, const EngineRe
 
 void write_summary(const RunSummary& s, const std::string& where) {
     if (where.empty()) return;
-    const std::string json = s.to_json();
+    const std::string json = s.to_json() + "\n";
     if (where == "-") {
-        std::cout << json << std::endl;
+        std::cout << json << std::flush;
+        if (!std::cout) throw IoError("cannot write the summary to standard output");
         return;
     }
-    std::ofstream out(where);
-    if (!out) throw IoError(fmt::format("cannot write summary file '{}'", where));
-    out << json << '\n';
+    // Whole or not at all: a full disk must not leave a 0-byte summary that a sweep counts as done.
+    write_file_whole(where, json);
 }
 
 int do_check(const Options& o, const EngineInfo& engine) {
@@ -246,10 +277,42 @@ int do_check(const Options& o, const EngineInfo& engine) {
     return kExitOk;
 }
 
+// The files of one run and what may happen to them (docs/cli.md, "Files").
+struct RunFiles {
+    std::string output, checkpoint, summary;
+};
+
+// Fresh runs never replace an existing file unless --overwrite is given.
+void refuse_existing(const RunFiles& f, bool resume, bool overwrite) {
+    if (overwrite) return;
+    auto check = [&](const std::string& role, const std::string& path) {
+        if (path.empty() || path == "-" || !is_regular_file(path)) return;
+        throw ConfigError(fmt::format("{}: '{}' exists; nothing was written. Give --overwrite to replace it, "
+                                      "--resume to continue its run, or another path",
+                                      role, path));
+    };
+    if (!resume) {
+        check("output.file", f.output);
+        check("--checkpoint", f.checkpoint);
+    }
+    check("--summary", f.summary);
+}
+
+// Refuses a resume whose stop condition was already passed at the checkpoint.
+void check_resume_stop(const Scene& scene, const CheckpointReader& ck) {
+    const double t = scene.units().to_si_time(ck.get<double>("time"));
+    const bool by_duration = scene.run.collisions_per_particle <= 0 && scene.run.energy_ratio <= 0;
+    if (by_duration && scene.run.duration < t)
+        throw ConfigError(fmt::format("resume: run.duration = {} s ends before checkpoint '{}' (t = {:.6g} s); "
+                                      "give a longer duration or use the run's output as it is",
+                                      scene.run.duration, ck.path(), t));
+}
+
 int do_run(const Options& o, const EngineInfo& engine) {
     if (engine.max_threads > 0 && o.threads > engine.max_threads)
         throw ConfigError(fmt::format("--threads {}: {} runs on at most {} thread(s): {}", o.threads, engine.name,
                                       engine.max_threads, engine.serial_reason));
+    // 1. Everything that can be refused is checked before any file is touched.
     std::unique_ptr<CheckpointReader> resume;
     Scene scene;
     if (!o.resume.empty()) {
@@ -261,44 +324,82 @@ int do_run(const Options& o, const EngineInfo& engine) {
         scene = o.scene.empty() ? parse_scene(saved, o.resume, o.sets) : load_scene(o.scene, o.sets);
         check_resume_scene(saved, scene, o.resume);
         scene.output.file = o.output.empty() ? resume->get_string("output") : o.output;
+        check_resume_stop(scene, *resume);
     } else {
         if (o.scene.empty()) throw ConfigError("run: give a scene file (or --resume CHECKPOINT)");
         scene = load_scene(o.scene, o.sets);
         if (!o.output.empty()) scene.output.file = o.output;
     }
     engine.validate(scene);
-    std::unique_ptr<H5mdWriter> writer;
-    try {
-        writer = resume ? std::make_unique<H5mdWriter>(scene.output.file, scene, *resume)
-                        : std::make_unique<H5mdWriter>(scene.output.file, scene, engine.name);
-    } catch (const IoError& e) {
-        if (resume) throw ConfigError(fmt::format("resume: {}", e.what()));
-        throw ConfigError(fmt::format("output.file: cannot create '{}' (directory missing or not writable)",
-                                      scene.output.file));
-    }
+    RunFiles files{scene.output.file,
+                   !o.checkpoint.empty() ? o.checkpoint : !o.resume.empty() ? o.resume : scene.output.file + ".ckpt",
+                   o.summary};
+    check_distinct({{"output.file", files.output},
+                    {"--checkpoint", files.checkpoint},
+                    {"the checkpoint's temporary file", files.checkpoint + ".tmp"},
+                    {"--summary", files.summary},
+                    {"the output's lock file", files.output + ".lock"},
+                    {"the scene file", o.scene},
+                    {"--resume", files.checkpoint == o.resume ? std::string() : o.resume}});
+    // 2. One run per output: a second run (or a resume of a run still going) is refused here.
+    OutputLock lock(files.output);
+    refuse_existing(files, resume != nullptr, o.overwrite);
+    if (resume) H5mdWriter::check_resumable(files.output, *resume);
+    const std::string run_id = resume ? (resume->has("run_id") ? resume->get_string("run_id") : std::string())
+                                      : make_run_id(files.output);
+
     if (!o.quiet)
         fmt::print(stderr, "{}: {} spheres, solid fraction {}, e = {}, mu = {}; stop at {}\n", engine.name,
                    scene.particles.count, scene.box.solid_fraction, scene.contact.restitution,
                    scene.contact.friction, scene.stop_description());
-    ParticleState state = make_initial_state(scene);
+    Checkpointer::install_signal_handlers();
+    ParticleState state;
+    try {
+        state = make_initial_state(scene); // may take long at N = 1e7: honours SIGINT/SIGTERM
+    } catch (const Interrupted& err) {
+        RunSummary summary = summarize(scene, engine.name, EngineResult{}, ObserverSet(scene), 0.0, files.output);
+        summary.status = "interrupted";
+        summary.message = err.what();
+        write_summary(summary, files.summary);
+        fmt::print(stderr, "{}: run stopped: {}\n", engine.name, err.what());
+        return kExitOther;
+    }
+
+    // 3. Only now is the output created (or reopened): a failed start leaves existing files alone.
+    std::unique_ptr<H5mdWriter> writer;
+    bool created = false; // this run made the file at the output path
+    try {
+        if (resume) {
+            writer = std::make_unique<H5mdWriter>(files.output, scene, *resume);
+        } else {
+            if (is_regular_file(files.output)) std::remove(files.output.c_str()); // --overwrite
+            if (is_regular_file(files.checkpoint)) std::remove(files.checkpoint.c_str());
+            created = !path_exists(files.output);
+            writer = std::make_unique<H5mdWriter>(files.output, scene, engine.name, run_id);
+        }
+    } catch (const IoError& e) {
+        if (resume) throw ConfigError(fmt::format("resume: {}", e.what()));
+        writer.reset();
+        if (created && is_regular_file(files.output)) std::remove(files.output.c_str()); // the shell it began
+        throw ConfigError(fmt::format("output.file: cannot create '{}' ({}); nothing was written", files.output,
+                                      e.what()));
+    }
     ObserverSet observers(scene);
     Sampler sampler(scene, observers, *writer);
+    Checkpointer checkpointer(files.checkpoint, scene.units().to_reduced_time(o.checkpoint_every), o.checkpoint_wall,
+                              engine.name, scene, observers, sampler, *writer, run_id);
     if (resume) {
         observers.load(*resume);
         sampler.load(*resume);
+        checkpointer.resume_after(resume->get<double>("time"));
     }
     Progress progress(o.quiet, engine.name == "edmd" ? "events" : "steps");
     EngineResult result;
-    const std::string ckpt_path = !o.checkpoint.empty() ? o.checkpoint
-                                  : !o.resume.empty()   ? o.resume
-                                                        : scene.output.file + ".ckpt";
-    Checkpointer checkpointer(ckpt_path, scene.units().to_reduced_time(o.checkpoint_every), o.checkpoint_wall,
-                              engine.name, scene, observers, sampler, *writer);
-    Checkpointer::install_signal_handlers();
     RunSetup setup{scene, state, observers, sampler, progress, result, &checkpointer, resume.get(), o.threads};
     std::string status = "ok";
     int code = kExitOk;
     std::string message;
+    bool io_failed = false;
     try {
         engine.run(setup);
     } catch (const PhysicsError& err) {
@@ -309,27 +410,59 @@ int do_run(const Options& o, const EngineInfo& engine) {
         status = "interrupted";
         message = err.what();
         code = kExitOther;
+    } catch (const IoError& err) {
+        status = "failed";
+        message = fmt::format("I/O error: {}", err.what());
+        code = kExitOther;
+        io_failed = true;
     }
-    progress.done();
-    {
-        // n_eff(t) of the whole run (PHYSICS.md 7), aligned with the energy samples.
-        const auto& t = observers.times();
-        std::vector<double> total(t.size());
-        for (std::size_t k = 0; k < t.size(); ++k) total[k] = observers.translational()[k] + observers.rotational()[k];
-        writer->replace_fixed("local_exponent_total", analysis::local_exponent(t, total), "");
-        writer->replace_fixed("local_exponent_translational", analysis::local_exponent(t, observers.translational()), "");
+    progress.done(status == "ok");
+    if (!io_failed) {
+        try {
+            // n_eff(t) of the whole run (docs/theory.md), aligned with the energy samples.
+            const auto& t = observers.times();
+            std::vector<double> total(t.size());
+            for (std::size_t k = 0; k < t.size(); ++k) total[k] = observers.translational()[k] + observers.rotational()[k];
+            writer->replace_fixed("local_exponent_total", analysis::local_exponent(t, total), "");
+            writer->replace_fixed("local_exponent_translational", analysis::local_exponent(t, observers.translational()), "");
+            writer->parameter("status", status == "ok" ? "ok" : status + ": " + message);
+            writer->flush();
+        } catch (const IoError& err) {
+            status = "failed";
+            message = fmt::format("I/O error while finishing the output: {}", err.what());
+            code = kExitOther;
+            io_failed = true;
+        }
     }
-    writer->parameter("status", status == "ok" ? "ok" : status + ": " + message);
-    RunSummary summary = summarize(scene, engine.name, result, observers, progress.elapsed(), scene.output.file);
+    RunSummary summary = summarize(scene, engine.name, result, observers, progress.elapsed(), files.output);
     summary.status = status;
     summary.message = message;
-    writer->flush();
-    write_summary(summary, o.summary);
+    summary.checkpoints = checkpointer.written();
+    if (io_failed) {
+        // The output is left exactly as after its last successful flush (every sample is flushed,
+        // so it reads like a killed run's), and no HDF5 call may touch it again: the process ends
+        // here without HDF5's exit handler, which would try to flush the file once more.
+        writer->abandon();
+        fmt::print(stderr,
+                   "{}: run stopped: {}\n  {} is readable up to its last complete sample; checkpoint {} is the "
+                   "last one written completely ({} this run)\n",
+                   engine.name, message, files.output, files.checkpoint, checkpointer.written());
+        try {
+            write_summary(summary, files.summary);
+        } catch (const IoError& err) {
+            fmt::print(stderr, "{}: error: summary not written: {}\n", engine.name, err.what());
+        }
+        lock.release();
+        std::fflush(nullptr);
+        std::_Exit(code);
+    }
+    writer.reset(); // closes the output before the summary says it is complete
+    write_summary(summary, files.summary);
     if (code != kExitOk) {
         fmt::print(stderr, "{}: run stopped: {}\n  output up to t = {:.6g} s is in {}\n", engine.name, message,
-                   result.t_end, scene.output.file);
+                   result.t_end, files.output);
         if (status == "interrupted")
-            fmt::print(stderr, "  continue with: {} run --resume {}\n", engine.name, ckpt_path);
+            fmt::print(stderr, "  continue with: {} run --resume {}\n", engine.name, files.checkpoint);
         return code;
     }
     if (!o.quiet) {
@@ -341,7 +474,7 @@ int do_run(const Options& o, const EngineInfo& engine) {
                    summary.energy_initial > 0 ? summary.energy_final / summary.energy_initial : 0.0,
                    n.ok() ? fmt::format("{:.3f}", n.exponent) : "n/a (window too short)", n.t_lo, n.t_hi,
                    summary.haff_fit.ok() ? fmt::format("{:.4g}", summary.haff_fit.tau) : "n/a",
-                   scene.derived.haff_tau, scene.output.file);
+                   scene.derived.haff_tau, files.output);
     }
     return kExitOk;
 }
@@ -366,6 +499,8 @@ int cli_main(int argc, char** argv, const EngineInfo& engine) {
     run->add_option("--checkpoint-wall", o.checkpoint_wall, "write a checkpoint every this many wall-clock seconds")
         ->check(CLI::PositiveNumber);
     run->add_option("--output", o.output, "H5MD output file (overrides output.file)");
+    run->add_flag("--overwrite", o.overwrite,
+                  "replace an existing output, checkpoint and summary (without it such a run is refused)");
     run->add_option("--summary", o.summary, "write the run summary JSON to FILE, or - for stdout");
     run->add_flag("--quiet", o.quiet, "no progress on stderr");
     run->add_option("--threads", o.threads,

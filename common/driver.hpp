@@ -31,7 +31,8 @@ public:
     Progress(bool quiet, std::string_view unit) : quiet_(quiet), unit_(unit) {}
     /// fraction in [0, 1] of the run done; cheap to call often (checks the clock every call).
     void update(double time_s, std::uint64_t count, double energy_ratio, double fraction);
-    void done();
+    /// Last progress line: "finished" for a completed run, "stopped" otherwise.
+    void done(bool finished);
     double elapsed() const;
 
 private:
@@ -57,11 +58,12 @@ public:
     std::size_t taken() const { return index_; }
     double last_time() const { return last_; }
     void save(CheckpointWriter& w) const;
-    /// Continues after the last sample taken before the checkpoint (the schedule may have a
-    /// new horizon when run.duration was extended).
+    /// Continues after the last sample taken before the checkpoint. When the stop condition
+    /// changed on resume, the checkpointed run's spacing is carried on to the new horizon.
     void load(const CheckpointReader& r);
 
 private:
+    void advance_past_last();
     const Scene& scene_;
     ObserverSet& observers_;
     H5mdWriter& writer_;
@@ -71,39 +73,38 @@ private:
     double next_ = 0.0, last_ = 0.0;
 };
 
-/// The run was stopped by SIGINT/SIGTERM after writing a checkpoint.
-struct Interrupted : Error {
-    using Error::Error;
-};
-
 /// Writes checkpoints on a simulated-time or wall-clock schedule and on SIGINT/SIGTERM.
 /// Engines call due() every few thousand events or steps (cheap) and, when it says so, write()
 /// with their own part of the state; after a signal write() throws Interrupted.
 class Checkpointer {
 public:
     Checkpointer(std::string path, double every_reduced, double every_wall_s, std::string_view engine,
-                 const Scene& scene, ObserverSet& observers, Sampler& sampler, H5mdWriter& writer);
+                 const Scene& scene, ObserverSet& observers, Sampler& sampler, H5mdWriter& writer,
+                 std::string run_id = {});
     bool due(double t_reduced) const;
     template <class F> void write(double t_reduced, F&& engine_part) {
+        write_start_ = std::chrono::steady_clock::now();
         CheckpointWriter w;
         engine_part(w);
         write_common(w, t_reduced);
     }
     std::size_t written() const { return written_; }
     const std::string& path() const { return path_; }
+    /// Continues the simulated-time schedule after a checkpoint at t (reduced) on resume.
+    void resume_after(double t_reduced);
     static void install_signal_handlers();
     static bool signalled();
 
 private:
     void write_common(CheckpointWriter& w, double t_reduced);
     std::string path_;
-    double every_ = 0, every_wall_ = 0, next_ = 0;
-    std::string engine_;
+    double every_ = 0, every_wall_ = 0, next_ = 0, last_cost_ = 0; // last_cost_: s the last write took
+    std::string engine_, run_id_;
     const Scene& scene_;
     ObserverSet& observers_;
     Sampler& sampler_;
     H5mdWriter& writer_;
-    std::chrono::steady_clock::time_point last_wall_ = std::chrono::steady_clock::now();
+    std::chrono::steady_clock::time_point last_wall_ = std::chrono::steady_clock::now(), write_start_ = last_wall_;
     std::size_t written_ = 0;
 };
 

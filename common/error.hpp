@@ -1,7 +1,7 @@
 #pragma once
 // Error kinds and the exit codes of the command-line contract (docs/cli.md):
 //   ConfigError -> 2 (usage, scene file, values), PhysicsError -> 3 (collapse, unstable step),
-//   IoError -> 1 (files), anything else -> 1.
+//   IoError -> 1 (files), Interrupted -> 1 (SIGINT/SIGTERM), anything else -> 1.
 #include <stdexcept>
 #include <string>
 
@@ -17,6 +17,10 @@ struct PhysicsError : Error {
     using Error::Error;
 };
 struct IoError : Error {
+    using Error::Error;
+};
+/// The run was stopped by SIGINT/SIGTERM (after writing a checkpoint, where one was due).
+struct Interrupted : Error {
     using Error::Error;
 };
 

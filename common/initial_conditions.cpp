@@ -12,6 +12,7 @@
 #include "cell_list.hpp"
 #include "error.hpp"
 #include "rng.hpp"
+#include "signals.hpp"
 
 namespace gg {
 namespace {
@@ -79,6 +80,11 @@ void melt(std::vector<Vec3>& pos, double side, std::int64_t sweeps, Rng& rng) {
     double step = 0.1;
     std::int64_t done = 0, growth = 0;
     while (done < sweeps || size < 1.0) {
+        // A sweep at N = 1e7 takes seconds: SIGINT/SIGTERM are honoured between sweeps.
+        if (stop_requested())
+            throw Interrupted(fmt::format("interrupted by signal {} while building the initial state "
+                                          "(Monte Carlo sweep {} of {}); nothing was written",
+                                          stop_signal(), done, sweeps));
         std::size_t accepted = 0;
         const double size2 = size * size;
         for (std::size_t k = 0; k < pos.size(); ++k) {

@@ -37,6 +37,21 @@ SampleSchedule::SampleSchedule(bool log_spacing, double first, double horizon, s
     step_ = horizon_ / n;
 }
 
+SampleSchedule SampleSchedule::extended_to(double horizon) const {
+    if (!(horizon > 0.0) || !std::isfinite(horizon)) return *this;
+    double m = 0.0; // spaced samples up to the new horizon
+    if (log_ && count_ > 2 && ratio_ > 1.0 && horizon > first_)
+        m = std::ceil(std::log(horizon / first_) / std::log(ratio_)) + 1.0;
+    else if (!log_ && step_ > 0.0)
+        m = std::ceil(horizon / step_);
+    else
+        return SampleSchedule(log_, first_, horizon, count_);
+    SampleSchedule s = *this;
+    s.horizon_ = horizon;
+    s.count_ = static_cast<std::size_t>(std::clamp(m, 2.0, 1e12)) + 1;
+    return s;
+}
+
 double SampleSchedule::time(std::size_t k) const {
     if (k == 0) return 0.0;
     if (k == count_ - 1) return horizon_; // exact end of the planned window

@@ -17,6 +17,10 @@ public:
     /// Sample time number k (k = 0 is t = 0); strictly increasing, unbounded.
     double time(std::size_t k) const;
     double horizon() const { return horizon_; }
+    /// The same spacing (first time and ratio, or step) carried on to a new horizon, for a run
+    /// resumed with a longer (or shorter) stop condition: samples before the checkpoint keep
+    /// their times, and the extension is sampled as densely as the original run.
+    SampleSchedule extended_to(double horizon) const;
     std::size_t count() const { return count_; }
 
 private:

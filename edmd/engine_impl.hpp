@@ -155,8 +155,11 @@ public:
                 }
                 if (static_cast<double>(stats_.collisions) >= coll_stop) break;
                 if (e_stop > 0 && phys_energy() < e_stop) break;
-                if ((++tick & 0x3ff) == 0 && setup.checkpointer && setup.checkpointer->due(phys(now_)))
-                    setup.checkpointer->write(phys(now_), [&](CheckpointWriter& w) { save(w); });
+                if ((++tick & 0x3ff) == 0) {
+                    check_range(u);
+                    if (setup.checkpointer && setup.checkpointer->due(phys(now_)))
+                        setup.checkpointer->write(phys(now_), [&](CheckpointWriter& w) { save(w); });
+                }
                 if ((tick & 0x3fff) == 0) {
                     publish();
                     setup.progress.update(u.to_si_time(phys(now_)), stats_.events,
@@ -171,6 +174,22 @@ public:
         if (setup.sampler.taken() == 0 || setup.sampler.last_time() < phys(now_))
             sample(setup, phys(now_), true);
         publish();
+    }
+
+    /// Stops the run (exit 3) before its time or energy leaves the range of double precision,
+    /// which scene validation predicts from Haff's law but clustering or roughness may reach
+    /// earlier; checked every 1024 events, where a run's time grows by well under a factor 10.
+    void check_range(const Units& u) const {
+        const double t = phys(now_), ratio = phys_energy() / energy0_;
+        const double t_max = std::min(1e300, 1e300 / u.time());
+        const double e_min = std::max(1e-280, 1e-290 / (u.energy() * energy0_));
+        if (t < t_max && ratio > e_min && std::isfinite(t) && std::isfinite(ratio)) return;
+        throw PhysicsError(fmt::format(
+            "the run reached the edge of double precision at t = {:.4g} s, E_tr/E0 = {:.4g}, after {:.6g} "
+            "collisions per particle (this scene can follow t < {:.3g} s and E/E0 > {:.3g}); the output up to "
+            "here is complete. Stop earlier (run.collisions_per_particle, run.energy_ratio or run.duration)",
+            u.to_si_time(t), ratio, 2.0 * static_cast<double>(stats_.collisions) / static_cast<double>(n_),
+            u.to_si_time(t_max), e_min));
     }
 
     /// The complete dynamic state, for bit-identical continuation.
@@ -223,30 +242,81 @@ public:
             p.cross_dir = static_cast<std::int8_t>(e.cross_dir);
             for (int d = 0; d < 3; ++d) p.face_t[d] = e.face_t[d], p.face_dir[d] = static_cast<std::int8_t>(e.face_dir[d]);
         }
+        using Clock = std::array<double, 11>;
+        const Clock k = r.get<Clock>("edmd.clock");
+        now_ = k[0], t_off_ = k[1], lambda_ = k[2], inv_lambda_ = k[3], energy_ = k[4], energy0_ = k[5];
+        energy_ref_ = k[6], tc_int_ = k[7], virial_interval_ = k[8], window_time_ = k[9], window_sqrt_t_ = k[10];
+        stats_ = r.get<Stats>("edmd.stats");
+        window_start_ = r.get<std::uint64_t>("edmd.window_start");
+        window_counts_ = r.get_vector<std::uint64_t>("edmd.window_counts", n_);
+        r.require(std::isfinite(now_) && std::isfinite(t_off_) && std::isfinite(lambda_) && lambda_ > 0.0 &&
+                      std::isfinite(inv_lambda_) && inv_lambda_ > 0.0 && std::isfinite(energy_) && energy_ >= 0.0 &&
+                      std::isfinite(energy0_) && energy0_ > 0.0 && std::isfinite(energy_ref_) && energy_ref_ > 0.0 &&
+                      std::isfinite(tc_int_) && tc_int_ >= 0.0 && std::isfinite(window_time_) &&
+                      std::isfinite(window_sqrt_t_),
+                  "edmd clock out of range (non-finite time or non-positive energy or scale)");
+        r.require(window_start_ <= stats_.collisions, "edmd collapse window starts after the last collision");
+        validate_loaded(r, cell, events);
         // The order within a cell is not part of the state: ties between candidates are broken
         // by particle id (scan_block), so the cells are refilled in index order.
         clear_cells();
         for (std::size_t i = 0; i < n_; ++i) {
-            if (cell[i] < 0 || cell[i] >= static_cast<int>(occ_.size()))
-                throw ConfigError(fmt::format("checkpoint {}: particle {} is in cell {}, outside the {} cells of this box",
-                                              r.path(), i, cell[i], occ_.size()));
             int c[3];
             coords(cell[i], c);
             insert(static_cast<int>(i), c[0], c[1], c[2]);
         }
-        using Clock = std::array<double, 11>;
-        const Clock c = r.get<Clock>("edmd.clock");
-        now_ = c[0], t_off_ = c[1], lambda_ = c[2], inv_lambda_ = c[3], energy_ = c[4], energy0_ = c[5];
-        energy_ref_ = c[6], tc_int_ = c[7], virial_interval_ = c[8], window_time_ = c[9], window_sqrt_t_ = c[10];
-        stats_ = r.get<Stats>("edmd.stats");
-        window_start_ = r.get<std::uint64_t>("edmd.window_start");
-        window_counts_ = r.get_vector<std::uint64_t>("edmd.window_counts", n_);
         // The queue's layout may differ, but its pop order is fixed by the (time, id) order.
         queue_.reset(n_, now_);
         for (std::size_t i = 0; i < n_; ++i) schedule(static_cast<int>(i));
     }
 
 private:
+    // Every index and time of a checkpoint is checked before use: a CRC only catches damage, not
+    // a file written by something else (a partner index out of range would be read as memory).
+    template <class SavedEvents>
+    void validate_loaded(const CheckpointReader& r, const std::vector<int>& cell, const SavedEvents& events) const {
+        const int n = static_cast<int>(n_);
+        std::vector<char> seen(n_, 0);
+        for (std::size_t i = 0; i < n_; ++i) {
+            const int id = id_[i];
+            r.require(id >= 0 && id < n && !seen[static_cast<std::size_t>(id)],
+                      fmt::format("edmd.id is not a permutation of 0..{} (entry {} is {})", n - 1, i, id));
+            seen[static_cast<std::size_t>(id)] = 1;
+            const auto& b = body_[i];
+            r.require(std::isfinite(b.r[0]) && std::isfinite(b.r[1]) && std::isfinite(b.r[2]) && std::isfinite(b.t) &&
+                          std::isfinite(b.v[0]) && std::isfinite(b.v[1]) && std::isfinite(b.v[2]),
+                      fmt::format("particle {} has a non-finite position, time or velocity", i));
+            const auto& e = events[i];
+            auto dir_ok = [](int d) { return d >= -1 && d <= 1; };
+            bool ok = e.partner >= -1 && e.partner < n && e.partner != static_cast<int>(i) &&
+                      (e.partner >= 0 || e.coll_t == kNever) && e.shift >= 0 && e.shift < 27 &&
+                      e.cross_dim >= 0 && e.cross_dim < 3 && dir_ok(e.cross_dir) && !std::isnan(e.coll_t) &&
+                      !std::isnan(e.cross_t);
+            for (int d = 0; d < 3; ++d) ok = ok && dir_ok(e.face_dir[d]) && !std::isnan(e.face_t[d]);
+            r.require(ok, fmt::format("the pending event of particle {} is out of range (partner {}, image code {}, "
+                                      "crossing {} {})",
+                                      i, e.partner, e.shift, e.cross_dim, e.cross_dir));
+            r.require(cell[i] >= 0 && cell[i] < static_cast<int>(occ_.size()),
+                      fmt::format("particle {} is in cell {}, outside the {} cells of this box", i, cell[i], occ_.size()));
+        }
+        for (std::size_t i = 0; i < n_; ++i) {
+            // Streamed to now, the particle must lie in its cell (up to round-off).
+            const auto& b = body_[i];
+            int c[3];
+            coords(cell[i], c);
+            const double tol = 1e-6 * cw_;
+            for (int d = 0; d < 3; ++d) {
+                const double x = b.r[d] + b.v[d] * (now_ - b.t);
+                r.require(x >= c[d] * cw_ - tol && x <= (c[d] + 1) * cw_ + tol,
+                          fmt::format("particle {} lies outside its cell {} (coordinate {} = {} at t = {})", i, cell[i],
+                                      d, x, now_));
+            }
+        }
+        if constexpr (Rule::kTc)
+            for (std::size_t i = 0; i < n_; ++i)
+                r.require(!std::isnan(last_[i]), fmt::format("particle {} has a NaN last-collision time", i));
+    }
+
     // A particle's pending event and its place in the cell grid: one cache line, so that a
     // touched particle costs one miss here (large systems wait on memory).
     struct alignas(64) Pending {

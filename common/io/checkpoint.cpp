@@ -45,9 +45,13 @@ void CheckpointWriter::commit(const std::string& path) const {
     if (!f) throw IoError(fmt::format("checkpoint: cannot write '{}'", tmp));
     const bool ok = std::fwrite(all.data(), 1, all.size(), f) == all.size() && std::fflush(f) == 0 &&
                     fsync(fileno(f)) == 0;
-    std::fclose(f);
-    if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0)
-        throw IoError(fmt::format("checkpoint: cannot write '{}'", path));
+    const bool closed = std::fclose(f) == 0;
+    if (!ok || !closed || std::rename(tmp.c_str(), path.c_str()) != 0) {
+        std::remove(tmp.c_str()); // the previous checkpoint, if any, is untouched
+        throw IoError(fmt::format("checkpoint: cannot write '{}' (disk full or not writable); the previous "
+                                  "checkpoint, if any, is intact",
+                                  path));
+    }
 }
 
 CheckpointReader::CheckpointReader(const std::string& path) : path_(path) {

@@ -64,6 +64,11 @@ public:
         return v;
     }
     std::string get_string(const std::string& name) const { return record(name); }
+    /// Refuses the checkpoint (ConfigError naming the file) unless `ok`: every index and size
+    /// read from a checkpoint is checked before use, as a CRC only guards against damage.
+    void require(bool ok, const std::string& what) const {
+        if (!ok) corrupt(what);
+    }
     const std::string& path() const { return path_; }
 
 private:

@@ -3,6 +3,8 @@
 #include <hdf5.h>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <algorithm>
 #include <numeric>
 
 #include "error.hpp"
@@ -66,7 +68,9 @@ void Handle::close() {
 Handle create_file(const std::string& path) {
     Handle fapl(H5Pcreate(H5P_FILE_ACCESS), Handle::Kind::Plist);
     H5Pset_libver_bounds(fapl.id(), H5F_LIBVER_V18, H5F_LIBVER_V110);
-    const hid f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id());
+    // H5F_ACC_EXCL: HDF5 truncates before it checks its own file lock, so TRUNC on the file of a
+    // live run would destroy it. The caller removes a file it is allowed to replace.
+    const hid f = H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl.id());
     if (f < 0) throw IoError(fmt::format("cannot create output file '{}'", path));
     return Handle(f, Handle::Kind::File);
 }
@@ -110,6 +114,12 @@ bool exists(const Handle& loc, const std::string& path) {
 }
 
 void flush(const Handle& file) { check_status(H5Fflush(file.id(), H5F_SCOPE_GLOBAL), "flush file"); }
+
+int file_descriptor(const Handle& file) {
+    void* handle = nullptr;
+    if (H5Fget_vfd_handle(file.id(), H5P_DEFAULT, &handle) < 0 || handle == nullptr) return -1;
+    return *static_cast<int*>(handle);
+}
 
 void attr_string(const Handle& obj, const std::string& name, std::string_view value) {
     Handle type = fixed_string_type(value.size());
@@ -248,23 +258,42 @@ Extendible::Extendible(const Handle& loc, const std::string& name, Type type,
                    Handle::Kind::Dataset);
 }
 
+std::vector<std::uint64_t> dims_of(const Handle& loc, const std::string& path) {
+    Handle dset(check(H5Dopen2(loc.id(), path.c_str(), H5P_DEFAULT), "open dataset " + path), Handle::Kind::Dataset);
+    Handle space(check(H5Dget_space(dset.id()), "read the shape of " + path), Handle::Kind::Dataspace);
+    const int rank = H5Sget_simple_extent_ndims(space.id());
+    if (rank < 0 || rank > 32) throw IoError(fmt::format("HDF5: cannot read the shape of {}", path));
+    std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+    if (rank > 0) check_status(H5Sget_simple_extent_dims(space.id(), dims.data(), nullptr), "read the shape of " + path);
+    return {dims.begin(), dims.end()};
+}
+
 Extendible Extendible::reopen(const Handle& loc, const std::string& name, Type type,
                               std::vector<std::uint64_t> shape, std::uint64_t frames) {
     Extendible e;
     e.type_ = type;
     e.shape_ = std::move(shape);
+    const auto have = dims_of(loc, name);
+    std::vector<std::uint64_t> want{frames};
+    want.insert(want.end(), e.shape_.begin(), e.shape_.end());
+    if (have.size() != want.size() || !std::equal(have.begin() + 1, have.end(), want.begin() + 1))
+        throw IoError(fmt::format("HDF5: dataset {} has shape [{}], the checkpoint expects [frames, {}]", name,
+                                  fmt::join(have, ", "), fmt::join(e.shape_, ", ")));
+    if (have[0] < frames)
+        throw IoError(fmt::format("HDF5: dataset {} has {} frames, the checkpoint expects {}", name, have[0], frames));
     e.dset_ = Handle(check(H5Dopen2(loc.id(), name.c_str(), H5P_DEFAULT), "open dataset " + name),
                      Handle::Kind::Dataset);
-    Handle space(H5Dget_space(e.dset_.id()), Handle::Kind::Dataspace);
-    hsize_t have = 0;
-    std::vector<hsize_t> dims(e.shape_.size() + 1);
-    H5Sget_simple_extent_dims(space.id(), dims.data(), nullptr);
-    have = dims[0];
-    if (have < frames) throw IoError(fmt::format("HDF5: dataset {} has {} frames, the checkpoint expects {}", name, have, frames));
-    dims[0] = frames;
-    check_status(H5Dset_extent(e.dset_.id(), dims.data()), "truncate " + name);
     e.frames_ = frames;
+    e.cut_pending_ = have[0] != frames;
     return e;
+}
+
+void Extendible::apply_cut() {
+    if (!cut_pending_) return;
+    std::vector<hsize_t> dims{frames_};
+    for (auto s : shape_) dims.push_back(s);
+    check_status(H5Dset_extent(dset_.id(), dims.data()), "truncate a dataset to its checkpointed frames");
+    cut_pending_ = false;
 }
 
 void Extendible::append(const void* data) {
@@ -283,6 +312,7 @@ void Extendible::append(const void* data) {
     check_status(H5Dwrite(dset_.id(), native(type_), mspace.id(), fspace.id(), H5P_DEFAULT, data),
                  "write frame");
     ++frames_;
+    cut_pending_ = false;
 }
 
 std::vector<double> read_doubles(const Handle& loc, const std::string& path,

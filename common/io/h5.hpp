@@ -25,12 +25,16 @@ public:
     hid id() const { return id_; }
     bool valid() const { return id_ >= 0; }
     void close();
+    /// Gives up the identifier without closing it (a file whose writes failed is abandoned, not
+    /// flushed again: docs/cli.md, "Files").
+    void release() { id_ = -1; }
 
 private:
     hid id_ = -1;
     Kind kind_ = Kind::File;
 };
 
+/// Creates a new file; fails (IoError) if `path` exists: an existing file is never truncated.
 Handle create_file(const std::string& path);
 Handle open_file_readwrite(const std::string& path);
 void remove_link(const Handle& loc, const std::string& name);
@@ -39,6 +43,8 @@ Handle create_group(const Handle& loc, const std::string& name);
 Handle open_group(const Handle& loc, const std::string& name);
 bool exists(const Handle& loc, const std::string& path);
 void flush(const Handle& file);
+/// The POSIX file descriptor of a file opened with the default (sec2) driver, or -1.
+int file_descriptor(const Handle& file);
 
 /// Scalar attributes.
 void attr_string(const Handle& obj, const std::string& name, std::string_view value); // fixed length
@@ -65,11 +71,15 @@ public:
     enum class Type { Double, Int64, Int32 };
     Extendible() = default;
     Extendible(const Handle& loc, const std::string& name, Type type, std::vector<std::uint64_t> shape);
-    /// Opens an existing one and cuts it back to `frames` frames (a resumed run).
+    /// Opens an existing one that continues after `frames` frames (a resumed run). Frames beyond
+    /// are cut off at the first append() or apply_cut(), not here: a resume refused after this
+    /// (a checkpoint found invalid) leaves the file as it was.
     static Extendible reopen(const Handle& loc, const std::string& name, Type type,
                              std::vector<std::uint64_t> shape, std::uint64_t frames);
     void append(const void* data); // one frame of prod(shape) elements
+    void apply_cut();
     const Handle& handle() const { return dset_; }
+    void release() { dset_.release(); }
     std::uint64_t frames() const { return frames_; }
     const std::vector<std::uint64_t>& shape() const { return shape_; }
 
@@ -78,7 +88,11 @@ private:
     Type type_ = Type::Double;
     std::vector<std::uint64_t> shape_;
     std::uint64_t frames_ = 0;
+    bool cut_pending_ = false;
 };
+
+/// The dimensions of a dataset (IoError if it is missing or not a dataset).
+std::vector<std::uint64_t> dims_of(const Handle& loc, const std::string& path);
 
 /// Reading, for tests and restarts.
 std::vector<double> read_doubles(const Handle& loc, const std::string& path, std::vector<std::uint64_t>* dims = nullptr);

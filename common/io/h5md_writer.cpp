@@ -1,5 +1,13 @@
 #include "io/h5md_writer.hpp"
 
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <fmt/format.h>
 
 #include "error.hpp"
@@ -7,7 +15,7 @@
 
 namespace gg {
 
-H5mdWriter::H5mdWriter(const std::string& path, const Scene& scene, std::string_view engine)
+H5mdWriter::H5mdWriter(const std::string& path, const Scene& scene, std::string_view engine, std::string_view run_id)
     : path_(path), units_(scene.units()), n_(static_cast<std::size_t>(scene.particles.count)),
       rotation_(scene.has_rotation()), box_side_(scene.derived.box_side) {
     file_ = h5::create_file(path);
@@ -38,6 +46,7 @@ H5mdWriter::H5mdWriter(const std::string& path, const Scene& scene, std::string_
     h5::attr_string(parameters_, "engine", engine);
     h5::attr_string(parameters_, "version", kVersion);
     h5::attr_string(parameters_, "git_revision", kGitRevision);
+    if (!run_id.empty()) h5::write_string(parameters_, "run_id", run_id);
 
     auto all = h5::create_group(particles_, "all");
     auto box = h5::create_group(all, "box");
@@ -89,7 +98,76 @@ void H5mdWriter::fixed(std::string_view name, std::span<const double> value, std
     if (!unit.empty()) h5::dataset_attr_vlstring(observables_, n, "unit", unit);
 }
 
-void H5mdWriter::flush() { h5::flush(file_); }
+void H5mdWriter::flush() {
+    // A resumed file is cut back to the checkpoint here, at its first write, not when it is opened.
+    for (auto& [name, s] : series_)
+        for (auto* e : {&s.step, &s.time, &s.value}) e->apply_cut();
+    if (snaps_.ready)
+        for (auto* e : {&snaps_.pos_step, &snaps_.pos_time, &snaps_.pos_value, &snaps_.img_value, &snaps_.vel_value,
+                        &snaps_.box_value})
+            e->apply_cut();
+    if (snaps_.ready && rotation_) snaps_.ang_value.apply_cut();
+    h5::flush(file_);
+    ensure_room();
+}
+
+H5mdWriter::~H5mdWriter() {
+    const bool reserved = file_.valid() && reserved_end_ > 0;
+    series_.clear();
+    snaps_ = Snapshots{};
+    parameters_.close();
+    observables_.close();
+    particles_.close();
+    file_.close();
+    if (!reserved) return;
+    const int fd = ::open(path_.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd < 0) return;
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && static_cast<std::uint64_t>(st.st_size) < reserved_end_)
+        (void)::fallocate(fd, FALLOC_FL_PUNCH_HOLE | FALLOC_FL_KEEP_SIZE, st.st_size,
+                          static_cast<off_t>(reserved_end_ - static_cast<std::uint64_t>(st.st_size)));
+    ::close(fd);
+}
+
+// A write that fails half way through an HDF5 flush can leave the file unreadable (metadata is
+// updated in place). So the space for the next flushes is claimed right after each successful
+// one, while the file is consistent and nothing is pending: fallocate() with KEEP_SIZE reserves
+// blocks past the end (the file's size is unchanged; later writes use them, so a full disk or
+// quota is found here, not in the middle of a flush), and the file-size limit (ulimit -f, as
+// batch systems set it) is compared with the size the file will need. Either failing throws
+// IoError: the run stops with the file as it is now, readable up to its last sample.
+void H5mdWriter::ensure_room() {
+    const int fd = h5::file_descriptor(file_);
+    struct stat st {};
+    if (fd < 0 || ::fstat(fd, &st) != 0) return;
+    const auto size = static_cast<std::uint64_t>(st.st_size);
+    if (last_size_ > 0 && size > last_size_) max_growth_ = std::max(max_growth_, size - last_size_);
+    last_size_ = size;
+    const std::uint64_t snapshot = static_cast<std::uint64_t>(n_) * (rotation_ ? 84 : 60) + 4096;
+    const std::uint64_t need = std::max<std::uint64_t>({std::uint64_t{1} << 20, 4 * max_growth_, 3 * snapshot});
+    struct rlimit lim {};
+    if (::getrlimit(RLIMIT_FSIZE, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY &&
+        size + need > static_cast<std::uint64_t>(lim.rlim_cur))
+        throw IoError(fmt::format("output '{}' would outgrow the file-size limit (ulimit -f) of {} bytes: it has {} "
+                                  "bytes and needs room for {} more",
+                                  path_, static_cast<std::uint64_t>(lim.rlim_cur), size, need));
+    if (size + need / 2 <= reserved_end_) return; // still enough claimed: no system call
+    const int rc = ::fallocate(fd, FALLOC_FL_KEEP_SIZE, static_cast<off_t>(size), static_cast<off_t>(need));
+    if (rc == 0) {
+        reserved_end_ = size + need;
+        return;
+    }
+    if (errno == ENOSPC || errno == EDQUOT)
+        throw IoError(fmt::format("the disk of output '{}' is full (or its quota reached): no room for the next {} "
+                                  "bytes",
+                                  path_, need));
+    // File systems without fallocate (some network ones): ask for the free space instead.
+    struct statvfs vfs {};
+    if (::fstatvfs(fd, &vfs) == 0 && static_cast<std::uint64_t>(vfs.f_bavail) * vfs.f_frsize < need)
+        throw IoError(fmt::format("the disk of output '{}' is full: {} bytes free, the next samples need {}", path_,
+                                  static_cast<std::uint64_t>(vfs.f_bavail) * vfs.f_frsize, need));
+    reserved_end_ = 0;
+}
 
 void H5mdWriter::replace_fixed(std::string_view name, std::span<const double> value, std::string_view unit) {
     if (h5::exists(observables_, std::string(name))) h5::remove_link(observables_, std::string(name));
@@ -190,7 +268,6 @@ H5mdWriter::H5mdWriter(const std::string& path, const Scene& scene, const Checkp
     }
     const auto snaps = ck.get<std::uint64_t>("h5md.snapshots");
     if (snaps > 0) open_snapshots(snaps);
-    flush();
 }
 
 void H5mdWriter::open_snapshots(std::uint64_t frames) {
@@ -213,6 +290,68 @@ void H5mdWriter::open_snapshots(std::uint64_t frames) {
         s.ang_value = h5::Extendible::reopen(s.angular, "value", T::Double, {n_, 3}, frames);
     }
     s.ready = true;
+}
+
+void H5mdWriter::check_resumable(const std::string& path, const CheckpointReader& ck) {
+    auto refuse = [&](const std::string& why) {
+        throw ConfigError(fmt::format("resume: output '{}' {}; it is not the output of checkpoint '{}' (give the "
+                                      "run's own output with --output, or start a new run)",
+                                      path, why, ck.path()));
+    };
+    h5::Handle file;
+    try {
+        file = h5::open_file_readonly(path);
+    } catch (const IoError&) {
+        refuse("cannot be opened as an HDF5 file (missing, unreadable or not HDF5)");
+    }
+    try {
+        if (ck.has("run_id")) {
+            const std::string want = ck.get_string("run_id");
+            if (!h5::exists(file, "parameters/run_id")) refuse("has no /parameters/run_id");
+            const std::string have = h5::read_string(file, "parameters/run_id");
+            if (have != want) refuse(fmt::format("belongs to run {}, the checkpoint to run {}", have, want));
+        }
+        const std::string names = ck.get_string("h5md.series");
+        const auto frames = ck.get_vector<std::uint64_t>("h5md.frames");
+        std::size_t k = 0, start = 0;
+        for (std::size_t pos = names.find('\n'); pos != std::string::npos; pos = names.find('\n', start), ++k) {
+            const std::string name = names.substr(start, pos - start);
+            start = pos + 1;
+            if (k >= frames.size()) ck.require(false, "the frame table does not match its series list");
+            for (const char* part : {"step", "time", "value"}) {
+                const std::string p = "observables/" + name + "/" + part;
+                if (name.empty() || !h5::exists(file, p)) refuse(fmt::format("has no series /{}", p));
+                const auto dims = h5::dims_of(file, p);
+                if (dims.empty() || dims[0] < frames[k])
+                    refuse(fmt::format("has {} frames in /{}, the checkpoint {}", dims.empty() ? 0 : dims[0], p,
+                                       frames[k]));
+            }
+        }
+        if (k != frames.size()) ck.require(false, "the frame table does not match its series list");
+        const auto snaps = ck.get<std::uint64_t>("h5md.snapshots");
+        if (snaps > 0) {
+            const std::string p = "particles/all/position/value";
+            if (!h5::exists(file, p)) refuse("has no particle snapshots");
+            const auto dims = h5::dims_of(file, p);
+            if (dims.empty() || dims[0] < snaps)
+                refuse(fmt::format("has {} snapshots, the checkpoint {}", dims.empty() ? 0 : dims[0], snaps));
+        }
+    } catch (const IoError& e) {
+        refuse(fmt::format("cannot be read ({})", e.what()));
+    }
+}
+
+void H5mdWriter::abandon() {
+    for (auto& [name, s] : series_) {
+        for (auto* e : {&s.step, &s.time, &s.value}) e->release();
+        s.group.release();
+    }
+    auto& z = snaps_;
+    for (auto* e : {&z.pos_step, &z.pos_time, &z.pos_value, &z.img_value, &z.vel_value, &z.ang_value, &z.box_value})
+        e->release();
+    for (auto* h : {&z.position, &z.image, &z.velocity, &z.angular, &z.edges, &parameters_, &observables_, &particles_,
+                    &file_})
+        h->release();
 }
 
 void H5mdWriter::save(CheckpointWriter& w) const {

@@ -21,10 +21,23 @@ namespace gg {
 
 class H5mdWriter final : public ObservableSink {
 public:
-    H5mdWriter(const std::string& path, const Scene& scene, std::string_view engine);
+    /// Creates a new file (IoError if `path` exists: the driver decides what may be replaced).
+    /// `run_id` names the run in /parameters/run_id, so that a resume can tell its own output.
+    H5mdWriter(const std::string& path, const Scene& scene, std::string_view engine, std::string_view run_id = {});
     /// Reopens the file of an interrupted run and cuts every series back to the frame counts
     /// recorded in its checkpoint, so that appending continues exactly where it stopped.
     H5mdWriter(const std::string& path, const Scene& scene, const CheckpointReader& checkpoint);
+    /// Closes the file and gives back the room reserved past its end (ensure_room).
+    ~H5mdWriter() override;
+    H5mdWriter(const H5mdWriter&) = delete;
+    H5mdWriter& operator=(const H5mdWriter&) = delete;
+    /// Refuses (ConfigError, touching nothing) an output that cannot continue the run of this
+    /// checkpoint: another run's file (run id), or one with fewer frames than were checkpointed.
+    static void check_resumable(const std::string& path, const CheckpointReader& checkpoint);
+    /// After a failed write: gives up every HDF5 identifier without flushing or closing, so the
+    /// file on disk stays as it was after the last successful flush (the process must then end
+    /// without HDF5's exit handler, which would flush: see cli_main).
+    void abandon();
     /// Frame counts of every series, for the checkpoint.
     void save(CheckpointWriter& w) const;
 
@@ -51,6 +64,7 @@ private:
         h5::Extendible step, time, value;
     };
     Series& series(std::string_view name, std::vector<std::uint64_t> shape, std::string_view unit);
+    void ensure_room();
     void open_snapshots(std::uint64_t frames);
 
     std::string path_;
@@ -66,6 +80,9 @@ private:
     bool rotation_;
     double box_side_; // m
     std::vector<double> buffer_;
+    // Room kept ahead of the file's end (ensure_room): largest growth between two flushes seen,
+    // the end of the space reserved so far, the file size at the last flush.
+    std::uint64_t max_growth_ = 0, reserved_end_ = 0, last_size_ = 0;
 };
 
 } // namespace gg

@@ -46,6 +46,7 @@ std::string RunSummary::to_json() const {
     field("collisions_per_particle", num(collisions_per_particle));
     field("steps", fmt::format("{}", steps));
     field("rescalings", fmt::format("{}", rescalings));
+    field("checkpoints", fmt::format("{}", checkpoints));
     field("wall_seconds", num(wall_seconds));
     field("energy_initial", num(energy_initial));
     field("energy_final", num(energy_final));

@@ -11,7 +11,7 @@ struct RunSummary {
     std::string engine, status = "ok", message, output;
     std::int64_t particles = 0;
     double solid_fraction = 0, restitution = 0, friction = 0, t_end = 0;
-    std::uint64_t events = 0, collisions = 0, steps = 0, rescalings = 0;
+    std::uint64_t events = 0, collisions = 0, steps = 0, rescalings = 0, checkpoints = 0; // checkpoints written by this run
     double collisions_per_particle = 0, wall_seconds = 0;
     double energy_initial = 0, energy_final = 0, translational_energy_final = 0,
            rotational_energy_final = 0;
