@@ -62,6 +62,8 @@ void ObserverSet::load(const CheckpointReader& r) {
     e_tr_ = r.get_vector<double>("observers.e_tr");
     e_rot_ = r.get_vector<double>("observers.e_rot");
     coll_ = r.get_vector<double>("observers.collisions");
+    r.require(e_tr_.size() == times_.size() && e_rot_.size() == times_.size() && coll_.size() == times_.size(),
+              "the observers' energy and time series have different lengths");
     for (auto& o : observers_) o->load(r);
 }
 

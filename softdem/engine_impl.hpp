@@ -184,10 +184,37 @@ public:
         auto start = r.get_vector<int>("softdem.list.start", n_ + 1);
         auto partners = r.get_vector<int>("softdem.list.partners");
         auto history = r.get_vector<History>("softdem.list.history", partners.size());
+        // Every index of a checkpoint is checked before use (a CRC only catches damage).
+        r.require(start[0] == 0 && static_cast<std::size_t>(start[n_]) == partners.size(),
+                  "softdem neighbour list: its row starts do not span its partner list");
+        for (std::size_t i = 0; i < n_; ++i) {
+            r.require(start[i] <= start[i + 1], fmt::format("softdem neighbour list: row {} starts after row {}", i, i + 1));
+            for (int k = start[i]; k < start[i + 1]; ++k) {
+                const int j = NeighborList<History>::index(partners[static_cast<std::size_t>(k)]);
+                r.require(j > static_cast<int>(i) && j < static_cast<int>(n_),
+                          fmt::format("softdem neighbour list: particle {} has partner {} (must lie in {}..{})", i, j,
+                                      i + 1, n_ - 1));
+            }
+        }
+        std::vector<char> seen(n_, 0);
+        for (std::size_t i = 0; i < n_; ++i) {
+            const int id = id_[i];
+            r.require(id >= 0 && id < static_cast<int>(n_) && !seen[static_cast<std::size_t>(id)],
+                      fmt::format("softdem.id is not a permutation of 0..{} (entry {} is {})", n_ - 1, i, id));
+            seen[static_cast<std::size_t>(id)] = 1;
+            bool finite = true;
+            for (int d = 0; d < 3; ++d) finite = finite && std::isfinite(x_[i][d]) && std::isfinite(v_[i][d]) &&
+                                                 std::isfinite(f_[i][d]);
+            r.require(finite, fmt::format("particle {} has a non-finite position, velocity or force", i));
+        }
         list_.restore(std::move(start), std::move(partners), std::move(history));
         const auto s = r.get<std::array<double, 8>>("softdem.scalars");
         energy0_ = s[0], tr0_ = s[1], virial_interval_ = s[2], step_max_overlap_ = s[3], drift_bound_ = s[4];
         skin_ = s[5], step_drift_ = s[6], pair_density_ = s[7];
+        bool finite = true;
+        for (double x : s) finite = finite && std::isfinite(x);
+        r.require(finite && energy0_ > 0.0 && skin_ > 0.0 && skin_ <= 2.0,
+                  "softdem scalars out of range (non-finite, non-positive energy or skin outside (0, 2])");
         list_.set_cutoff(1.0 + skin_);
         stats_ = r.get<Stats>("softdem.stats");
         find_forced();

@@ -93,6 +93,8 @@ public:
     void load(const CheckpointReader& r) override {
         acc_comp_ = r.get_vector<double>("observer.vdist.comp");
         acc_speed_ = r.get_vector<double>("observer.vdist.speed");
+        r.require((acc_comp_.empty() || acc_comp_.size() == bins_) && acc_speed_.size() == acc_comp_.size(),
+                  "velocity-distribution accumulators do not have observers.velocity_bins bins");
         in_block_ = r.get<std::uint64_t>("observer.vdist.count");
     }
 
