@@ -134,5 +134,19 @@ try:
 except (json.JSONDecodeError, KeyError):
     t_end = None
 check("extend duration on resume", r.returncode == 0 and t_end == float(longer), f"{r.stderr} t_end={t_end}")
+# The extension is sampled as densely as the run before it (log spacing carried on), not by one
+# sample at its end: compare samples per decade of time before and after the old horizon.
+with h5py.File(out, "r") as f:
+    t = f["observables/kinetic_energy_translational/time"][:]
+old_end = 3e7 if name == "edmd" else 0.08
+before = t[(t > old_end / 10) & (t <= old_end)]
+after = t[t > old_end]
+per_decade_after = len(after) / np.log10(float(longer) / old_end)
+check("extension sampled like the run", len(after) >= 3 and np.all(np.diff(t) > 0)
+      and 0.7 * len(before) <= per_decade_after <= 1.5 * len(before) + 1,
+      f"{len(before)} samples in the last decade before, {len(after)} after ({per_decade_after:.1f} per decade)")
+# A duration that ends before the checkpoint is refused, not run with a wrong t_end.
+r = run("--resume", ckpt, "--set", f"run.duration={old_end * 1e-12}", "--quiet")
+check("shorter duration on resume refused", r.returncode == 2 and "ends before checkpoint" in r.stderr, r.stderr)
 
 check.finish()
