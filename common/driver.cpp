@@ -18,6 +18,7 @@
 #include "io/files.hpp"
 #include "io/summary.hpp"
 #include "signals.hpp"
+#include "version.hpp"
 
 namespace gg {
 
@@ -33,12 +34,17 @@ void Progress::update(double time_s, std::uint64_t count, double energy_ratio, d
     const double since = std::chrono::duration<double>(now - last_).count();
     if (since < 2.0) return;
     const double rate = static_cast<double>(count - last_count_) / since;
-    const double total = std::chrono::duration<double>(now - start_).count();
-    const double eta = fraction > 1e-9 ? total * (1.0 - fraction) / fraction : 0.0;
-    fmt::print(stderr, "  t = {:.4g} s  {} = {}  {:.3g} {}/s  E/E0 = {:.3g}  {:.1f}%  ETA {:.0f} s\n",
-               time_s, unit_, count, rate, unit_, energy_ratio, 100.0 * fraction, eta);
+    // The ETA extrapolates the progress of the last interval, not of the whole run so far: the
+    // first seconds of a large run go to its dense early samples (log-spaced from a hundredth of
+    // a mean free time), and their cost extrapolated over the run overstated it 100-fold.
+    const double df = fraction - last_fraction_;
+    const std::string eta = df > 0 && fraction > 1e-4 ? fmt::format("ETA {:.0f} s", (1.0 - fraction) * since / df)
+                                                      : std::string("ETA ?");
+    fmt::print(stderr, "  t = {:.4g} s  {} = {}  {:.3g} {}/s  {} = {:.3g}  {:.1f}%  {}\n", time_s, unit_, count, rate,
+               unit_, energy_label_, energy_ratio, 100.0 * fraction, eta);
     last_ = now;
     last_count_ = count;
+    last_fraction_ = fraction;
     printed_ = true;
 }
 
@@ -272,6 +278,7 @@ void write_summary(const RunSummary& s, const std::string& where) {
 int do_check(const Options& o, const EngineInfo& engine) {
     const Scene scene = load_scene(o.scene, o.sets);
     engine.validate(scene);
+    validate_placement(scene);
     fmt::print("# {} check: {} is valid\n# resolved scene\n{}\n# derived quantities\n{}{}", engine.name,
                o.scene, scene.resolved_toml(), scene.derived_report(), engine.describe(scene));
     return kExitOk;
@@ -331,6 +338,7 @@ int do_run(const Options& o, const EngineInfo& engine) {
         if (!o.output.empty()) scene.output.file = o.output;
     }
     engine.validate(scene);
+    if (!resume) validate_placement(scene);
     RunFiles files{scene.output.file,
                    !o.checkpoint.empty() ? o.checkpoint : !o.resume.empty() ? o.resume : scene.output.file + ".ckpt",
                    o.summary};
@@ -393,7 +401,9 @@ int do_run(const Options& o, const EngineInfo& engine) {
         sampler.load(*resume);
         checkpointer.resume_after(resume->get<double>("time"));
     }
-    Progress progress(o.quiet, engine.name == "edmd" ? "events" : "steps");
+    // edmd reports the translational energy (its rescaling clock), softdem the total kinetic one.
+    Progress progress(o.quiet, engine.name == "edmd" ? "events" : "steps",
+                      engine.name == "edmd" ? "E_tr/E0" : "E_kin/E0");
     EngineResult result;
     RunSetup setup{scene, state, observers, sampler, progress, result, &checkpointer, resume.get(), o.threads};
     std::string status = "ok";
@@ -467,13 +477,17 @@ int do_run(const Options& o, const EngineInfo& engine) {
     }
     if (!o.quiet) {
         const auto& n = summary.cooling_exponent;
+        const std::string fit = n.ok() ? fmt::format("{:.3f} (fit over [{:.3g}, {:.3g}] s, rms log residual {:.2g})",
+                                                     n.exponent, n.t_lo, n.t_hi, n.rms_log_residual)
+                                       : std::string("n/a (fewer than two samples after the first mean free time)");
+        const std::string tau = summary.haff_fit.ok()         ? fmt::format("{:.4g} s", summary.haff_fit.tau)
+                                : summary.haff_fit.no_cooling ? std::string("none (no cooling over the run)")
+                                                              : std::string("n/a");
         fmt::print(stderr,
-                   "{}: done: t = {:.4g} s, {} collisions ({:.1f} per particle), E/E0 = {:.4g}, n = {} "
-                   "(fit over [{:.3g}, {:.3g}] s), tau_fit = {} s vs Haff {:.4g} s; output {}\n",
+                   "{}: done: t = {:.4g} s, {} collisions ({:.1f} per particle), E_total/E0 = {:.4g}, n = {}, "
+                   "tau_fit = {} vs Haff {:.4g} s; output {}\n",
                    engine.name, result.t_end, result.collisions, summary.collisions_per_particle,
-                   summary.energy_initial > 0 ? summary.energy_final / summary.energy_initial : 0.0,
-                   n.ok() ? fmt::format("{:.3f}", n.exponent) : "n/a (window too short)", n.t_lo, n.t_hi,
-                   summary.haff_fit.ok() ? fmt::format("{:.4g}", summary.haff_fit.tau) : "n/a",
+                   summary.energy_initial > 0 ? summary.energy_final / summary.energy_initial : 0.0, fit, tau,
                    scene.derived.haff_tau, files.output);
     }
     return kExitOk;
@@ -484,6 +498,15 @@ int do_run(const Options& o, const EngineInfo& engine) {
 int cli_main(int argc, char** argv, const EngineInfo& engine) {
     CLI::App app{fmt::format("{}: homogeneous cooling of granular gases (granular-gas toolkit)", engine.name)};
     app.require_subcommand(1);
+    app.set_version_flag("--version", fmt::format("{} (granular-gas) {} ({})", engine.name, kVersion, kGitRevision));
+    if (argc > 1 && argv[1][0] != '-') {
+        const std::string_view sub = argv[1];
+        if (sub != "run" && sub != "check" && sub != "keys") {
+            fmt::print(stderr, "{}: error: unknown subcommand '{}' (the subcommands are run, check and keys; "
+                       "{} --help)\n", engine.name, sub, engine.name);
+            return kExitBadInput;
+        }
+    }
     Options o;
     auto add_common = [&](CLI::App* cmd, bool required) {
         auto* opt = cmd->add_option("scene", o.scene, "scene file (TOML, SI units)");
@@ -493,7 +516,9 @@ int cli_main(int argc, char** argv, const EngineInfo& engine) {
     auto* run = app.add_subcommand("run", "run a scene");
     add_common(run, false);
     run->add_option("--resume", o.resume, "continue the run saved in this checkpoint (appends to its output)");
-    run->add_option("--checkpoint", o.checkpoint, "checkpoint file (default: OUTPUT.ckpt, or the --resume file)");
+    run->add_option("--checkpoint", o.checkpoint,
+                    "checkpoint file (default: the output's name + .ckpt, e.g. cooling.h5.ckpt; on resume the "
+                    "--resume file)");
     run->add_option("--checkpoint-every", o.checkpoint_every, "write a checkpoint every this many simulated seconds")
         ->check(CLI::PositiveNumber);
     run->add_option("--checkpoint-wall", o.checkpoint_wall, "write a checkpoint every this many wall-clock seconds")
@@ -512,6 +537,8 @@ int cli_main(int argc, char** argv, const EngineInfo& engine) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
         app.exit(e);

@@ -28,7 +28,9 @@ struct EngineResult {
 /// Progress line on stderr: simulated time, events or steps, rate, E/E0, ETA.
 class Progress {
 public:
-    Progress(bool quiet, std::string_view unit) : quiet_(quiet), unit_(unit) {}
+    /// `energy_label` names the energy ratio the engine passes (E_tr/E0 or E_kin/E0).
+    Progress(bool quiet, std::string_view unit, std::string_view energy_label = "E/E0")
+        : quiet_(quiet), unit_(unit), energy_label_(energy_label) {}
     /// fraction in [0, 1] of the run done; cheap to call often (checks the clock every call).
     void update(double time_s, std::uint64_t count, double energy_ratio, double fraction);
     /// Last progress line: "finished" for a completed run, "stopped" otherwise.
@@ -37,7 +39,8 @@ public:
 
 private:
     bool quiet_;
-    std::string unit_;
+    std::string unit_, energy_label_;
+    double last_fraction_ = 0.0;
     std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_ = start_;
     std::uint64_t last_count_ = 0;
     bool printed_ = false;

@@ -21,30 +21,37 @@ namespace {
 // sites are closer than one diameter (with n not a "magic" number a coarse FCC wastes sites and
 // packs them closer), then whichever of FCC, BCC and simple cubic spaces them widest
 // (e.g. N = 1000 at solid fraction 0.6: FCC 0.965 d, BCC 1.034 d).
-std::vector<Vec3> lattice_positions(std::size_t n, double side, Rng& rng) {
-    struct Lattice {
-        std::vector<std::array<double, 3>> basis;
-        double nn; // nearest-neighbour distance in units of the cell edge
-    };
-    const Lattice lattices[] = {
+struct Lattice {
+    std::vector<std::array<double, 3>> basis;
+    double nn; // nearest-neighbour distance in units of the cell edge
+};
+struct LatticeChoice {
+    const Lattice* lattice;
+    int cells;
+    double nn; // nearest-neighbour distance in diameters
+};
+
+LatticeChoice choose_lattice(std::size_t n, double side) {
+    static const Lattice lattices[] = {
         {{{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}}, std::sqrt(0.5)},
         {{{0, 0, 0}, {0.5, 0.5, 0.5}}, std::sqrt(0.75)},
         {{{0, 0, 0}}, 1.0},
     };
-    const Lattice* best = nullptr;
-    int best_cells = 1;
-    double best_nn = -1;
+    LatticeChoice best{nullptr, 1, -1.0};
     for (const auto& lat : lattices) {
         int cells = 1;
         while (lat.basis.size() * static_cast<std::size_t>(cells) * cells * cells < n) ++cells;
         const double nn = lat.nn * side / cells;
-        if (best && best == &lattices[0] && best_nn >= 1.0) break; // FCC fits: keep it
-        if (nn > best_nn + 1e-12) {
-            best = &lat;
-            best_cells = cells;
-            best_nn = nn;
-        }
+        if (best.lattice && best.lattice == &lattices[0] && best.nn >= 1.0) break; // FCC fits: keep it
+        if (nn > best.nn + 1e-12) best = {&lat, cells, nn};
     }
+    return best;
+}
+
+std::vector<Vec3> lattice_positions(std::size_t n, double side, Rng& rng) {
+    const LatticeChoice choice = choose_lattice(n, side);
+    const Lattice* best = choice.lattice;
+    const int best_cells = choice.cells;
     const double a = side / best_cells;
     std::vector<Vec3> sites;
     for (int z = 0; z < best_cells; ++z)
@@ -117,6 +124,20 @@ void melt(std::vector<Vec3>& pos, double side, std::int64_t sweeps, Rng& rng) {
 }
 
 } // namespace
+
+void validate_placement(const Scene& scene) {
+    const auto n = static_cast<std::size_t>(scene.particles.count);
+    const double side = scene.derived.box_side / scene.particles.diameter;
+    const double nn = choose_lattice(n, side).nn;
+    const double phi = scene.box.solid_fraction;
+    if (nn >= 1.0 || phi <= kMaxGrowthFraction) return;
+    throw ConfigError(fmt::format(
+        "box.solid_fraction = {}: {} spheres cannot be placed in this box without overlap (no cubic lattice for "
+        "this count spaces them a diameter apart: the best has {:.4g} diameters, and growing a disordered "
+        "packing to one diameter fails above solid fraction {}); lower box.solid_fraction, or choose a count "
+        "that fills a lattice such as 4 k^3 (FCC, up to 0.74) or 2 k^3 (BCC, up to 0.68)",
+        phi, n, nn, kMaxGrowthFraction));
+}
 
 double minimum_pair_distance(const ParticleState& state) {
     return min_distance(state.position, state.box_side);

@@ -215,6 +215,8 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
     return prev[b.size()];
 }
 
+// The nearest key by edit distance, or "" when none is close (a suggestion must look like a typo
+// of what was written: within a third of its length, and at most 4 edits).
 std::string nearest_key(std::string_view name) {
     std::string_view best;
     std::size_t best_d = std::numeric_limits<std::size_t>::max();
@@ -227,7 +229,8 @@ std::string nearest_key(std::string_view name) {
             best = k.name;
         }
     }
-    return std::string(best);
+    const std::size_t close = std::min<std::size_t>(4, std::max<std::size_t>(1, name.size() / 3));
+    return best_d <= close ? std::string(best) : std::string();
 }
 
 const KeySpec* find_key(std::string_view name) {
@@ -237,8 +240,16 @@ const KeySpec* find_key(std::string_view name) {
 }
 
 [[noreturn]] void unknown_key(std::string_view name) {
-    throw ConfigError(fmt::format("scene: unknown key '{}' (did you mean '{}'?)", name,
-                                  nearest_key(name)));
+    const std::string near = nearest_key(name);
+    if (!near.empty())
+        throw ConfigError(fmt::format("scene: unknown key '{}' (did you mean '{}'?)", name, near));
+    std::string sections;
+    for (const auto& k : key_table()) {
+        const std::string sec(k.name.substr(0, k.name.find('.')));
+        if (sections.find("[" + sec + "]") == std::string::npos) sections += (sections.empty() ? "[" : ", [") + sec + "]";
+    }
+    throw ConfigError(fmt::format("scene: unknown key '{}'; the sections are {} (every key: `keys`, docs/scene.md)",
+                                  name, sections));
 }
 
 // Every leaf of the document must be a known key.
@@ -317,8 +328,13 @@ void apply_override(toml::table& root, const std::string& assignment,
     const auto eq = assignment.find('=');
     if (eq == std::string::npos || eq == 0)
         throw ConfigError(fmt::format("--set: expected KEY=VALUE (got '{}')", assignment));
-    const std::string key = assignment.substr(0, eq);
-    const std::string text = assignment.substr(eq + 1);
+    auto trim = [](std::string t) {
+        const auto a = t.find_first_not_of(" \t"), b = t.find_last_not_of(" \t");
+        return a == std::string::npos ? std::string() : t.substr(a, b - a + 1);
+    };
+    const std::string key = trim(assignment.substr(0, eq));
+    const std::string text = trim(assignment.substr(eq + 1));
+    if (key.empty()) throw ConfigError(fmt::format("--set: expected KEY=VALUE (got '{}')", assignment));
     if (!find_key(key)) unknown_key(key);
     record.emplace_back(key, text);
     // Walk/create the sections, then set the leaf.

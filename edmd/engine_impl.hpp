@@ -36,7 +36,7 @@ template <class Rule> class Loop final : public Simulation {
 public:
     Loop(const Scene& scene, ParticleState st, Rule rule, Options opt)
         : rule_(rule), opt_(opt), n_(st.size()), box_{st.box_side}, L_(st.box_side),
-          nu_(scene.box.solid_fraction) {
+          nu_(scene.box.solid_fraction), t_unit_(scene.units().time()) {
         body_.resize(n_);
         for (std::size_t i = 0; i < n_; ++i) body_[i] = {st.position[i], 0.0, st.velocity[i], 0};
         image_ = std::move(st.image);
@@ -876,12 +876,18 @@ private:
             std::string who;
             for (std::size_t k = 0; k < std::min<std::size_t>(4, n_); ++k)
                 who += fmt::format("{}{} ({} collisions)", k ? ", " : "", busy[k].second, busy[k].first);
+            // In the user's units: seconds and collisions per particle (the engine's own clock is
+            // reduced and rescaled).
+            const double mft_s = enskog > 0 ? lambda_ * t_unit_ / enskog : kNever; // current mean free time
+            const std::string rate = std::isfinite(ratio) ? fmt::format("{:.3g} times", ratio)
+                                                          : std::string("infinitely many times (all at one instant)");
             throw PhysicsError(fmt::format(
-                "inelastic collapse at t = {:.6g} (reduced time, units d/v0): {} collisions in the "
-                "last {:.3g}, {:.3g} times the Enskog rate at the current temperature (limit "
-                "edmd.collapse_rate_ratio = {}); busiest particles: {}. Use the TC model: set edmd.tc "
-                "to a contact duration, e.g. --set edmd.tc=<1e-4 x mean free time in s>",
-                phys(now_), window, elapsed * lambda_, ratio, opt_.collapse_rate_ratio, who));
+                "inelastic collapse at t = {:.6g} s: {} collisions ({:.3g} per particle) within the last {:.3g} s, "
+                "{} the Enskog rate at the current temperature (limit edmd.collapse_rate_ratio = {}); busiest "
+                "particles: {}. Use the TC model: --set edmd.tc=<a contact duration in s>, e.g. {:.2g} (1e-4 "
+                "current mean free times) or the soft spheres' contact duration (softdem check prints t_c)",
+                phys(now_) * t_unit_, window, 2.0 * static_cast<double>(window) / static_cast<double>(n_),
+                elapsed * lambda_ * t_unit_, rate, opt_.collapse_rate_ratio, who, 1e-4 * mft_s));
         }
         window_start_ = stats_.collisions;
         window_time_ = now_;
@@ -930,7 +936,7 @@ private:
     Options opt_;
     std::size_t n_;
     PeriodicBox box_;
-    double L_, nu_;
+    double L_, nu_, t_unit_; // t_unit_: s per reduced time unit d/v0 (messages)
     BigVector<Body> body_;
     std::vector<Vec3> w_, fixed_spin_;
     std::vector<double> last_;

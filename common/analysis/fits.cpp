@@ -108,6 +108,7 @@ HaffFit fit_haff(const std::vector<double>& t, const std::vector<double>& r, dou
     f.tau = std::exp(0.5 * (a + b));
     const double c = haff_cost(t, r, t_hi, f.tau, &f.points);
     f.rms_log_residual = f.points ? std::sqrt(c / static_cast<double>(f.points)) : 0;
+    f.no_cooling = f.tau > 100.0 * tmax;
     return f;
 }
 

@@ -27,7 +27,11 @@ struct HaffFit {
     double tau = 0;
     double rms_log_residual = 0;
     std::size_t points = 0;
-    bool ok() const { return points >= 2 && tau > 0; }
+    /// The data do not decay: the best tau exceeds 100 times the window (E/E0 > ~0.98 at its end),
+    /// e.g. an elastic run. Then there is no fit (ok() is false) rather than a tau set by the
+    /// edge of the search range.
+    bool no_cooling = false;
+    bool ok() const { return points >= 2 && tau > 0 && !no_cooling; }
 };
 
 /// Fits E/E0 = (1 + t/tau)^-2 with tau free: minimises sum [ln(E/E0) + 2 ln(1 + t/tau)]^2 over

@@ -55,6 +55,9 @@ std::string RunSummary::to_json() const {
     field("haff_tau_theory", num(haff_tau_theory));
     field("haff_tau_sonine", num(haff_tau_sonine));
     field("haff_tau_fit", haff_fit.ok() ? num(haff_fit.tau) : "null");
+    field("haff_fit_note", quote(haff_fit.ok()           ? "E_tr/E0 = (1 + t/tau)^-2 over the whole run"
+                                 : haff_fit.no_cooling ? "no cooling over the run: no Haff time"
+                                                       : "too few samples"));
     field("cooling_exponent", fit_json(cooling_exponent));
     field("cooling_exponent_translational", fit_json(cooling_exponent_translational));
     field("output", quote(output), true);

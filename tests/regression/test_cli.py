@@ -56,7 +56,21 @@ check("missing scene exit 2", r.returncode == 2 and "/nonexistent.toml" in r.std
 r = run("run", scene, "--output", "/nonexistent-dir/out.h5")
 check("unwritable output exit 2", r.returncode == 2 and "output.file" in r.stderr, r.stderr)
 r = run("frobnicate")
-check("bad subcommand exit 2", r.returncode == 2, r.stderr)
+check("bad subcommand exit 2", r.returncode == 2 and "unknown subcommand 'frobnicate'" in r.stderr, r.stderr)
+r = run("--version")
+check("--version", r.returncode == 0 and name in r.stdout and "granular-gas" in r.stdout, r.stdout + r.stderr)
+# --set trims spaces around '='; suggestions only for near misses
+r = run("check", scene, "--set", " contact.restitution = 0.9 ")
+check("--set trims spaces", r.returncode == 0 and "restitution = 0.9" in r.stdout, r.stderr)
+r = run("check", scene, "--set", "zzzzzz.qqqq=1")
+check("no suggestion for a far key", r.returncode == 2 and "did you mean" not in r.stderr and "[contact]" in r.stderr,
+      r.stderr)
+# a solid fraction that placement cannot reach is refused by check, and run writes nothing
+r = run("check", scene, "--set", "box.solid_fraction=0.7")
+check("check refuses an unplaceable fraction", r.returncode == 2 and "box.solid_fraction" in r.stderr, r.stderr)
+r = run("run", scene, "--set", "box.solid_fraction=0.7", "--output", os.path.join(tmp, "dense.h5"))
+check("run refuses an unplaceable fraction, no file", r.returncode == 2 and not os.path.exists(
+    os.path.join(tmp, "dense.h5")), r.stderr)
 # --threads: edmd is serial and says so; 0 threads is out of range for both
 r = run("run", scene, "--threads", "0", "--output", os.path.join(tmp, "bad.h5"))
 check("--threads 0 exit 2", r.returncode == 2 and "--threads" in r.stderr, r.stderr)
@@ -81,6 +95,21 @@ for key in ["engine", "status", "particles", "solid_fraction", "restitution", "f
             "cooling_exponent", "output"]:
     check(f"summary has {key}", key in summary, str(summary)[:300])
 check("summary status ok", summary.get("status") == "ok")
+check("summary counts checkpoints", summary.get("checkpoints") == 0, str(summary.get("checkpoints")))
+# An elastic gas does not cool: no Haff time from the edge of the fit's search range.
+r = run("run", scene, "--set", "run.duration=0.02", "--set", "particles.count=300", "--set", "contact.restitution=1",
+        "--set", "contact.friction=0", "--output", os.path.join(tmp, "elastic.h5"), "--summary", "-")
+try:
+    elastic = json.loads(r.stdout)
+except json.JSONDecodeError:
+    elastic = {}
+check("elastic run: no Haff fit", r.returncode == 0 and elastic.get("haff_tau_fit") is None
+      and "no cooling" in elastic.get("haff_fit_note", "") and "no cooling" in r.stderr,
+      f"{elastic.get('haff_tau_fit')} {r.stderr[-300:]}")
+# A run too short for the power-law fit says so, without an inverted window.
+r = run("run", scene, "--set", "run.duration=1e-5", "--set", "particles.count=300",
+        "--output", os.path.join(tmp, "tiny.h5"))
+check("too short for a fit", r.returncode == 0 and "n = n/a" in r.stderr and "fit over" not in r.stderr, r.stderr)
 with h5py.File(out, "r") as f:
     check("h5md version", list(f["h5md"].attrs["version"]) == [1, 1])
     t = f["observables/kinetic_energy_translational/time"][:]

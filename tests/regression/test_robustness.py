@@ -113,10 +113,12 @@ check("existing summary refused", r.returncode == 2 and "--summary" in r.stderr,
 check("refused run wrote no output", not os.path.exists(os.path.join(tmp, "other.h5")))
 check("existing summary untouched", digest(summ) == before_summary)
 # A failed start, even with --overwrite, leaves the old output as it was.
-for bad in (["--set", "contact.restitution=2"], ["--set", "box.solid_fraction=0.7", "--set", "particles.count=1000"]):
+# (600 spheres at 0.6: accepted by validation, the placement's growth then fails after ~1 s.)
+for bad in (["--set", "contact.restitution=2"], ["--set", "box.solid_fraction=0.7", "--set", "particles.count=1000"],
+            ["--set", "box.solid_fraction=0.6", "--set", "particles.count=600"]):
     r = run(scene, *short, *bad, "--output", out, "--overwrite", timeout=600)
-    check(f"failed start {bad[1]} exit 2", r.returncode == 2, f"rc={r.returncode} {r.stderr}")
-    check(f"failed start {bad[1]} kept the output", digest(out) == before)
+    check(f"failed start {bad[1:]} exit 2", r.returncode == 2, f"rc={r.returncode} {r.stderr}")
+    check(f"failed start {bad[1:]} kept the output", digest(out) == before)
 r = run(scene, *short, "--set", "initial.seed=2", "--output", out, "--overwrite", "--summary", summ)
 check("--overwrite replaces", r.returncode == 0 and digest(out) != before and readable(out), r.stderr)
 
