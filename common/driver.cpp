@@ -12,6 +12,7 @@
 #include <map>
 #include <sstream>
 
+#include "analysis/cooling_theory.hpp"
 #include "analysis/fits.hpp"
 #include "error.hpp"
 #include "initial_conditions.hpp"
@@ -223,8 +224,26 @@ void check_resume_scene(const std::string& saved, const Scene& now, const std::s
                                       ckpt, changed));
 }
 
+// The theory's energies at the run's sample times (J): translational, rotational.
+struct TheoryCurves {
+    std::vector<double> tr, rot;
+};
+TheoryCurves theory_curves(const analysis::CoolingTheory& th, const std::vector<double>& t) {
+    TheoryCurves c;
+    for (const auto& [tr, rot] : th.energies(t)) {
+        c.tr.push_back(tr);
+        c.rot.push_back(rot);
+    }
+    return c;
+}
+
+// A power law whose rms log residual exceeds this does not describe the data (for reference: the
+// HCS at L < L_c fits Haff's law with ~0.02 over many tau; a 10 % wiggle is ~0.1).
+constexpr double kPoorFit = 0.1;
+
 RunSummary summarize(const Scene& scene, std::string_view engine, const EngineResult& r,
-                     const ObserverSet& obs, double wall, const std::string& output) {
+                     const ObserverSet& obs, double wall, const std::string& output,
+                     const analysis::CoolingTheory& theory) {
     RunSummary s;
     s.engine = engine;
     s.particles = scene.particles.count;
@@ -238,8 +257,10 @@ RunSummary summarize(const Scene& scene, std::string_view engine, const EngineRe
     s.steps = r.steps;
     s.rescalings = r.rescalings;
     s.wall_seconds = wall;
-    s.haff_tau_theory = scene.derived.haff_tau;
-    s.haff_tau_sonine = scene.derived.haff_tau_sonine;
+    s.theory = theory.name;
+    s.haff_tau_theory = s.haff_tau_theory_initial = theory.tau;
+    s.haff_tau_sonine = theory.rough ? std::numeric_limits<double>::quiet_NaN() : scene.derived.haff_tau_sonine;
+    s.cooling_exponent_theory = std::numeric_limits<double>::quiet_NaN();
     s.output = output;
     const auto& t = obs.times();
     const auto& tr = obs.translational();
@@ -259,6 +280,34 @@ RunSummary summarize(const Scene& scene, std::string_view engine, const EngineRe
         s.cooling_exponent = analysis::fit_power_law(t, total, t_lo, t.back());
         s.cooling_exponent_translational = analysis::fit_power_law(t, tr, t_lo, t.back());
         s.haff_fit = analysis::fit_haff(t, ratio, t.back());
+        // The same fits of the theory's curves at the same times.
+        const TheoryCurves th = theory_curves(theory, t);
+        std::vector<double> th_ratio(t.size()), th_total(t.size());
+        for (std::size_t k = 0; k < t.size(); ++k) {
+            th_ratio[k] = th.tr[k] / th.tr.front();
+            th_total[k] = th.tr[k] + th.rot[k];
+        }
+        const auto th_fit = analysis::fit_haff(t, th_ratio, t.back());
+        s.haff_tau_theory = th_fit.ok() ? th_fit.tau : std::numeric_limits<double>::infinity();
+        const auto th_n = analysis::fit_power_law(t, th_total, t_lo, t.back());
+        if (th_n.ok()) s.cooling_exponent_theory = th_n.exponent;
+        const auto& n = s.cooling_exponent;
+        if (n.ok() && n.rms_log_residual > kPoorFit)
+            s.warnings.push_back(fmt::format(
+                "E_total(t) is not one power law over the fit window (rms log residual {:.2g} > {}): Haff's law "
+                "bends at t ~ tau = {:.3g} s, so n depends on the window; the local exponent n_eff(t) in the "
+                "output (observables/local_exponent_total) shows how it runs",
+                n.rms_log_residual, kPoorFit, theory.tau));
+        if (theory.rough && s.energy_final > 0 && s.rotational_energy_final > 0.5 * s.energy_final)
+            s.warnings.push_back(fmt::format(
+                "rotation holds {:.0f} % of the energy at the end: E_total decays as its frozen rotational part "
+                "does (small Coulomb friction dissipates spin slowly), so n of E_total ({}) is not the cooling "
+                "of the translation; see cooling_exponent_translational ({})",
+                100.0 * s.rotational_energy_final / s.energy_final,
+                n.ok() ? fmt::format("{:.3f}", n.exponent) : "n/a",
+                s.cooling_exponent_translational.ok() ? fmt::format("{:.3f}", s.cooling_exponent_translational.exponent)
+                                                      : "n/a"));
+        if (s.haff_fit.no_cooling) s.warnings.push_back("no cooling over the run: there is no Haff time to fit");
     }
     return s;
 }
@@ -275,12 +324,38 @@ void write_summary(const RunSummary& s, const std::string& where) {
     write_file_whole(where, json);
 }
 
+// The `check` lines of the scene's own cooling theory (smooth or rough), each naming it.
+std::string theory_report(const Scene& scene, const analysis::CoolingTheory& th) {
+    const double sigma = scene.particles.diameter;
+    std::string r = fmt::format("theory                         : {}\n", th.name);
+    r += fmt::format("Haff time of T_tr (this theory) tau   = {:.6g} s at the start", th.tau);
+    if (th.rough)
+        r += std::isfinite(th.ratio_asymptotic)
+                 ? fmt::format(", {:.6g} s at the asymptotic T_rot/T_tr = {:.4g}", th.tau_asymptotic, th.ratio_asymptotic)
+                 : fmt::format("; T_rot/T_tr grows without bound (rotation freezes), tau -> {:.6g} s",
+                               th.tau_asymptotic);
+    r += "\n";
+    if (scene.run.collisions_per_particle <= 0 && scene.run.energy_ratio <= 0)
+        r += fmt::format("run duration / tau (this theory)      = {:.5g}\n", scene.run.duration / th.tau);
+    r += fmt::format("critical box size (shear, this theory's fastest cooling rate) L_c = {:.6g} m = {:.5g} diameters; "
+                     "L/L_c = {:.3g} ({})\n",
+                     th.critical_box_size, th.critical_box_size / sigma, scene.derived.box_side / th.critical_box_size,
+                     scene.derived.box_side < th.critical_box_size ? "shear-stable" : "shear-unstable");
+    return r;
+}
+
 int do_check(const Options& o, const EngineInfo& engine) {
     const Scene scene = load_scene(o.scene, o.sets);
     engine.validate(scene);
     validate_placement(scene);
     fmt::print("# {} check: {} is valid\n# resolved scene\n{}\n# derived quantities\n{}{}", engine.name,
                o.scene, scene.resolved_toml(), scene.derived_report(), engine.describe(scene));
+    fmt::print("# cooling theory for this scene\n{}", theory_report(scene, analysis::cooling_theory(scene)));
+    if (engine.warnings)
+        for (const auto& w : engine.warnings(scene)) {
+            fmt::print("# warning: {}\n", w);
+            fmt::print(stderr, "{}: warning: {}\n", engine.name, w);
+        }
     return kExitOk;
 }
 
@@ -360,12 +435,15 @@ int do_run(const Options& o, const EngineInfo& engine) {
         fmt::print(stderr, "{}: {} spheres, solid fraction {}, e = {}, mu = {}; stop at {}\n", engine.name,
                    scene.particles.count, scene.box.solid_fraction, scene.contact.restitution,
                    scene.contact.friction, scene.stop_description());
+    const std::vector<std::string> scene_warnings = engine.warnings ? engine.warnings(scene) : std::vector<std::string>{};
+    for (const auto& w : scene_warnings) fmt::print(stderr, "{}: warning: {}\n", engine.name, w);
     Checkpointer::install_signal_handlers();
     ParticleState state;
     try {
         state = make_initial_state(scene); // may take long at N = 1e7: honours SIGINT/SIGTERM
     } catch (const Interrupted& err) {
-        RunSummary summary = summarize(scene, engine.name, EngineResult{}, ObserverSet(scene), 0.0, files.output);
+        RunSummary summary = summarize(scene, engine.name, EngineResult{}, ObserverSet(scene), 0.0, files.output,
+                                       analysis::cooling_theory(scene));
         summary.status = "interrupted";
         summary.message = err.what();
         write_summary(summary, files.summary);
@@ -427,14 +505,21 @@ int do_run(const Options& o, const EngineInfo& engine) {
         io_failed = true;
     }
     progress.done(status == "ok");
+    const analysis::CoolingTheory theory = analysis::cooling_theory(scene);
     if (!io_failed) {
         try {
-            // n_eff(t) of the whole run (docs/theory.md), aligned with the energy samples.
+            // n_eff(t) of the whole run (docs/theory.md) and the theory's energies, as series that
+            // share the step and time of kinetic_energy_total.
             const auto& t = observers.times();
             std::vector<double> total(t.size());
             for (std::size_t k = 0; k < t.size(); ++k) total[k] = observers.translational()[k] + observers.rotational()[k];
-            writer->replace_fixed("local_exponent_total", analysis::local_exponent(t, total), "");
-            writer->replace_fixed("local_exponent_translational", analysis::local_exponent(t, observers.translational()), "");
+            writer->replace_aligned("local_exponent_total", analysis::local_exponent(t, total), "", "kinetic_energy_total");
+            writer->replace_aligned("local_exponent_translational", analysis::local_exponent(t, observers.translational()),
+                                    "", "kinetic_energy_total");
+            const TheoryCurves th = theory_curves(theory, t);
+            writer->replace_aligned("theory_kinetic_energy_translational", th.tr, "J", "kinetic_energy_total",
+                                    theory.name);
+            writer->replace_aligned("theory_kinetic_energy_rotational", th.rot, "J", "kinetic_energy_total", theory.name);
             writer->parameter("status", status == "ok" ? "ok" : status + ": " + message);
             writer->flush();
         } catch (const IoError& err) {
@@ -444,10 +529,11 @@ int do_run(const Options& o, const EngineInfo& engine) {
             io_failed = true;
         }
     }
-    RunSummary summary = summarize(scene, engine.name, result, observers, progress.elapsed(), files.output);
+    RunSummary summary = summarize(scene, engine.name, result, observers, progress.elapsed(), files.output, theory);
     summary.status = status;
     summary.message = message;
     summary.checkpoints = checkpointer.written();
+    summary.warnings.insert(summary.warnings.begin(), scene_warnings.begin(), scene_warnings.end());
     if (io_failed) {
         // The output is left exactly as after its last successful flush (every sample is flushed,
         // so it reads like a killed run's), and no HDF5 call may touch it again: the process ends
@@ -484,11 +570,13 @@ int do_run(const Options& o, const EngineInfo& engine) {
                                 : summary.haff_fit.no_cooling ? std::string("none (no cooling over the run)")
                                                               : std::string("n/a");
         fmt::print(stderr,
-                   "{}: done: t = {:.4g} s, {} collisions ({:.1f} per particle), E_total/E0 = {:.4g}, n = {}, "
-                   "tau_fit = {} vs Haff {:.4g} s; output {}\n",
+                   "{}: done: t = {:.4g} s, {} collisions ({:.1f} per particle), E_total/E0 = {:.4g}, n = {} vs "
+                   "theory {:.3f}, tau_fit = {} vs theory {:.4g} s (the same fit of the theory's E_tr(t); theory: {}); "
+                   "output {}\n",
                    engine.name, result.t_end, result.collisions, summary.collisions_per_particle,
-                   summary.energy_initial > 0 ? summary.energy_final / summary.energy_initial : 0.0, fit, tau,
-                   scene.derived.haff_tau, files.output);
+                   summary.energy_initial > 0 ? summary.energy_final / summary.energy_initial : 0.0, fit,
+                   summary.cooling_exponent_theory, tau, summary.haff_tau_theory, summary.theory, files.output);
+        for (const auto& w : summary.warnings) fmt::print(stderr, "{}: warning: {}\n", engine.name, w);
     }
     return kExitOk;
 }

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "io/checkpoint.hpp"
 #include "io/h5md_writer.hpp"
@@ -133,6 +134,8 @@ struct EngineInfo {
     /// The most threads `run --threads` may ask for (0: no limit), and why not more.
     int max_threads = 1;
     std::string_view serial_reason = "it is serial";
+    /// Engine-specific warnings about a valid scene (an under-resolved step), for check and run.
+    std::vector<std::string> (*warnings)(const Scene&) = nullptr;
 };
 
 int cli_main(int argc, char** argv, const EngineInfo& engine);

@@ -601,15 +601,17 @@ std::string Scene::derived_report() const {
     r += fmt::format("contact value (CS)       chi   = {:.6g}\n", d.chi);
     r += fmt::format("Enskog collision rate    w_E   = {:.6g} 1/s per particle (mean free time {:.6g} s)\n",
                      d.enskog_rate, d.mean_free_time);
-    r += fmt::format("Haff time (Maxwellian)   tau   = {:.6g} s = {:.5g} t0 (t0 = d/v0)\n", d.haff_tau,
-                     d.haff_tau / units().time());
-    r += fmt::format("Haff time (Sonine a2)    tau   = {:.6g} s (a2 = {:.4g})\n", d.haff_tau_sonine,
-                     d.sonine_a2);
-    r += fmt::format("run duration / tau             = {:.5g}\n", run.duration / d.haff_tau);
-    r += fmt::format("critical box size (shear) L_c  = {:.6g} m = {:.5g} diameters; L/L_c = {:.3g} ({})\n",
+    // Smooth-sphere values; for rough scenes `check` adds the scene's own theory below them.
+    const std::string smooth = rough() ? " [smooth spheres; not this scene's theory]" : "";
+    r += fmt::format("Haff time (Maxwellian)   tau   = {:.6g} s = {:.5g} t0 (t0 = d/v0){}\n", d.haff_tau,
+                     d.haff_tau / units().time(), smooth);
+    r += fmt::format("Haff time (Sonine a2)    tau   = {:.6g} s (a2 = {:.4g}){}\n", d.haff_tau_sonine,
+                     d.sonine_a2, smooth);
+    r += fmt::format("run duration / tau             = {:.5g}{}\n", run.duration / d.haff_tau, smooth);
+    r += fmt::format("critical box size (shear) L_c  = {:.6g} m = {:.5g} diameters; L/L_c = {:.3g} ({}){}\n",
                      d.critical_box_size, d.critical_box_size / sigma,
                      d.box_side / d.critical_box_size,
-                     d.box_side < d.critical_box_size ? "shear-stable" : "shear-unstable");
+                     d.box_side < d.critical_box_size ? "shear-stable" : "shear-unstable", smooth);
     r += fmt::format("Hertz at {} m/s: max overlap {:.4g} m ({:.3g} d), contact time {:.4g} s\n",
                      softdem.match_velocity, d.hertz_max_overlap, d.hertz_max_overlap / sigma,
                      d.hertz_contact_time);

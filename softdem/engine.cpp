@@ -84,11 +84,62 @@ void validate(const Scene& s) {
             side, s.particles.count, s.box.solid_fraction));
 }
 
+BinaryCollision binary_collision(const Scene& s) {
+    // Two spheres (m = 1 each, m* = 1/2) meet head on at relative speed 1 (Walton-Braun is linear,
+    // so the outcome does not depend on the speed) and are integrated with the engine's
+    // velocity-Verlet step and its normal model; the phase of the first contact within a step is
+    // sampled at 64 points, since the error depends on it.
+    const ContactModel model = model_of(s);
+    const double dt = s.derived.time_step / s.units().time();
+    const double v = 1.0;
+    BinaryCollision out;
+    out.steps_per_contact = s.derived.contact_duration / s.derived.time_step;
+    const int phases = 64;
+    double sum = 0.0;
+    for (int k = 0; k < phases; ++k) {
+        double gap = (k + 0.5) / phases * v * dt; // distance to contact at step 0
+        double u = v;                             // approach speed, d(overlap)/dt
+        double max_overlap = 0.0, force = 0.0;
+        bool touched = false;
+        for (int step = 0; step < 100000; ++step) {
+            u -= 2.0 * force * 0.5 * dt; // half kick of the relative velocity (F/m* = 2F)
+            gap -= u * dt;               // drift
+            const double overlap = -gap;
+            force = overlap > 0.0 ? model.normal.force(overlap, max_overlap).force : 0.0;
+            touched = touched || overlap > 0.0;
+            u -= 2.0 * force * 0.5 * dt;
+            if (touched && overlap <= 0.0 && u < 0.0) break; // separated
+        }
+        const double e = -u / v;
+        sum += e;
+        out.worst_error = std::max(out.worst_error, std::abs(e - s.contact.restitution));
+    }
+    out.mean_restitution = sum / phases;
+    return out;
+}
+
+std::vector<std::string> warnings(const Scene& s) {
+    std::vector<std::string> w;
+    const BinaryCollision c = binary_collision(s);
+    if (c.worst_error > kResolvedRestitution)
+        w.push_back(fmt::format(
+            "softdem.dt = {:.4g} s resolves a contact with {:.3g} steps: a binary collision's realised restitution "
+            "is off by up to {:.2g} (mean {:.5g} for contact.restitution = {}, over the phases of first contact); "
+            "for errors below {} use dt <= t_c/{:.0f} = {:.4g} s",
+            s.derived.time_step, c.steps_per_contact, c.worst_error, c.mean_restitution, s.contact.restitution,
+            kResolvedRestitution, kResolvedStepsPerContact, s.derived.contact_duration / kResolvedStepsPerContact));
+    return w;
+}
+
 std::string describe(const Scene& s) {
     const std::string skin = s.softdem.skin ? fmt::format("Verlet skin {:.3g} diameters", std::min(*s.softdem.skin, max_skin(s)))
                                             : std::string("adaptive Verlet skin");
-    return fmt::format("softdem loop                   : {} ({})\n",
-                       s.rough() ? "walton-braun + cundall-strack, rotation" : "walton-braun, no rotation", skin);
+    const BinaryCollision c = binary_collision(s);
+    return fmt::format("softdem loop                   : {} ({})\n"
+                       "binary collision at this dt    : realised e = {:.6g} (mean over contact phases), worst "
+                       "|e - {}| = {:.2g}, {:.3g} steps per contact\n",
+                       s.rough() ? "walton-braun + cundall-strack, rotation" : "walton-braun, no rotation", skin,
+                       c.mean_restitution, s.contact.restitution, c.worst_error, c.steps_per_contact);
 }
 
 std::unique_ptr<Simulation> make_simulation(const Scene& s, ParticleState initial, Options o) {

@@ -4,6 +4,8 @@
 // (engine_impl.hpp) on whether the scene has friction.
 #include <cstdint>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "driver.hpp"
 #include "particle_state.hpp"
@@ -52,5 +54,18 @@ void run(RunSetup& setup);
 int max_threads();
 void validate(const Scene& scene);
 std::string describe(const Scene& scene);
+
+/// A head-on binary collision integrated with the engine's step and normal model, over the
+/// phases of first contact within a step: the realised restitution and its worst error.
+struct BinaryCollision {
+    double mean_restitution = 0, worst_error = 0, steps_per_contact = 0;
+};
+BinaryCollision binary_collision(const Scene& scene);
+/// A restitution error above this is "under-resolved" (check and run warn).
+inline constexpr double kResolvedRestitution = 1e-3;
+/// Steps per contact that the warning recommends (measured to keep the error below the above).
+inline constexpr double kResolvedStepsPerContact = 50.0;
+/// Warnings about the scene (an under-resolved step), for check and run.
+std::vector<std::string> warnings(const Scene& scene);
 
 } // namespace gg::softdem

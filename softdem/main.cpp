@@ -4,6 +4,7 @@
 
 int main(int argc, char** argv) {
     const gg::EngineInfo info{"softdem", gg::softdem::run, gg::softdem::validate, gg::softdem::describe,
-                              gg::softdem::max_threads(), "this build has no OpenMP (cmake -DGG_OPENMP=ON)"};
+                              gg::softdem::max_threads(), "this build has no OpenMP (cmake -DGG_OPENMP=ON)",
+                              gg::softdem::warnings};
     return gg::cli_main(argc, argv, info);
 }

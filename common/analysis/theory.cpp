@@ -1,8 +1,11 @@
 #include "analysis/theory.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
+
+#include "rng.hpp"
 
 namespace gg::theory {
 
@@ -40,10 +43,15 @@ double haff_collisions_per_particle(double t, double tau, double e) {
 
 double critical_box_size(double nu, double e) {
     if (e >= 1.0) return std::numeric_limits<double>::infinity();
+    return critical_box_size_for_rate(nu, e, 1.0 - e * e);
+}
+
+double critical_box_size_for_rate(double nu, double e, double loss) {
+    if (!(loss > 0.0)) return std::numeric_limits<double>::infinity();
     const double pi = std::numbers::pi;
     const double chi = chi_cs(nu);
     const double a2 = sonine_a2(e);
-    const double zeta = 5.0 / 12.0 * chi * (1.0 - e * e) * (1.0 + 3.0 * a2 / 16.0);
+    const double zeta = 5.0 / 12.0 * chi * loss * (1.0 + 3.0 * a2 / 16.0);
     const double nu_eta = chi * (1.0 - 0.25 * (1.0 - e) * (1.0 - e)) * (1.0 - a2 / 32.0);
     const double eta_k =
         (1.0 - 0.4 * (1.0 + e) * (1.0 - 3.0 * e) * nu * chi) / (nu_eta - 0.5 * zeta);
@@ -86,6 +94,145 @@ std::vector<std::pair<double, double>> rough_temperatures(double nu, double e, d
         while (t < target) {
             // Step limited by the current collision time so RK4 stays accurate on any scale.
             const double rate = G * std::sqrt(std::max(tt, 1e-300)) * (c.A + c.C + c.B + 1e-3);
+            const double h = std::min(target - t, 0.01 / rate);
+            double k1t, k1r, k2t, k2r, k3t, k3r, k4t, k4r;
+            rhs(tt, tr, k1t, k1r);
+            rhs(tt + 0.5 * h * k1t, tr + 0.5 * h * k1r, k2t, k2r);
+            rhs(tt + 0.5 * h * k2t, tr + 0.5 * h * k2r, k3t, k3r);
+            rhs(tt + h * k3t, tr + h * k3r, k4t, k4r);
+            tt += h / 6.0 * (k1t + 2 * k2t + 2 * k3t + k4t);
+            tr += h / 6.0 * (k1r + 2 * k2r + 2 * k3r + k4r);
+            t += h;
+        }
+        out.emplace_back(tt, tr);
+    }
+    return out;
+}
+
+namespace {
+// Linear interpolation in a table y[k] at x = k * step (clamped to the table).
+double interpolate(const std::vector<double>& y, double step, double x) {
+    const double u = std::clamp(x / step, 0.0, static_cast<double>(y.size() - 1));
+    const auto k = std::min(static_cast<std::size_t>(u), y.size() - 2);
+    const double f = u - static_cast<double>(k);
+    return y[k] + f * (y[k + 1] - y[k]);
+}
+constexpr double kMaxU = 0.999; // R up to 999
+} // namespace
+
+WaltonCooling::WaltonCooling(double e, double mu, double beta0, double q) {
+    // Reduced units m = sigma = 1, T_tr = 1, contact normal n = z. For colliding pairs the
+    // normal relative speed is weighted by |g_n| (the collision kernel): Rayleigh with
+    // <g_n^2> = 2 <g_x^2> = 4 T/m; tangential components and spins are Maxwellian.
+    constexpr int kSamples = 1 << 16;
+    constexpr int kGrid = 97;
+    const double a_rad = 0.5, inertia = q * a_rad * a_rad, spin = a_rad / inertia;
+    const double s = std::sqrt(2.0); // std of each relative-velocity component, sqrt(2 T/m)
+    // Only the sum of the spins W = w_i + w_j enters: g_t depends on W x n, and the rotational
+    // energy change of the pair is I (dw.W + |dw|^2) for the common change dw. So an impact is
+    // five numbers: |g_n| (Rayleigh), g_x, g_y, W_x, W_y (normal), drawn as a Halton sequence
+    // (bases 2, 3, 5, 7, 11; Box-Muller for the normal pairs): the averages converge like 1/N
+    // rather than 1/sqrt(N), and the same draws serve every R.
+    auto halton = [](std::uint64_t i, std::uint64_t base) {
+        double f = 1.0, r = 0.0;
+        for (; i > 0; i /= base) {
+            f /= static_cast<double>(base);
+            r += f * static_cast<double>(i % base);
+        }
+        return r;
+    };
+    struct Draw {
+        double gn, gx, gy, wx, wy;
+    };
+    std::vector<Draw> draws(kSamples);
+    const double two_pi = 2.0 * std::numbers::pi;
+    for (int i = 0; i < kSamples; ++i) {
+        const auto k = static_cast<std::uint64_t>(i) + 1;
+        Draw& d = draws[static_cast<std::size_t>(i)];
+        d.gn = s * std::sqrt(-2.0 * std::log(1.0 - halton(k, 2)));
+        const double r1 = std::sqrt(-2.0 * std::log(1.0 - halton(k, 3))), p1 = two_pi * halton(k, 5);
+        const double r2 = std::sqrt(-2.0 * std::log(1.0 - halton(k, 7))), p2 = two_pi * halton(k, 11);
+        d.gx = s * r1 * std::cos(p1);
+        d.gy = s * r1 * std::sin(p1);
+        d.wx = std::sqrt(2.0) * r2 * std::cos(p2); // W = w_i + w_j: variance twice a sphere's
+        d.wy = std::sqrt(2.0) * r2 * std::sin(p2);
+    }
+    // The table runs over u = R/(1 + R) in [0, kMaxU]: with Coulomb sliding T_rot/T_tr need not
+    // settle (rotation freezes while translation cools on), so R can grow by decades. b grows
+    // like sqrt(R) there; b/(1 + R) is tabulated, which stays bounded.
+    step_ = kMaxU / (kGrid - 1);
+    a_.resize(kGrid);
+    b_.resize(kGrid);
+    for (int k = 0; k < kGrid; ++k) {
+        const double u = step_ * k, ratio = u / (1.0 - u);
+        const double wstd = std::sqrt(ratio / inertia); // T_rot = I <w_x^2>
+        double d_tr = 0.0, d_rot = 0.0;
+        for (const auto& d : draws) {
+            const double Wx = wstd * d.wx, Wy = wstd * d.wy;
+            // g = (gx, gy, -gn) approaching along n = z; g_t = g_tr - a W x n, W x z = (W_y, -W_x, 0)
+            const double tx = d.gx - a_rad * Wy, ty = d.gy + a_rad * Wx;
+            const double gt = std::sqrt(tx * tx + ty * ty);
+            double beta = beta0;
+            if (gt > 0.0) beta = std::min(beta0, -1.0 + mu * (1.0 + e) * (1.0 + 1.0 / q) * d.gn / gt);
+            const double c = -0.5 * q / (1.0 + q) * (1.0 + beta);
+            const double jx = c * tx, jy = c * ty, jz = 0.5 * (1.0 + e) * d.gn; // impulse on i (m = 1)
+            // g' = g + 2J; the pair's translational energy about its centre of mass is |g|^2/4.
+            const double gx2 = d.gx + 2 * jx, gy2 = d.gy + 2 * jy, gz2 = -d.gn + 2 * jz;
+            d_tr += 0.25 * (gx2 * gx2 + gy2 * gy2 + gz2 * gz2 - d.gx * d.gx - d.gy * d.gy - d.gn * d.gn);
+            // dw = -(a/I) n x J_t for both spheres, n x J_t = (-jy, jx, 0)
+            const double dwx = spin * jy, dwy = -spin * jx;
+            d_rot += inertia * (dwx * Wx + dwy * Wy + dwx * dwx + dwy * dwy);
+        }
+        a_[k] = -d_tr / kSamples;
+        b_[k] = d_rot / kSamples / (1.0 + ratio);
+    }
+    // R*: the first root of b(R) + R a(R) = (1 + R)(b/(1+R) + u a), by bisection between grid
+    // points where it changes sign; none (infinity) if T_rot/T_tr grows for ever, 0 if mu = 0.
+    auto f = [&](double uu) { return interpolate(b_, step_, uu) + uu * interpolate(a_, step_, uu); };
+    ratio_star_ = std::numeric_limits<double>::infinity();
+    if (f(0.0) <= 0.0) {
+        ratio_star_ = 0.0;
+    } else {
+        for (int k = 1; k < kGrid; ++k) {
+            if (f(step_ * k) > 0.0) continue;
+            double lo = step_ * (k - 1), hi = step_ * k;
+            for (int it = 0; it < 100; ++it) {
+                const double mid = 0.5 * (lo + hi);
+                (f(mid) > 0.0 ? lo : hi) = mid;
+            }
+            const double u = 0.5 * (lo + hi);
+            ratio_star_ = u / (1.0 - u);
+            break;
+        }
+    }
+}
+
+double WaltonCooling::a(double ratio) const { return interpolate(a_, step_, ratio / (1.0 + ratio)); }
+double WaltonCooling::b(double ratio) const {
+    return (1.0 + ratio) * interpolate(b_, step_, ratio / (1.0 + ratio));
+}
+
+double WaltonCooling::haff_tau(double nu, double sigma, double m, double t_tr0, double ratio) const {
+    const double rate = a(ratio);
+    if (!(rate > 0.0)) return std::numeric_limits<double>::infinity();
+    return 6.0 / (enskog_rate(nu, sigma, m, t_tr0) * rate);
+}
+
+std::vector<std::pair<double, double>> WaltonCooling::temperatures(double nu, double sigma, double m, double tt0,
+                                                                   double tr0, const std::vector<double>& times) const {
+    // dT_tr/dt = -(w/3) a T_tr, dT_rot/dt = (w/3) b T_tr, w = enskog_rate(T_tr).
+    auto rhs = [&](double tt, double tr, double& dtt, double& dtr) {
+        const double t = std::max(tt, 0.0);
+        const double w = enskog_rate(nu, sigma, m, t) / 3.0;
+        const double ratio = t > 0.0 ? tr / t : 0.0;
+        dtt = -w * a(ratio) * t;
+        dtr = w * b(ratio) * t;
+    };
+    std::vector<std::pair<double, double>> out;
+    double t = 0.0, tt = tt0, tr = tr0;
+    for (double target : times) {
+        while (t < target && tt > 0.0) {
+            const double rate = enskog_rate(nu, sigma, m, std::max(tt, 1e-300)) + 1e-300;
             const double h = std::min(target - t, 0.01 / rate);
             double k1t, k1r, k2t, k2r, k3t, k3r, k4t, k4r;
             rhs(tt, tr, k1t, k1r);

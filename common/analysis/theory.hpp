@@ -2,6 +2,7 @@
 // Kinetic-theory predictions for homogeneous cooling of hard spheres in 3D.
 // All formulas and their sources: shared/PHYSICS.md (section numbers below). Arguments are in
 // any consistent unit system; T is the granular temperature in energy units, T = m<v_x^2>.
+#include <utility>
 #include <vector>
 
 namespace gg::theory {
@@ -27,6 +28,10 @@ double haff_collisions_per_particle(double t, double tau, double restitution);
 /// Critical box side for the transverse (shear) instability, L_c = 2 pi / k_perp, from Enskog
 /// hydrodynamics with the Garzo-Dufty transport coefficients (PHYSICS 6.1), in diameters.
 double critical_box_size(double solid_fraction, double restitution);
+/// The same with the translational cooling coefficient `loss` in place of 1 - e^2 (the mean
+/// loss of a pair's translational energy per collision in units of T_tr: rough spheres'
+/// WaltonCooling::a); the transport coefficients stay the smooth-sphere ones.
+double critical_box_size_for_rate(double solid_fraction, double restitution, double loss);
 
 /// Rough spheres with constant tangential restitution beta (Huthmann-Zippelius, PHYSICS 3.3).
 struct RoughCooling {
@@ -43,5 +48,37 @@ std::vector<std::pair<double, double>> rough_temperatures(double solid_fraction,
                                                           double t_tr0, double t_rot0,
                                                           const std::vector<double>& times,
                                                           double inertia_factor = 0.4);
+
+/// Rough spheres with Walton's rule (docs/theory.md, "Rough spheres with Coulomb friction"):
+/// sliding contacts with Coulomb friction mu, sticking ones with tangential restitution beta0,
+/// beta = min(beta0, -1 + mu (1 + e)(1 + 1/q)|g_n|/|g_t|), the rule edmd applies. Kinetic theory
+/// under molecular chaos with Maxwellian translational and rotational velocities gives
+///   dT_tr/dt = -(w_E(T_tr)/3) a(R) T_tr,   dT_rot/dt = (w_E(T_tr)/3) b(R) T_tr,   R = T_rot/T_tr,
+/// with w_E the Enskog collision frequency and a, b the mean changes of the pair's translational
+/// and rotational energy per collision in units of T_tr. For beta independent of the impact
+/// (mu -> infinity) a = 4 (A - B R), b = 4 (B - C R) in Huthmann-Zippelius' coefficients; with
+/// Coulomb sliding a and b have no closed form and are computed here by averaging the rule over
+/// the impact geometry: 2^16 impacts of a Halton sequence (the same for every R, so a and b
+/// are smooth in R; quadrature error ~0.1 %), tabulated for R from 0 to 999.
+class WaltonCooling {
+public:
+    WaltonCooling(double restitution, double friction, double beta0, double q = 0.4);
+    double a(double ratio) const; // -<dE_tr>/T_tr per collision
+    double b(double ratio) const; // <dE_rot>/T_tr per collision
+    /// The ratio R* = T_rot/T_tr that the cooling approaches: b(R*) + R* a(R*) = 0; infinity
+    /// where T_rot/T_tr grows without bound (small Coulomb friction: rotation freezes).
+    double asymptotic_ratio() const { return ratio_star_; }
+    /// Haff time of T_tr, T_tr = T0 / (1 + t/tau)^2 at fixed R: tau = 6 / (w_E(T0) a(R)).
+    double haff_tau(double solid_fraction, double diameter, double mass, double t_tr0, double ratio) const;
+    /// Integrates the two equations (RK4, steps a hundredth of a collision time); returns
+    /// (T_tr, T_rot) at the requested times (ascending), in the units of the arguments.
+    std::vector<std::pair<double, double>> temperatures(double solid_fraction, double diameter, double mass,
+                                                        double t_tr0, double t_rot0,
+                                                        const std::vector<double>& times) const;
+
+private:
+    double step_ = 0.0, ratio_star_ = 0.0;
+    std::vector<double> a_, b_;
+};
 
 } // namespace gg::theory

@@ -56,7 +56,9 @@ H5mdWriter::H5mdWriter(const std::string& path, const Scene& scene, std::string_
     std::vector<std::int64_t> id(n_);
     for (std::size_t i = 0; i < n_; ++i) id[i] = static_cast<std::int64_t>(i);
     h5::write_doubles(all, "radius", radius, {n_});
+    h5::dataset_attr_vlstring(all, "radius", "unit", "m");
     h5::write_doubles(all, "mass", mass, {n_});
+    h5::dataset_attr_vlstring(all, "mass", "unit", "kg");
     h5::write_ints(all, "id", id);
     flush();
 }
@@ -172,6 +174,23 @@ void H5mdWriter::ensure_room() {
 void H5mdWriter::replace_fixed(std::string_view name, std::span<const double> value, std::string_view unit) {
     if (h5::exists(observables_, std::string(name))) h5::remove_link(observables_, std::string(name));
     fixed(name, value, unit);
+}
+
+void H5mdWriter::replace_aligned(std::string_view name, std::span<const double> value, std::string_view unit,
+                                 std::string_view like, std::string_view theory) {
+    const std::string n(name);
+    if (h5::exists(observables_, n)) h5::remove_link(observables_, n);
+    const auto it = series_.find(like);
+    if (it == series_.end()) return; // no samples
+    if (it->second.value.frames() != value.size())
+        throw IoError(fmt::format("HDF5: {} has {} values for the {} samples of {}", name, value.size(),
+                                  it->second.value.frames(), like));
+    auto g = h5::create_group(observables_, n);
+    h5::hard_link(it->second.group, "step", g, "step");
+    h5::hard_link(it->second.group, "time", g, "time");
+    h5::write_doubles(g, "value", value, {value.size()});
+    if (!unit.empty()) h5::dataset_attr_vlstring(g, "value", "unit", unit);
+    if (!theory.empty()) h5::attr_vlstring(g, "theory", theory);
 }
 
 void H5mdWriter::parameter(const std::string& name, std::string_view value) {

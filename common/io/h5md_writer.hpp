@@ -47,6 +47,11 @@ public:
                 std::string_view unit) override;
     void fixed(std::string_view name, std::span<const double> value, std::string_view unit) override;
     void flush() override;
+    /// A series of one value per sample of the series `like`, written whole at the end of a run
+    /// (rewritten when a resumed run ends): its step and time are hard links to like's, as H5MD
+    /// allows. `theory` (if given) names the theory on the group's "theory" attribute.
+    void replace_aligned(std::string_view name, std::span<const double> value, std::string_view unit,
+                         std::string_view like, std::string_view theory = {});
     /// Time-independent data that is rewritten when a resumed run finishes again.
     void replace_fixed(std::string_view name, std::span<const double> value, std::string_view unit);
 

@@ -52,14 +52,20 @@ std::string RunSummary::to_json() const {
     field("energy_final", num(energy_final));
     field("translational_energy_final", num(translational_energy_final));
     field("rotational_energy_final", num(rotational_energy_final));
+    field("theory", quote(theory));
     field("haff_tau_theory", num(haff_tau_theory));
+    field("haff_tau_theory_initial", num(haff_tau_theory_initial));
     field("haff_tau_sonine", num(haff_tau_sonine));
+    field("cooling_exponent_theory", num(cooling_exponent_theory));
     field("haff_tau_fit", haff_fit.ok() ? num(haff_fit.tau) : "null");
     field("haff_fit_note", quote(haff_fit.ok()           ? "E_tr/E0 = (1 + t/tau)^-2 over the whole run"
                                  : haff_fit.no_cooling ? "no cooling over the run: no Haff time"
                                                        : "too few samples"));
     field("cooling_exponent", fit_json(cooling_exponent));
     field("cooling_exponent_translational", fit_json(cooling_exponent_translational));
+    std::string w = "[";
+    for (std::size_t k = 0; k < warnings.size(); ++k) w += (k ? ", " : "") + quote(warnings[k]);
+    field("warnings", w + "]");
     field("output", quote(output), true);
     return j + "}";
 }

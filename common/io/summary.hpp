@@ -2,6 +2,7 @@
 // The run summary (`--summary`): one JSON object, energies in J, times in s.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "analysis/fits.hpp"
 
@@ -15,9 +16,16 @@ struct RunSummary {
     double collisions_per_particle = 0, wall_seconds = 0;
     double energy_initial = 0, energy_final = 0, translational_energy_final = 0,
            rotational_energy_final = 0;
-    double haff_tau_theory = 0, haff_tau_sonine = 0;
+    // The theory of this scene (analysis/cooling_theory.hpp), named in `theory`:
+    // haff_tau_theory is the same Haff fit as haff_tau_fit applied to the theory's E_tr(t) at the
+    // run's sample times (so the two compare like for like); haff_tau_theory_initial is the
+    // theory's Haff time at the start; haff_tau_sonine only for smooth spheres (NaN: null).
+    std::string theory;
+    double haff_tau_theory = 0, haff_tau_theory_initial = 0, haff_tau_sonine = 0;
+    double cooling_exponent_theory = 0; // the paper's fit applied to the theory's E_total(t)
     analysis::HaffFit haff_fit;
     analysis::PowerLawFit cooling_exponent, cooling_exponent_translational;
+    std::vector<std::string> warnings; // what the numbers above should be read with
 
     std::string to_json() const;
 };

@@ -96,7 +96,7 @@ p = subprocess.Popen([engine, "run", "--resume", live + ".ckpt", "--quiet"], std
 time.sleep(1.0)
 p.send_signal(signal.SIGTERM)
 _, err = p.communicate(timeout=120)
-check("first run resumes", p.returncode in (0, 1) and "error" not in err, f"rc={p.returncode} {err}")
+check("first run resumes", p.returncode in (0, 1) and "error:" not in err, f"rc={p.returncode} {err}")
 check("resumed output readable", readable(live))
 
 # 2. An existing output is refused without --overwrite and kept byte for byte.

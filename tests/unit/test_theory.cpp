@@ -55,3 +55,52 @@ TEST(Theory, RoughAsymptoticRatio) {
     const auto smooth = th::rough_temperatures(0.1, 0.85, -1.0, 1.0, 0.0, {10.0});
     EXPECT_NEAR(smooth[0].first, th::haff_energy_ratio(10.0, th::haff_tau(0.1, 0.85, 1, 1, 1)), 1e-6);
 }
+
+// The Walton-rule kinetic theory (theory.hpp, docs/theory.md) against its closed-form limits.
+// Tolerances: the collision averages are Halton-sequence quadratures over 2^16 impacts; against
+// the closed forms they are measured within 0.05 % (R* within 0.15 %, where b and R a nearly
+// cancel); 0.5 % (1 % for R*, 0.002 absolute near 0) leaves room for the table's interpolation.
+TEST(Theory, WaltonCoolingSmoothLimit) {
+    // mu = 0: smooth spheres, a = 1 - e^2 exactly for the drawn |g_n| distribution (<g_n^2> = 4),
+    // b = 0, and tau = Haff's.
+    const th::WaltonCooling w(0.85, 0.0, 0.33);
+    for (double r : {0.0, 0.5, 2.0}) {
+        EXPECT_NEAR(w.a(r), 1 - 0.85 * 0.85, 0.005 * (1 - 0.85 * 0.85)) << r;
+        EXPECT_NEAR(w.b(r), 0.0, 1e-12) << r;
+    }
+    EXPECT_NEAR(w.haff_tau(0.1, 1.0, 1.0, 1.0, 0.0), th::haff_tau(0.1, 0.85, 1.0, 1.0, 1.0),
+                0.005 * th::haff_tau(0.1, 0.85, 1.0, 1.0, 1.0));
+}
+
+TEST(Theory, WaltonCoolingConstantBetaMatchesHuthmannZippelius) {
+    // mu -> infinity: every impact sticks, beta = beta0, and a = 4 (A - B R), b = 4 (B - C R).
+    for (double beta0 : {-0.5, 0.0, 0.33, 1.0}) {
+        const th::WaltonCooling w(0.85, 1e9, beta0);
+        const auto hz = th::rough_cooling(0.1, 0.85, beta0);
+        for (double r : {0.0, 0.5, 1.0, 2.0}) {
+            const double a = 4 * (hz.A - hz.B * r), b = 4 * (hz.B - hz.C * r);
+            EXPECT_NEAR(w.a(r), a, 0.005 * std::abs(a) + 0.002) << beta0 << " " << r;
+            EXPECT_NEAR(w.b(r), b, 0.005 * std::abs(b) + 0.002) << beta0 << " " << r;
+        }
+        EXPECT_NEAR(w.asymptotic_ratio(), hz.ratio, 0.01 * hz.ratio) << beta0;
+    }
+}
+
+TEST(Theory, WaltonCoolingCoulombSliding) {
+    // Small friction (the seed paper's mu = 0.1): most impacts slide (beta < beta0), so rough
+    // spheres cool faster than smooth ones and slower than always-sticking ones with the same
+    // beta0. With spin alone (R -> infinity) every impact slides with |J_t| = mu |J_n|, and
+    // a -> (1 - e^2) - mu^2 (1 + e)^2; the sliding dissipation of spin grows only like sqrt(R),
+    // so T_rot/T_tr grows without bound (rotation freezes while translation cools on).
+    const double e = 0.85, mu = 0.1;
+    const th::WaltonCooling w(e, mu, 0.33), stick(e, 1e9, 0.33);
+    EXPECT_GT(w.a(0.0), 1.05 * (1 - e * e));
+    EXPECT_LT(w.a(0.0), stick.a(0.0));
+    EXPECT_NEAR(w.a(999.0), (1 - e * e) - mu * mu * (1 + e) * (1 + e), 0.02);
+    EXPECT_TRUE(std::isinf(w.asymptotic_ratio()));
+    const auto T = w.temperatures(0.1, 1.0, 1.0, 1.0, 0.0, {100.0, 1000.0});
+    EXPECT_GT(T[1].second / T[1].first, T[0].second / T[0].first);
+    // Large friction approaches the always-sticking limit, which has a finite R*.
+    const th::WaltonCooling rough(e, 5.0, 0.33);
+    EXPECT_NEAR(rough.asymptotic_ratio(), stick.asymptotic_ratio(), 0.05 * stick.asymptotic_ratio());
+}
