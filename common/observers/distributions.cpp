@@ -109,6 +109,7 @@ private:
 
 class PairCorrelation final : public Observer {
 public:
+    static constexpr std::size_t kMaxReferences = 20000;
     explicit PairCorrelation(const Scene& s)
         : units_(s.units()), every_(static_cast<std::size_t>(s.observers.every)),
           bins_(static_cast<std::size_t>(s.observers.pair_bins)),
@@ -129,17 +130,22 @@ public:
         cells.insert_all(pos_);
         std::vector<double> hist(bins_, 0.0);
         const double r2max = range_ * range_;
-        for (std::size_t i = 0; i < n; ++i)
-            cells.for_neighbors(pos_[i], static_cast<int>(i), pos_, [&](int j, const Vec3& d) {
-                if (static_cast<std::size_t>(j) <= i) return;
+        // Up to kMaxReferences spheres (every stride-th) count their neighbours: g(r) of a huge
+        // state costs as much as that of 2e4 spheres (at N = 1e5 it took 90 % of a short run's
+        // wall time). Below that every sphere is a reference, and each pair is counted from both
+        // ends, as the full double loop did (the same counts, the same bits).
+        const std::size_t stride = (n + kMaxReferences - 1) / kMaxReferences;
+        std::size_t refs = 0;
+        for (std::size_t i = 0; i < n; i += stride, ++refs)
+            cells.for_neighbors(pos_[i], static_cast<int>(i), pos_, [&](int, const Vec3& d) {
                 const double r2 = norm2(d);
-                if (r2 < r2max) hist[static_cast<std::size_t>(std::sqrt(r2) / width)] += 2.0;
+                if (r2 < r2max) hist[static_cast<std::size_t>(std::sqrt(r2) / width)] += 1.0;
             });
         const double density = static_cast<double>(n) / (c.box_side * c.box_side * c.box_side);
         for (std::size_t b = 0; b < bins_; ++b) {
             const double r0 = static_cast<double>(b) * width, r1 = r0 + width;
             const double shell = 4.0 / 3.0 * std::numbers::pi * (r1 * r1 * r1 - r0 * r0 * r0);
-            hist[b] /= static_cast<double>(n) * density * shell;
+            hist[b] /= static_cast<double>(refs) * density * shell;
         }
         sink.vector("pair_distribution", c.step, c.time * units_.time(), hist, "");
     }

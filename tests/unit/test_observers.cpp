@@ -66,6 +66,36 @@ TEST(Observers, PairCorrelationOfSimpleCubicLattice) {
     for (int b = 0; b < 15; ++b) EXPECT_EQ(g[b], 0.0);
 }
 
+TEST(Observers, PairCorrelationOfLargeStatesFromReferenceSpheres) {
+    // 100000 uniformly random points (an ideal gas: g(r) = 1). Above 2e4 spheres only every
+    // k-th sphere counts its neighbours (here 20000 references). A bin of width 0.05 at r ~ 2.5
+    // holds ~20000 * n * 4 pi r^2 dr = 20000 * 0.195 * 3.9 = 1.5e4 pairs: 0.8 % error; the mean
+    // over bins 20..49 (r 1-2.5) has 0.3 %, tested to 1 %; every bin to 5 of its own standard
+    // errors. (Normalising by all N instead of the references would give 0.2.)
+    const auto sc = test::scene("[particles]\ncount = 100000\n[observers]\npair_range = 2.5\npair_bins = 50\n");
+    const double L = 80.0;
+    Rng rng(11);
+    std::vector<Vec3> r(100000), v(100000);
+    for (auto& x : r) x = {rng.uniform(0, L), rng.uniform(0, L), rng.uniform(0, L)};
+    SampleContext c;
+    c.position = r;
+    c.velocity = v;
+    c.box_side = L;
+    MemorySink sink;
+    observers::make_pair_correlation(sc)->sample(c, sink);
+    const auto& g = sink.vectors["pair_distribution"];
+    ASSERT_EQ(g.size(), 50u);
+    const double n = 100000 / (L * L * L);
+    double mean = 0;
+    for (int b = 20; b < 50; ++b) {
+        const double r0 = 0.05 * b, r1 = r0 + 0.05;
+        const double expected = 20000 * n * 4.0 / 3.0 * M_PI * (r1 * r1 * r1 - r0 * r0 * r0);
+        EXPECT_NEAR(g[b], 1.0, 5.0 / std::sqrt(expected)) << b;
+        mean += g[b] / 30;
+    }
+    EXPECT_NEAR(mean, 1.0, 0.01);
+}
+
 TEST(Observers, PressureVirialOfTwoParticles) {
     // Two particles at rest and a virial of 3 over an interval of 2: p = (W/dt)/(3V).
     const auto sc = test::scene("[particles]\ncount = 2\n");
