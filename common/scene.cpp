@@ -376,7 +376,7 @@ void derive(Scene& s) {
     d.sonine_a2 = theory::sonine_a2(e);
     d.critical_box_size = theory::critical_box_size(nu, e) * sigma;
 
-    // Hertz contact of two identical spheres (PHYSICS 5.2) at the match velocity.
+    // Hertz contact of two identical spheres (theory.md 5.2) at the match velocity.
     const double m_red = 0.5 * m, r_red = 0.25 * sigma;
     const double e_star =
         s.softdem.young_modulus / (2.0 * (1.0 - s.softdem.poisson_ratio * s.softdem.poisson_ratio));

@@ -22,10 +22,10 @@ struct DerivedQuantities {
     double chi = 0;                  // Carnahan-Starling g(sigma+)
     double enskog_rate = 0;          // 1/s, per particle at T0
     double mean_free_time = 0;       // s, 1/enskog_rate
-    double haff_tau = 0;             // s, smooth spheres, Maxwellian (PHYSICS 1.4)
+    double haff_tau = 0;             // s, smooth spheres, Maxwellian (theory.md 1.4)
     double haff_tau_sonine = 0;      // s, with the a2 correction
     double sonine_a2 = 0;            // HCS a2(e)
-    double critical_box_size = 0;    // m, shear-mode L_c (PHYSICS 6.1)
+    double critical_box_size = 0;    // m, shear-mode L_c (theory.md 6.1)
     double loading_stiffness = 0;    // N/m, Walton-Braun K1
     double unloading_stiffness = 0;  // N/m, K2 = K1/e^2
     double tangential_stiffness = 0; // N/m, k_t

@@ -1,5 +1,5 @@
 #pragma once
-// Cooling-law fits shared by the run summary and the studies (PHYSICS.md section 7).
+// Cooling-law fits shared by the run summary and the studies (docs/theory.md section 7).
 #include <cstddef>
 #include <vector>
 

@@ -1,15 +1,15 @@
 #pragma once
 // Kinetic-theory predictions for homogeneous cooling of hard spheres in 3D.
-// All formulas and their sources: shared/PHYSICS.md (section numbers below). Arguments are in
+// All formulas and their sources: docs/theory.md (section numbers below). Arguments are in
 // any consistent unit system; T is the granular temperature in energy units, T = m<v_x^2>.
 #include <utility>
 #include <vector>
 
 namespace gg::theory {
 
-/// Carnahan-Starling pair correlation at contact, chi = (1 - nu/2)/(1 - nu)^3 (PHYSICS 1.1).
+/// Carnahan-Starling pair correlation at contact, chi = (1 - nu/2)/(1 - nu)^3 (theory.md 1.1).
 double chi_cs(double solid_fraction);
-/// Carnahan-Starling compressibility Z = p/(nT) = 1 + 4 nu chi (PHYSICS 2.1).
+/// Carnahan-Starling compressibility Z = p/(nT) = 1 + 4 nu chi (theory.md 2.1).
 double z_cs(double solid_fraction);
 /// Enskog collision frequency per particle, omega_E = (24 nu chi/sqrt(pi)) sqrt(T/m)/sigma (1.2).
 double enskog_rate(double solid_fraction, double diameter, double mass, double temperature);
@@ -26,14 +26,14 @@ double haff_energy_ratio(double t, double tau);
 /// Collisions per particle up to t in Haff cooling, C = 6/(1 - e^2) ln(1 + t/tau) (1.4).
 double haff_collisions_per_particle(double t, double tau, double restitution);
 /// Critical box side for the transverse (shear) instability, L_c = 2 pi / k_perp, from Enskog
-/// hydrodynamics with the Garzo-Dufty transport coefficients (PHYSICS 6.1), in diameters.
+/// hydrodynamics with the Garzo-Dufty transport coefficients (theory.md 6.1), in diameters.
 double critical_box_size(double solid_fraction, double restitution);
 /// The same with the translational cooling coefficient `loss` in place of 1 - e^2 (the mean
 /// loss of a pair's translational energy per collision in units of T_tr: rough spheres'
 /// WaltonCooling::a); the transport coefficients stay the smooth-sphere ones.
 double critical_box_size_for_rate(double solid_fraction, double restitution, double loss);
 
-/// Rough spheres with constant tangential restitution beta (Huthmann-Zippelius, PHYSICS 3.3).
+/// Rough spheres with constant tangential restitution beta (Huthmann-Zippelius, theory.md 3.3).
 struct RoughCooling {
     double A, B, C;  // per-collision coefficients
     double ratio;    // asymptotic T_rot/T_tr, R*

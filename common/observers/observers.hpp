@@ -8,13 +8,13 @@ namespace gg::observers {
 
 /// Kinetic energies (translational, rotational), temperatures T = m<|v - u|^2>/3 and
 /// T_rot = I<|w|^2>/3, cumulative dissipated energy, the energy balance E_kin + E_diss and the
-/// Sonine coefficient a2 = (3/5)<v^4>/<v^2>^2 - 1 (PHYSICS 1.5).
+/// Sonine coefficient a2 = (3/5)<v^4>/<v^2>^2 - 1 (theory.md 1.5).
 std::unique_ptr<Observer> make_energy(const Scene& scene);
 /// Cumulative collisions, collisions per particle C = 2 n_coll / N, the collision rate per
 /// particle over the last interval and its ratio to the Enskog rate at the current temperature.
 std::unique_ptr<Observer> make_collisions(const Scene& scene);
 /// Pressure p = (sum m v^2 + W/dt) / (3V) from the virial W over the sample interval, and
-/// Z = p/(n T) (PHYSICS 2.1). The kinetic part uses the state at the sample time.
+/// Z = p/(n T) (theory.md 2.1). The kinetic part uses the state at the sample time.
 std::unique_ptr<Observer> make_pressure(const Scene& scene);
 /// Histograms of velocity components (in units of sqrt(T/m)) and speeds (sqrt(T/m)),
 /// normalised as probability densities, averaged over blocks of observers.every samples (the
@@ -25,7 +25,7 @@ std::unique_ptr<Observer> make_pair_correlation(const Scene& scene);
 /// Homogeneity: variance/mean of the counts in cells of about 2 diameters (1 for an ideal gas),
 /// S(k_min) averaged over the three axes, and the transverse and longitudinal velocity modes at
 /// k_min = 2 pi/L normalised by N T/m (both ~1 in a homogeneous gas; growth of the transverse
-/// mode signals the shear instability, PHYSICS 6.1).
+/// mode signals the shear instability, theory.md 6.1).
 std::unique_ptr<Observer> make_structure(const Scene& scene);
 
 } // namespace gg::observers

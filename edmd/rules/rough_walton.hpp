@@ -1,6 +1,6 @@
 #pragma once
 // Rough inelastic spheres, Walton's rule with Coulomb friction (Walton 1993, Mech. Mater. 16,
-// 239; PHYSICS.md 3.1-3.2). Equal solid spheres, I = q m a^2, q = 2/5, a = sigma/2.
+// 239; docs/theory.md 3.1-3.2). Equal solid spheres, I = q m a^2, q = 2/5, a = sigma/2.
 //   contact velocity g_c = g - a (w_i + w_j) x n,  g = v_i - v_j,  n from j to i;
 //   g_n = (g_c.n) n, g_t = g_c - g_n;
 //   beta = min(beta0, -1 + mu (1 + e)(1 + 1/q) |g_n|/|g_t|)  (sticking vs sliding);

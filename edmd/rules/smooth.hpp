@@ -2,7 +2,7 @@
 // Smooth inelastic hard spheres with constant normal restitution e.
 //   g_n' = -e g_n;  impulse on i: J = -(m/2)(1 + e)(g.n) n, on j: -J.
 //   Energy loss per collision: (1 - e^2)(m/4)(g.n)^2 (reduced mass m/2).
-// Parameter: e in (0, 1]. Reference: any kinetic-theory text; PHYSICS.md 1.3.
+// Parameter: e in (0, 1]. Reference: any kinetic-theory text; docs/theory.md 1.3.
 #include "collision_rule.hpp"
 
 namespace gg::edmd {

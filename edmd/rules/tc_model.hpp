@@ -1,5 +1,5 @@
 #pragma once
-// The TC model (Luding & McNamara, Granular Matter 1, 113 (1998); PHYSICS.md 4.1): a collision
+// The TC model (Luding & McNamara, Granular Matter 1, 113 (1998); docs/theory.md 4.1): a collision
 // is elastic (e = 1, and no tangential impulse, beta = -1, which also conserves energy) when
 // either partner collided less than tc ago; otherwise the wrapped rule applies. This removes
 // the infinite collision sequences of inelastic collapse. Parameter: tc >= 0 (a physical time;

@@ -1,6 +1,6 @@
 #pragma once
 // Cundall-Strack tangential spring with Coulomb sliding (Cundall & Strack, Geotechnique 29, 47
-// (1979); PHYSICS.md 5.3). Per-contact history: the spring elongation xi (a 3-vector).
+// (1979); docs/theory.md 5.3). Per-contact history: the spring elongation xi (a 3-vector).
 //   xi is rotated into the current tangent plane (its length kept), then xi += g_t dt with g_t
 //   the tangential velocity of the contact point; F_t = -k_t xi; if |F_t| > mu F_n the spring is
 //   cut back to |xi| = mu F_n / k_t (sliding), and the energy removed from it is dissipated.

@@ -1,6 +1,6 @@
 #pragma once
 // Walton-Braun linear hysteretic normal spring (Walton & Braun, J. Rheol. 30, 949 (1986);
-// PHYSICS.md 5.1). Overlap delta = sigma - r > 0; per-contact history: the maximum overlap.
+// docs/theory.md 5.1). Overlap delta = sigma - r > 0; per-contact history: the maximum overlap.
 //   loading (delta >= delta_max):        F = K1 delta,  delta_max := delta
 //   unloading/reloading (delta < max):   F = K2 (delta - delta0),  delta0 = delta_max (1 - K1/K2)
 //   F = 0 below the permanent overlap delta0; the history ends when the spheres separate.

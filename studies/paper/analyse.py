@@ -186,7 +186,7 @@ def analyse(rows):
         axes[1].plot(d["L_over_Lc"], d["dens"][-1], "o", color=COLORS[phi])
     for ax in axes:
         ax.axvline(1.0, color="k", ls="--", lw=0.8)
-        ax.set_xlabel("L / L_c (shear instability, PHYSICS.md 6.1)")
+        ax.set_xlabel("L / L_c (shear instability, docs/theory.md 6.1)")
     axes[0].set_ylabel("transverse velocity mode at t = 1.2 s (1 = uncorrelated)")
     axes[1].set_ylabel("density fluctuation at t = 1.2 s (1 = ideal gas)")
     fig.savefig(os.path.join(HERE, "clustering.png"))
@@ -259,10 +259,10 @@ def write_report(table, runs, failed):
               f"E = E0 (1 + t/tau)^-2 with the fitted tau gives in the same fit window by {np.mean(dev0):+.2f} on "
               f"average (range {dev0.min():+.2f} .. {dev0.max():+.2f}). The window, measured in units of tau, decides "
               "n: where 1.2 s is only a few tau the fit returns n ~ 1, where it is hundreds of tau n approaches 2 "
-              "(PHYSICS.md 7).",
+              "(docs/theory.md 7).",
               f"- Rough spheres (mu = 0.1, edmd): the total energy, which the paper fitted, gives an n lower than the "
               f"translational energy's by {np.mean(gap):.2f} on average (range {gap.min():.2f} .. {gap.max():.2f}): "
-              "rotation stops cooling and the total energy flattens (PHYSICS.md 3.4). The translational n differs "
+              "rotation stops cooling and the total energy flattens (docs/theory.md 3.4). The translational n differs "
               f"from the Haff-window prediction by {np.mean(devt):+.2f} on average (range {devt.min():+.2f} .. "
               f"{devt.max():+.2f}).",
               f"- The largest n measured anywhere in the grid is {max(all_n):.2f}; "
@@ -278,7 +278,7 @@ def write_report(table, runs, failed):
                      "The low n is the early part of Haff's law, not a dilute-gas anomaly.")
     rot = [t["Erot_over_Etr_end"] for t in table if t["mu"] == 0.1 and t["engine"] == "edmd"]
     lines.append(f"- Rotation: with mu = 0.1 the ratio E_rot/E_tr at 1.2 s ranges {min(rot):.2g} .. {max(rot):.2g} "
-                 "(edmd). Where rotation stops cooling (PHYSICS.md 3.4) the total energy flattens and its n "
+                 "(edmd). Where rotation stops cooling (docs/theory.md 3.4) the total energy flattens and its n "
                  "drops below the translational one (`n_translational` in table.csv).")
     fr = [(t["phi"], t["e"], t["mu"], t["n_paper_fit"]) for t in table if t["engine"] == "edmd" and t["seed"] == 1]
     lines += ["", "## Friction 0 / 0.1 / 0.2 (the paper's side study, edmd seed 1)", "",
@@ -290,7 +290,7 @@ def write_report(table, runs, failed):
                 lines.append(f"| {phi} | {e} | {r0['n_paper_fit']:.2f} | {r1['n_paper_fit']:.2f} | {r2['n_paper_fit']:.2f} | "
                              f"{r0['tau_fit_over_theory']:.2f} | {r1['tau_fit_over_theory']:.2f} | {r2['tau_fit_over_theory']:.2f} |")
     lines += ["", "Friction changes the time scale (rough spheres lose translational energy faster per collision, "
-              "PHYSICS.md 3.3), so 'nearly the same' curves in the paper's Fig. 4 sense hide a factor in tau; "
+              "docs/theory.md 3.3), so 'nearly the same' curves in the paper's Fig. 4 sense hide a factor in tau; "
               "the exponent of a fixed window then changes with it.", "",
               "## Haff's time against Enskog theory (smooth spheres, mu = 0)", ""]
     for e in [0.49, 0.85, 0.97]:

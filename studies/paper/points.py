@@ -22,7 +22,7 @@ def points():
                         "observers.every": 2}
                 for seed in EDMD_SEEDS if mu == 0.1 else [1]:
                     # The TC duration is the soft contact's duration: the hard-sphere counterpart of
-                    # the DEM model, and the guard against inelastic collapse (PHYSICS.md 4.2).
+                    # the DEM model, and the guard against inelastic collapse (docs/theory.md 4.2).
                     pts.append({"engine": "edmd", **base, "initial.seed": seed, "edmd.tc": f"{contact_duration(e):.4e}"})
                 if mu == 0.1 or e == 0.85:
                     pts.append({"engine": "softdem", **base, "initial.seed": 1})

@@ -37,7 +37,7 @@ for phi in (0.5, 0.6):
     case(f"solid fraction {phi}", "dense start, many simultaneous contacts", "softdem", box__solid_fraction=phi,
          run__duration=0.01)
 for tc in (1e-7, 1e-6, 1e-5, 1e-4):
-    case(f"TC bias, tc = {tc:g} s", "cooling slowed by ~exp(-2 tc w_E) (PHYSICS.md 4.2)", "edmd",
+    case(f"TC bias, tc = {tc:g} s", "cooling slowed by ~exp(-2 tc w_E) (docs/theory.md 4.2)", "edmd",
          contact__friction=0, edmd__tc=tc, run__duration=1.2)
 case("TC bias, tc = 0", "reference for the TC-bias rows", "edmd", contact__friction=0, run__duration=1.2)
 case("springs 100x stiffer, dt = t_c/50", "stiff but resolved", "softdem", softdem__loading_stiffness=100 * K1,
@@ -50,7 +50,7 @@ for frac in (50, 10, 5, 2, 1, 0.5):
 for v in (1e-4, 1e-2, 1.0, 1e2):
     case(f"velocity_std {v:g} m/s", "hard spheres are scale-free", "edmd", initial__velocity_std=v,
          run__duration=0.1 / v)
-    # Fixed 25000 steps: at low speed DEM spends them on free flight (PHYSICS.md 9).
+    # Fixed 25000 steps: at low speed DEM spends them on free flight (docs/theory.md 9).
     case(f"velocity_std {v:g} m/s", "K1 matched at 1 m/s: overlap grows as v", "softdem", initial__velocity_std=v,
          run__duration=0.01)
 case("N = 2", "two spheres in a box of 3.7 diameters", "edmd", particles__count=2, box__solid_fraction=0.02,

@@ -1,4 +1,4 @@
-// Fits recover tau and n from synthetic Haff curves (PHYSICS.md 7).
+// Fits recover tau and n from synthetic Haff curves (docs/theory.md 7).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -28,7 +28,7 @@ TEST(Fits, PowerLawExact) {
 }
 
 TEST(Fits, PaperWindowsOnPureHaff) {
-    // PHYSICS.md 7 table: LSQ on log-spaced points, window 0.1-10 tau gives n = 1.00,
+    // docs/theory.md 7 table: LSQ on log-spaced points, window 0.1-10 tau gives n = 1.00,
     // 1-100 tau gives 1.75, 10-1000 tau gives 1.97.
     const double tau = 2.0;
     const auto t = log_times(1e-3, 1e4, 2000);

@@ -180,7 +180,7 @@ TEST(TcModel, RecentCollisionIsElasticAndSmooth) {
 
 TEST(RoughWalton, FastSpinsDoNotCorruptTheNormalImpulse) {
     // Late in a frictional cooling run the spins can exceed the velocities by many orders
-    // (rotation freezes, PHYSICS.md 3.4). g_n must still come out exact, and without friction
+    // (rotation freezes, docs/theory.md 3.4). g_n must still come out exact, and without friction
     // no spin may appear from round-off.
     const RoughWaltonRule rule{0.8, 0.1, 0.33};
     Pair p{{0.6, 0.8, 0}, {0, 0, 0}, {-1e-12, -1e-12, 0}, {0, 0, 0}, {1e8, -2e8, 3e8}, {-1e8, 5e7, 2e8}};

@@ -33,9 +33,9 @@ TEST(Scene, DefaultSceneDerivedQuantities) {
     const auto s = gg::load_scene(default_scene_path());
     // Paper: L = 17.365 d for 1000 spheres at phi = 0.1.
     EXPECT_NEAR(s.derived.box_side, 17.365e-3, 5e-7);
-    // PHYSICS.md 1.6: tau = 12.25 t0 at nu = 0.1, e = 0.85, t0 = d / v0 = 1 ms.
+    // docs/theory.md 1.6: tau = 12.25 t0 at nu = 0.1, e = 0.85, t0 = d / v0 = 1 ms.
     EXPECT_NEAR(s.derived.haff_tau / 1e-3, 12.25, 0.01);
-    // PHYSICS.md 2.2: omega_E t0 = 1.76454 at nu = 0.1.
+    // docs/theory.md 2.2: omega_E t0 = 1.76454 at nu = 0.1.
     EXPECT_NEAR(s.derived.enskog_rate * 1e-3, 1.76454, 1e-4);
     EXPECT_DOUBLE_EQ(s.derived.unloading_stiffness, s.derived.loading_stiffness / (0.85 * 0.85));
     EXPECT_DOUBLE_EQ(s.derived.time_step, 4e-7);

@@ -120,7 +120,7 @@ TEST(SoftdemBinary, RestitutionAndDurationAtAllSpeeds) {
 }
 
 TEST(SoftdemBinary, ObliqueStickingAndSliding) {
-    // Large mu, k_t/K1 = 2/7: beta0 = -cos((pi/2)(1 + e)) (PHYSICS.md 5.3); the end of contact
+    // Large mu, k_t/K1 = 2/7: beta0 = -cos((pi/2)(1 + e)) (docs/theory.md 5.3); the end of contact
     // (F_n -> 0) forces some sliding, so we allow 0.03.
     for (double e : {0.49, 0.85}) {
         const auto c = collide(e, 10.0, 1.0, 0.5, 400);

@@ -1,4 +1,4 @@
-// Theory helpers against the tables of PHYSICS.md (re-derived numbers, 3-4 digits).
+// Theory helpers against the tables of docs/theory.md (re-derived numbers, 3-4 digits).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +9,7 @@
 namespace th = gg::theory;
 
 TEST(Theory, CarnahanStarlingAndEnskog) {
-    // PHYSICS.md 2.2.
+    // docs/theory.md 2.2.
     EXPECT_NEAR(th::chi_cs(0.05), 1.13719, 1e-5);
     EXPECT_NEAR(th::chi_cs(0.4), 3.70370, 1e-5);
     EXPECT_NEAR(th::z_cs(0.2), 2.40625, 1e-5);
@@ -18,7 +18,7 @@ TEST(Theory, CarnahanStarlingAndEnskog) {
 }
 
 TEST(Theory, HaffTauTable) {
-    // PHYSICS.md 1.6, units t0 = sigma sqrt(m/T0).
+    // docs/theory.md 1.6, units t0 = sigma sqrt(m/T0).
     const double nu[] = {0.05, 0.1, 0.2, 0.4}, e[] = {0.49, 0.85, 0.97};
     const double tau[4][3] = {{10.26, 28.08, 131.9}, {4.475, 12.25, 57.53}, {1.659, 4.542, 21.33}, {0.3936, 1.078, 5.061}};
     for (int a = 0; a < 4; ++a)
@@ -36,7 +36,7 @@ TEST(Theory, SonineA2Table) {
 }
 
 TEST(Theory, CriticalBoxSizeTable) {
-    // PHYSICS.md 6.1 (L_c / sigma); the table is rounded to 3 digits.
+    // docs/theory.md 6.1 (L_c / sigma); the table is rounded to 3 digits.
     EXPECT_NEAR(th::critical_box_size(0.05, 0.49), 30.5, 0.2);
     EXPECT_NEAR(th::critical_box_size(0.1, 0.85), 23.6, 0.2);
     EXPECT_NEAR(th::critical_box_size(0.4, 0.97), 20.0, 0.2);
@@ -44,7 +44,7 @@ TEST(Theory, CriticalBoxSizeTable) {
 }
 
 TEST(Theory, RoughAsymptoticRatio) {
-    // PHYSICS.md 3.3 table (q = 2/5).
+    // docs/theory.md 3.3 table (q = 2/5).
     EXPECT_NEAR(th::rough_cooling(0.1, 0.97, 0.0).ratio, 0.444, 2e-3);
     EXPECT_NEAR(th::rough_cooling(0.1, 0.85, 1.0).ratio, 1.184, 2e-3);
     EXPECT_NEAR(th::rough_cooling(0.1, 0.49, 0.5).ratio, 1.586, 2e-3);

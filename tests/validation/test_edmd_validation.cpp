@@ -1,4 +1,4 @@
-// edmd against kinetic theory (PHYSICS.md sections 1, 2, 4). Fixed seeds; each tolerance says
+// edmd against kinetic theory (docs/theory.md sections 1, 2, 4). Fixed seeds; each tolerance says
 // where it comes from.
 #include <gtest/gtest.h>
 
@@ -62,7 +62,7 @@ TEST_P(ElasticGas, RateAndPressureAgainstEnskogCarnahanStarling) {
     const auto st = sim->state();
     EXPECT_NEAR(st.translational_energy(), e0, 1e-12 * e0);
     // Tolerance: 4 standard errors of the block means plus the known bias of Carnahan-Starling
-    // against simulation, +0.3 % at phi = 0.4 and < 0.1 % below 0.3 (PHYSICS.md 2.3).
+    // against simulation, +0.3 % at phi = 0.4 and < 0.1 % below 0.3 (docs/theory.md 2.3).
     const double cs_bias = phi >= 0.35 ? 0.004 : 0.0015;
     const auto mo = moments(omega), mz = moments(z), me = moments(exact);
     std::printf("phi %.2f: omega/omega_E = %.5f +- %.5f, Z/Z_CS = %.5f +- %.5f, exact relation = %.5f +- %.5f\n",
@@ -74,7 +74,7 @@ TEST_P(ElasticGas, RateAndPressureAgainstEnskogCarnahanStarling) {
 }
 INSTANTIATE_TEST_SUITE_P(Densities, ElasticGas, ::testing::Values(0.1, 0.4));
 
-// Homogeneous cooling in a shear-stable box (phi = 0.1, e = 0.85: L/L_c = 0.74, PHYSICS.md 6.1)
+// Homogeneous cooling in a shear-stable box (phi = 0.1, e = 0.85: L/L_c = 0.74, docs/theory.md 6.1)
 // through twenty decades of energy: no stall, Haff's law with tau close to Enskog theory, the
 // collision count 6/(1 - e^2) ln(1 + t/tau), and the local exponent tending to 2.
 TEST(HomogeneousCooling, TwentyDecadesFollowHaff) {
@@ -96,7 +96,7 @@ TEST(HomogeneousCooling, TwentyDecadesFollowHaff) {
     std::printf("tau_fit / tau_Enskog+Sonine = %.4f, final E/E0 = %.3g after %.1f collisions per particle\n",
                 fit.tau / tau_theory, e.back(), c.back());
     // Enskog theory neglects velocity correlations, which speed cooling up by a few % at
-    // phi = 0.1 (PHYSICS.md 1.5); single-run fluctuations of tau are ~1 % for N = 1000.
+    // phi = 0.1 (docs/theory.md 1.5); single-run fluctuations of tau are ~1 % for N = 1000.
     EXPECT_NEAR(fit.tau / tau_theory, 1.0, 0.05);
     for (std::size_t k = 0; k < t.size(); ++k) {
         // Energy fluctuations of a 1000-sphere gas, ~ sqrt(2/(3N)) = 2.6 % (4 sigma ~ 10 %).
@@ -118,7 +118,7 @@ TEST(HomogeneousCooling, TwentyDecadesFollowHaff) {
     EXPECT_NEAR(late / count, 2.0, 0.02);
 }
 
-// Inelastic collapse (PHYSICS.md 4.3): e = 0.3 at phi = 0.4 collapses without the TC model
+// Inelastic collapse (docs/theory.md 4.3): e = 0.3 at phi = 0.4 collapses without the TC model
 // (the engine must stop with a diagnosis, never hang) and runs through with it.
 TEST(InelasticCollapse, DetectedWithoutTcAndPreventedWithTc) {
     const auto base = std::string("[particles]\ncount = 1000\n[box]\nsolid_fraction = 0.4\n"
