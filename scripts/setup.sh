@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages the toolkit needs (only those missing; apt-get update once)
-# and configures + builds a tree. Usage: scripts/setup.sh [BUILD_DIR] [extra cmake args...]
+# and configures + builds a tree. Usage: [GG_TARGETS="edmd softdem"] scripts/setup.sh [BUILD_DIR] [extra cmake args...]
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$here/build}"
@@ -21,4 +21,10 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
-cmake --build "$build" -j"$(nproc)"
+# GG_TARGETS="edmd softdem" builds only those targets (the demo); default: everything.
+if [ -n "${GG_TARGETS:-}" ]; then
+  # shellcheck disable=SC2086
+  cmake --build "$build" -j"$(nproc)" --target $GG_TARGETS
+else
+  cmake --build "$build" -j"$(nproc)"
+fi

@@ -22,6 +22,7 @@ import fcntl
 import json
 import os
 import shlex
+import shutil
 import signal
 import subprocess
 import sys
@@ -116,7 +117,14 @@ class Sweep:
 
     def done(self, point):
         d = self.run_dir(point)
-        return os.path.exists(os.path.join(d, "summary.json")) and os.path.exists(os.path.join(d, "run.h5"))
+        if not os.path.exists(os.path.join(d, "summary.json")):
+            return False
+        try:
+            with open(os.path.join(d, "summary.json")) as f:
+                refused = json.load(f).get("status") == "refused"
+        except (OSError, ValueError):
+            return False
+        return refused or os.path.exists(os.path.join(d, "run.h5"))
 
     def _call(self, cmd, log):
         log.write(" ".join(shlex.quote(c) for c in cmd) + "\n")
@@ -159,6 +167,15 @@ class Sweep:
             ok = ok and readable_result(os.path.join(d, "run.h5"))
         if ok:
             os.replace(part, os.path.join(d, "summary.json"))
+        elif rc == 2 and not self.stopping:
+            # Refused as bad input (exit 2, nothing written): a documented outcome too, recorded
+            # with the engine's message so that a study of extreme inputs can report it.
+            with open(os.path.join(d, "log.txt")) as log:
+                lines = [x for x in log.read().splitlines() if ": error: " in x]
+            message = lines[-1].split(": error: ", 1)[1] if lines else "refused (exit 2)"
+            with open(os.path.join(d, "summary.json"), "w") as f:
+                json.dump({"engine": point["engine"], "status": "refused", "message": message}, f, indent=1)
+            ok = True
         return point, rc if ok or rc not in (0, 3) else -1, time.time() - t0
 
     def _install_stop_handlers(self):
@@ -196,10 +213,11 @@ class Sweep:
             futures = [pool.submit(self.run_point, p) for p in todo]
             for k, fut in enumerate(cf.as_completed(futures), 1):
                 point, rc, wall = fut.result()
-                incomplete += rc not in (0, 3)
+                incomplete += rc not in (0, 2, 3)
                 elapsed = time.time() - start
                 eta = elapsed / k * (len(todo) - k)
-                label = {0: "ok", 3: "physical failure (exit 3)", -1: "incomplete result"}.get(rc, f"rc={rc}")
+                label = {0: "ok", 2: "refused (exit 2)", 3: "physical failure (exit 3)",
+                         -1: "incomplete result"}.get(rc, f"rc={rc}")
                 print(f"  [{k}/{len(todo)}] {point['engine']} {point_id(point)}: {label}, {wall:.1f} s; "
                       f"ETA {eta:.0f} s", file=sys.stderr)
         except KeyboardInterrupt:
@@ -262,7 +280,7 @@ class Sweep:
 
     def slurm_script(self, study_script):
         n = len(self.points)
-        script = shlex.quote(os.path.abspath(study_script))
+        script = shlex.quote(os.path.abspath(study_script)) + " --out " + shlex.quote(self.outdir)
         return f"""#!/bin/bash
 # Submit with: bash job.sh. It submits a job array (one task per sweep point; points already
 # done are skipped, so submitting again resumes) and an analysis job that starts once the whole
@@ -300,7 +318,11 @@ echo "submitted job array $array and its analysis job"
             if os.path.exists(s):
                 with open(s) as f:
                     summary = json.load(f)
-                row.update({k: v for k, v in summary.items() if not isinstance(v, dict)})
+                row.update({k: v for k, v in summary.items() if not isinstance(v, (dict, list))})
+                if row.get("output"):  # no absolute paths of the machine it ran on
+                    row["output"] = os.path.relpath(row["output"], self.outdir)
+                if summary.get("warnings"):
+                    row["warnings"] = len(summary["warnings"])
                 for k in ("cooling_exponent", "cooling_exponent_translational"):
                     if isinstance(summary.get(k), dict):
                         row[k] = summary[k]["n"]
@@ -342,7 +364,21 @@ def main(sweep, study_script, analyse):
                     help="print a script that submits a Slurm job array and its analysis job, and exit")
     ap.add_argument("--list", action="store_true", help="list the points and exit")
     ap.add_argument("--analyse-only", action="store_true", help="skip running; analyse what is there")
+    ap.add_argument("--out", default=None,
+                    help=f"folder for the runs, the manifest and the report (default: out/{sweep.name} in the "
+                         "repository, which git ignores)")
+    ap.add_argument("--update-reference", action="store_true",
+                    help="write into the study's own folder, refreshing the committed reference results")
     a = ap.parse_args()
+    if a.out and a.update_reference:
+        ap.error("--out and --update-reference are exclusive")
+    reference = sweep.outdir  # the study's folder, where the committed results live
+    sweep.outdir = reference if a.update_reference else os.path.abspath(a.out or os.path.join(ROOT, "out", sweep.name))
+    if not a.update_reference and not os.path.exists(os.path.join(sweep.outdir, "manifest.json")) \
+            and os.path.exists(os.path.join(reference, "manifest.json")) and (a.analyse_only or a.list):
+        # Analysing without runs: start from the committed manifest, not from nothing.
+        os.makedirs(sweep.outdir, exist_ok=True)
+        shutil.copy(os.path.join(reference, "manifest.json"), sweep.outdir)
     if a.only is not None:
         sweep.todo(a.only)  # refuses an index out of range before anything runs
     if a.slurm:
@@ -361,4 +397,5 @@ def main(sweep, study_script, analyse):
     else:
         rows = sweep.run(a.jobs, a.only)
     if a.only is None:
-        analyse(rows)
+        analyse(rows, sweep.outdir)
+        print(f"{sweep.name}: results in {sweep.outdir}", file=sys.stderr)

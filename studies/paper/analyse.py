@@ -10,6 +10,7 @@ import numpy as np
 from plotting import haff, local_exponent, plt
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+OUT = HERE  # where analyse() reads runs and writes results (sweep.main sets it)
 DT = 4e-7  # the paper's time step, s
 COLORS = {0.05: "C0", 0.1: "C1", 0.2: "C2", 0.4: "C3"}
 
@@ -20,7 +21,7 @@ def series(f, name):
 
 
 def load(row):
-    path = os.path.join(HERE, row["dir"], "run.h5")
+    path = os.path.join(OUT, row["dir"], "run.h5")
     out = {"row": row}
     with h5py.File(path, "r") as f:
         out["t"], out["etr"] = series(f, "kinetic_energy_translational")
@@ -48,7 +49,9 @@ def key(r):
     return (float(r["box.solid_fraction"]), float(r["contact.restitution"]), float(r["contact.friction"]))
 
 
-def analyse(rows):
+def analyse(rows, outdir=HERE):
+    global OUT
+    OUT = outdir
     ok = [r for r in rows if r.get("status") == "ok"]
     failed = [r for r in rows if r.get("status") not in ("ok",)]
     runs = {}
@@ -71,7 +74,7 @@ def analyse(rows):
                       "Erot_over_Etr_end": r["rotational_energy_final"] / r["translational_energy_final"],
                       "L_over_Lc": d["L_over_Lc"], "transverse_mode_end": float(d["trans"][-1]),
                       "density_fluctuation_end": float(d["dens"][-1]), "wall_s": r["wall_seconds"]})
-    with open(os.path.join(HERE, "table.csv"), "w", newline="") as f:
+    with open(os.path.join(OUT, "table.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(table[0].keys()))
         w.writeheader()
         w.writerows(table)
@@ -99,7 +102,7 @@ def analyse(rows):
     axes[0].legend(ncol=2)
     fig.suptitle("Fig. 4: total energy (solid: edmd, dashed: softdem); edmd translational (dotted) and rotational "
                  "(dash-dot)", fontsize=9)
-    fig.savefig(os.path.join(HERE, "fig4_energy.png"))
+    fig.savefig(os.path.join(OUT, "fig4_energy.png"))
 
     # ---------------------------------------------------------------- Fig. 5: n vs phi
     fig, ax = plt.subplots(figsize=(6, 4.5))
@@ -121,7 +124,7 @@ def analyse(rows):
     ax.set_xlabel("solid fraction")
     ax.set_ylabel("n (fit of E ~ t^-n, mean free time .. 1.2 s)")
     ax.legend(fontsize=7)
-    fig.savefig(os.path.join(HERE, "fig5_exponent.png"))
+    fig.savefig(os.path.join(OUT, "fig5_exponent.png"))
 
     # ---------------------------------------------------------------- n_eff against t/tau
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
@@ -139,7 +142,7 @@ def analyse(rows):
         ax.set_ylim(-0.5, 3.5)
         ax.set_title("translational" if what == "etr" else "total (tr + rot)")
         ax.legend()
-    fig.savefig(os.path.join(HERE, "neff.png"))
+    fig.savefig(os.path.join(OUT, "neff.png"))
 
     # ---------------------------------------------------------------- tau_fit / tau_theory
     fig, ax = plt.subplots(figsize=(6, 4.5))
@@ -152,12 +155,13 @@ def analyse(rows):
                     xs.append(phi)
                     ys.append(d["row"]["haff_tau_fit"] / d["row"]["haff_tau_theory"])
             ax.plot(xs, ys, marker=mk, label=f"edmd mu={mu} e={e}")
-    ax.axhline(1.0, color="k", lw=0.8)
-    ax.set_yscale("log")
+    ax.axhline(1.0, color="k", lw=0.8, label="theory")
     ax.set_xlabel("solid fraction")
-    ax.set_ylabel("tau_fit / tau_Enskog (smooth spheres)")
+    ax.set_ylabel("tau_fit / tau_theory")
+    ax.set_title("theory: Haff (mu = 0), Walton-rule kinetic theory (mu > 0)", fontsize=8)
     ax.legend(fontsize=6, ncol=2)
-    fig.savefig(os.path.join(HERE, "tau.png"))
+    fig.tight_layout()
+    fig.savefig(os.path.join(OUT, "tau.png"))
 
     # ---------------------------------------------------------------- ln E against collisions
     fig, axes = plt.subplots(1, 3, figsize=(13, 4))
@@ -174,7 +178,7 @@ def analyse(rows):
         ax.set_xlabel("collisions per particle C")
         ax.set_ylabel("ln(E_tr / E_tr0)")
     axes[0].legend(fontsize=6)
-    fig.savefig(os.path.join(HERE, "lnE_vs_collisions.png"))
+    fig.savefig(os.path.join(OUT, "lnE_vs_collisions.png"))
 
     # ---------------------------------------------------------------- clustering vs L/L_c
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
@@ -189,7 +193,7 @@ def analyse(rows):
         ax.set_xlabel("L / L_c (shear instability, docs/theory.md 6.1)")
     axes[0].set_ylabel("transverse velocity mode at t = 1.2 s (1 = uncorrelated)")
     axes[1].set_ylabel("density fluctuation at t = 1.2 s (1 = ideal gas)")
-    fig.savefig(os.path.join(HERE, "clustering.png"))
+    fig.savefig(os.path.join(OUT, "clustering.png"))
 
     # ---------------------------------------------------------------- Figs. 1-3
     fig, axes = plt.subplots(2, 3, figsize=(13, 7))
@@ -213,10 +217,10 @@ def analyse(rows):
         axes[1, col].legend(fontsize=7)
     axes[0, 0].set_ylabel("speed distribution (block average)")
     axes[1, 0].set_ylabel("g(r)")
-    fig.savefig(os.path.join(HERE, "figs1-3_distributions.png"))
+    fig.savefig(os.path.join(OUT, "figs1-3_distributions.png"))
 
     write_report(table, runs, failed)
-    print(f"paper: {len(ok)} runs analysed, {len(failed)} not ok; figures, table.csv and report.md in {HERE}")
+    print(f"paper: {len(ok)} runs analysed, {len(failed)} not ok; figures, table.csv and report.md in {OUT}")
 
 
 def write_report(table, runs, failed):
@@ -289,14 +293,21 @@ def write_report(table, runs, failed):
             if r0 and r1 and r2:
                 lines.append(f"| {phi} | {e} | {r0['n_paper_fit']:.2f} | {r1['n_paper_fit']:.2f} | {r2['n_paper_fit']:.2f} | "
                              f"{r0['tau_fit_over_theory']:.2f} | {r1['tau_fit_over_theory']:.2f} | {r2['tau_fit_over_theory']:.2f} |")
-    lines += ["", "Friction changes the time scale (rough spheres lose translational energy faster per collision, "
-              "docs/theory.md 3.3), so 'nearly the same' curves in the paper's Fig. 4 sense hide a factor in tau; "
-              "the exponent of a fixed window then changes with it.", "",
+    lines += ["", "tau_theory is each scene's own theory: Haff's law with the Enskog rate for mu = 0, the "
+              "Walton-rule kinetic theory of T_tr and T_rot for mu > 0 (docs/theory.md 3.5), fitted like the data. "
+              "Friction changes the time scale (rough spheres lose translational energy faster per collision at "
+              "first), so 'nearly the same' curves in the paper's Fig. 4 sense hide a factor in tau; the exponent "
+              "of a fixed window then changes with it.", "",
               "## Haff's time against Enskog theory (smooth spheres, mu = 0)", ""]
     for e in [0.49, 0.85, 0.97]:
         vals = [f"phi {phi}: {row('edmd', phi, e, 0.0)['tau_fit_over_theory']:.3f}" for phi in [0.05, 0.1, 0.2, 0.4]
                 if row("edmd", phi, e, 0.0)]
         lines.append(f"- e = {e}: tau_fit / tau_Enskog = " + ", ".join(vals))
+    lines += ["", "Rough spheres (mu = 0.1, seed 1) against the Walton-rule kinetic theory:", ""]
+    for e in [0.49, 0.85, 0.97]:
+        vals = [f"phi {phi}: {row('edmd', phi, e, 0.1)['tau_fit_over_theory']:.3f}" for phi in [0.05, 0.1, 0.2, 0.4]
+                if row("edmd", phi, e, 0.1)]
+        lines.append(f"- e = {e}: tau_fit / tau_theory = " + ", ".join(vals))
     lines += ["", "(tau_fit is the fit of E_tr/E_tr0 = (1 + t/tau)^-2 over the whole run; clustering in shear-unstable "
               "boxes slows the late cooling and lengthens the fitted tau.)", "",
               "## Clustering against the critical box size", ""]
@@ -320,5 +331,5 @@ def write_report(table, runs, failed):
     lines += ["", "## Cost", "", f"- Sum of run times: edmd {total['edmd']:.0f} s for "
               f"{sum(1 for t in table if t['engine'] == 'edmd')} runs, softdem {total['softdem']:.0f} s for "
               f"{sum(1 for t in table if t['engine'] == 'softdem')} runs (one core each; the sweep runs two at a time)."]
-    with open(os.path.join(HERE, "report.md"), "w") as f:
+    with open(os.path.join(OUT, "report.md"), "w") as f:
         f.write("\n".join(lines) + "\n")

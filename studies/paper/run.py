@@ -3,8 +3,9 @@
 velocity distributions and g(r) (Figs. 1-3), and the same data analysed properly (n_eff against
 t/tau, Haff fit against theory, ln E against collisions, shear-mode growth against L/L_c).
 
-Usage: /usr/bin/python3 studies/paper/run.py [--jobs N | --mpi | --slurm | --analyse-only]
-Writes studies/paper/{runs/, manifest.csv, *.png, *.csv, report.md}.
+Usage: /usr/bin/python3 studies/paper/run.py [--jobs N | --mpi | --slurm | --analyse-only] [--out DIR | --update-reference]
+Writes {runs/, manifest.csv, *.png, *.csv, report.md} to out/paper/ (--out DIR), or with --update-reference
+to studies/paper/, the committed reference results.
 """
 import os
 import sys

@@ -26,8 +26,8 @@ sys.path.insert(0, {os.path.join(source, 'studies', 'lib')!r})
 import sweep
 pts = [{{"engine": "edmd", "particles.count": 100, "run.duration": 0.005, "initial.seed": s}} for s in range(1, 5)]
 st = sweep.Sweep("t", {os.path.join(source, 'studies', 'scenes', 'default.toml')!r}, pts, sys.argv[-1])
-sys.argv = sys.argv[:-1]
-sweep.main(st, __file__, lambda rows: print("ANALYSED", sum(r.get("status") == "ok" for r in rows)))
+sys.argv = sys.argv[:-1] + ["--out", sys.argv[-1]]
+sweep.main(st, __file__, lambda rows, outdir: print("ANALYSED", sum(r.get("status") == "ok" for r in rows)))
 """)
 env = dict(os.environ, GG_BUILD=build)
 
@@ -76,8 +76,8 @@ import sweep
 pts = [{{"engine": "edmd", "particles.count": 4000, "contact.friction": 0, "run.energy_ratio": 1e-200,
         "initial.seed": s}} for s in range(1, 3)]
 st = sweep.Sweep("slow", {os.path.join(source, 'studies', 'scenes', 'default.toml')!r}, pts, sys.argv[-1])
-sys.argv = sys.argv[:-1]
-sweep.main(st, __file__, lambda rows: print("ANALYSED", sum(r.get("status") == "ok" for r in rows)))
+sys.argv = sys.argv[:-1] + ["--out", sys.argv[-1]]
+sweep.main(st, __file__, lambda rows, outdir: print("ANALYSED", sum(r.get("status") == "ok" for r in rows)))
 """)
 busy = os.path.join(tmp, "busy")
 first = subprocess.Popen(["/usr/bin/python3", slow, "--jobs", "2", busy], stdout=subprocess.PIPE,
