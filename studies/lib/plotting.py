@@ -6,7 +6,7 @@ import h5py  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-plt.rcParams.update({"figure.dpi": 110, "font.size": 9, "axes.grid": True, "grid.alpha": 0.3,
+plt.rcParams.update({"figure.autolayout": True, "figure.dpi": 110, "font.size": 9, "axes.grid": True, "grid.alpha": 0.3,
                      "legend.fontsize": 8, "savefig.bbox": "tight"})
 
 

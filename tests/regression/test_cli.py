@@ -106,6 +106,39 @@ except json.JSONDecodeError:
 check("elastic run: no Haff fit", r.returncode == 0 and elastic.get("haff_tau_fit") is None
       and "no cooling" in elastic.get("haff_fit_note", "") and "no cooling" in r.stderr,
       f"{elastic.get('haff_tau_fit')} {r.stderr[-300:]}")
+# The theory printed beside a frictional run is the rough-sphere one (docs/theory.md 3.5), not
+# Haff's smooth-sphere law, and it agrees with the measurement: default scene (mu = 0.1), 0.1 s
+# (~15 tau). edmd measured tau_fit / tau_theory = 1.018, 1.042, 1.044 for seeds 1-3 (the theory
+# assumes molecular chaos and Maxwellian velocities: a few %; one run of 1000 spheres scatters by
+# ~1 %); tolerance 6 %. Against the smooth-sphere tau the same runs give 0.65.
+r = run("run", scene, "--set", "run.duration=0.1", "--output", os.path.join(tmp, "rough.h5"), "--summary", "-")
+try:
+    rough = json.loads(r.stdout)
+except json.JSONDecodeError:
+    rough = {}
+ratio = (rough.get("haff_tau_fit") or 0) / (rough.get("haff_tau_theory") or 1)
+check("frictional run: rough theory named", "rough spheres: Walton-rule kinetic theory" in rough.get("theory", "")
+      and "Walton-rule kinetic theory" in r.stderr, rough.get("theory", "") + r.stderr[-400:])
+check("frictional run: tau_fit within 6 % of the rough theory", abs(ratio - 1) < 0.06, f"ratio {ratio:.4f}")
+check("frictional run: no Sonine tau for rough spheres", rough.get("haff_tau_sonine", 0) is None)
+check("frictional run: poor power-law fit warned", any("not one power law" in w for w in rough.get("warnings", [])),
+      str(rough.get("warnings")))
+with h5py.File(os.path.join(tmp, "rough.h5"), "r") as f:
+    g = f["observables/theory_kinetic_energy_translational"]
+    th = g["value"][:]
+    et = f["observables/kinetic_energy_translational/value"][:]
+    check("theory series stored beside the data", len(th) == len(et) and "Walton" in str(g.attrs["theory"])
+          and abs(th[0] / et[0] - 1) < 1e-12, str(g.attrs.get("theory")))
+    check("local exponent is a series", "time" in f["observables/local_exponent_total"])
+    check("radius and mass carry units", f["particles/all/radius"].attrs["unit"] in ("m", b"m")
+          and f["particles/all/mass"].attrs["unit"] in ("kg", b"kg"))
+if name == "softdem":
+    # The paper's step resolves a contact with 7.8 steps: check and run warn with the error.
+    r = run("check", scene)
+    check("softdem check warns about the step", r.returncode == 0 and "warning: softdem.dt" in r.stderr
+          and "realised restitution" in r.stderr, r.stderr)
+    r = run("check", scene, "--set", "softdem.dt=5e-8")
+    check("softdem check: no warning at t_c/62", r.returncode == 0 and "warning" not in r.stderr, r.stderr)
 # A run too short for the power-law fit says so, without an inverted window.
 r = run("run", scene, "--set", "run.duration=1e-5", "--set", "particles.count=300",
         "--output", os.path.join(tmp, "tiny.h5"))
