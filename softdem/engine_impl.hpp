@@ -187,8 +187,9 @@ public:
         // Every index of a checkpoint is checked before use (a CRC only catches damage).
         r.require(start[0] == 0 && static_cast<std::size_t>(start[n_]) == partners.size(),
                   "softdem neighbour list: its row starts do not span its partner list");
-        for (std::size_t i = 0; i < n_; ++i) {
+        for (std::size_t i = 0; i < n_; ++i) // all rows first: then every start lies in [0, size]
             r.require(start[i] <= start[i + 1], fmt::format("softdem neighbour list: row {} starts after row {}", i, i + 1));
+        for (std::size_t i = 0; i < n_; ++i) {
             for (int k = start[i]; k < start[i + 1]; ++k) {
                 const int j = NeighborList<History>::index(partners[static_cast<std::size_t>(k)]);
                 r.require(j > static_cast<int>(i) && j < static_cast<int>(n_),
