@@ -148,11 +148,11 @@ bool Checkpointer::due(double t) const {
     if (signalled()) return true;
     const bool by_time = every_ > 0 && t >= next_;
     if (!by_time && every_wall_ <= 0) return false;
-    // Checkpoints cost at most ~10 % of the run: the next one waits at least ten times as long
+    // Checkpoints cost at most ~5 % of the run: the next one waits at least twenty times as long
     // as the last one took to write, however small the interval asked for (a run to 1e8 s with
     // --checkpoint-every 10 would otherwise write one every 1024 events).
     const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_wall_).count();
-    if (since < 10.0 * last_cost_) return false;
+    if (since < 20.0 * last_cost_) return false;
     return by_time || since >= every_wall_;
 }
 
