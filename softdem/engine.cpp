@@ -45,14 +45,16 @@ void validate(const Scene& s) {
     finite_positive("stiffness K1 in units of m v0^2/d^2", d.loading_stiffness / u.stiffness(), "", from);
     finite_positive("time step in units of d/v0", d.time_step / u.time(), "", "softdem.dt, particles.diameter, "
                     "initial.velocity_std");
-    // Velocity Verlet on the stiffer (unloading) spring is stable for dt < 2/omega_2, omega_2 =
-    // sqrt(K2/m*) (docs/theory.md); past that the integration blows up whatever the physics.
-    const double omega2 = std::sqrt(d.unloading_stiffness / (0.5 * s.particles.mass));
-    const double dt_stable = 2.0 / omega2;
+    // Velocity Verlet on the loading spring is stable for dt < 2/omega_1, omega_1 = sqrt(K1/m*)
+    // (docs/theory.md 5.4); past that the integration blows up whatever the physics. (The stiffer
+    // unloading branch lasts a quarter of its period only, so it biases the restitution, which
+    // the binary-collision check below measures, without growing without bound.)
+    const double omega1 = std::sqrt(d.loading_stiffness / (0.5 * s.particles.mass));
+    const double dt_stable = 2.0 / omega1;
     if (!(d.time_step < dt_stable))
         throw ConfigError(fmt::format(
-            "softdem.dt = {:.4g} s is beyond the stability limit of velocity Verlet on the unloading spring, "
-            "2 sqrt(m*/K2) = {:.4g} s (contact duration t_c = {:.4g} s, {:.3g} steps per contact); use dt <= "
+            "softdem.dt = {:.4g} s is beyond the stability limit of velocity Verlet on the loading spring, "
+            "2 sqrt(m*/K1) = {:.4g} s (contact duration t_c = {:.4g} s, {:.3g} steps per contact); use dt <= "
             "t_c/50 = {:.4g} s (omit softdem.dt)",
             d.time_step, dt_stable, d.contact_duration, d.contact_duration / d.time_step, d.contact_duration / 50));
     // One step must not carry a fast sphere (5 standard deviations of one velocity component)
@@ -75,6 +77,16 @@ void validate(const Scene& s) {
             "overlaps by {:.3g} diameters, more than softdem.max_overlap = {}; give stiffer springs or a smaller "
             "initial.velocity_std",
             d.loading_stiffness, from, overlap, s.softdem.max_overlap));
+    // A step so coarse that binary collisions gain energy on average (realised e above 1 by more
+    // than the 1 % that the energy guard of a run allows) is refused: no contact model allows it
+    // (docs/theory.md 5.4). Elastic spheres at a coarse step scatter around e = 1 and pass.
+    const BinaryCollision c = binary_collision(s);
+    if (!(c.mean_restitution <= 1.01 && c.worst_error < 1.0))
+        throw ConfigError(fmt::format(
+            "softdem.dt = {:.4g} s ({:.3g} steps per contact) makes a binary collision gain energy: realised "
+            "restitution {:.4g} (worst error {:.3g}) for contact.restitution = {}; use dt <= t_c/50 = {:.4g} s",
+            d.time_step, c.steps_per_contact, c.mean_restitution, c.worst_error, s.contact.restitution,
+            d.contact_duration / 50));
     const double side = s.derived.box_side / s.particles.diameter;
     if (side <= 2.02)
         throw ConfigError(fmt::format(
@@ -94,6 +106,13 @@ BinaryCollision binary_collision(const Scene& s) {
     const double v = 1.0;
     BinaryCollision out;
     out.steps_per_contact = s.derived.contact_duration / s.derived.time_step;
+    if (!(out.steps_per_contact < kIntegratedStepsPerContact)) {
+        // Finer than this the error is below 1e-6 (it falls like (dt/t_c)^2: 9e-5 at 104 steps)
+        // and integrating would cost more than it tells.
+        out.mean_restitution = s.contact.restitution;
+        out.integrated = false;
+        return out;
+    }
     const int phases = 64;
     double sum = 0.0;
     for (int k = 0; k < phases; ++k) {
@@ -135,11 +154,14 @@ std::string describe(const Scene& s) {
     const std::string skin = s.softdem.skin ? fmt::format("Verlet skin {:.3g} diameters", std::min(*s.softdem.skin, max_skin(s)))
                                             : std::string("adaptive Verlet skin");
     const BinaryCollision c = binary_collision(s);
-    return fmt::format("softdem loop                   : {} ({})\n"
-                       "binary collision at this dt    : realised e = {:.6g} (mean over contact phases), worst "
-                       "|e - {}| = {:.2g}, {:.3g} steps per contact\n",
+    const std::string binary =
+        c.integrated ? fmt::format("realised e = {:.6g} (mean over contact phases), worst |e - {}| = {:.2g}, {:.3g} "
+                                   "steps per contact",
+                                   c.mean_restitution, s.contact.restitution, c.worst_error, c.steps_per_contact)
+                     : fmt::format("{:.3g} steps per contact: error below 1e-6, not integrated", c.steps_per_contact);
+    return fmt::format("softdem loop                   : {} ({})\nbinary collision at this dt    : {}\n",
                        s.rough() ? "walton-braun + cundall-strack, rotation" : "walton-braun, no rotation", skin,
-                       c.mean_restitution, s.contact.restitution, c.worst_error, c.steps_per_contact);
+                       binary);
 }
 
 std::unique_ptr<Simulation> make_simulation(const Scene& s, ParticleState initial, Options o) {

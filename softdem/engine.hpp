@@ -59,7 +59,9 @@ std::string describe(const Scene& scene);
 /// phases of first contact within a step: the realised restitution and its worst error.
 struct BinaryCollision {
     double mean_restitution = 0, worst_error = 0, steps_per_contact = 0;
+    bool integrated = true; // false above kIntegratedStepsPerContact (error < 1e-6)
 };
+inline constexpr double kIntegratedStepsPerContact = 2000.0;
 BinaryCollision binary_collision(const Scene& scene);
 /// A restitution error above this is "under-resolved" (check and run warn).
 inline constexpr double kResolvedRestitution = 1e-3;

@@ -329,6 +329,9 @@ echo "submitted job array $array and its analysis job"
                         row[k + "_t_lo"] = summary[k]["t_lo"]
             elif row["id"] in previous:
                 row = previous[row["id"]]
+                out = str(row.get("output", ""))
+                if os.path.isabs(out) and "/runs/" in out:  # manifests written before paths were relative
+                    row["output"] = out[out.index("/runs/") + 1:]
             else:
                 row["status"] = "missing"
             rows.append(row)
