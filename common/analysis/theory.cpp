@@ -77,24 +77,18 @@ RoughCooling rough_cooling(double nu, double e, double beta, double q) {
     return r;
 }
 
-std::vector<std::pair<double, double>> rough_temperatures(double nu, double e, double beta,
-                                                          double t_tr0, double t_rot0,
-                                                          const std::vector<double>& times,
-                                                          double q) {
-    const RoughCooling c = rough_cooling(nu, e, beta, q);
-    const double G = c.G_factor; // reduced units sigma = m = 1
-    auto rhs = [&](double tt, double tr, double& dtt, double& dtr) {
-        const double s = G * std::sqrt(std::max(tt, 0.0));
-        dtt = s * (-c.A * tt + c.B * tr);
-        dtr = s * (c.B * tt - c.C * tr);
-    };
+namespace {
+// RK4 for the pair (T_tr, T_rot): `rhs(tt, tr, dtt, dtr)` gives the derivatives and `rate(tt)`
+// the collision frequency that limits the step (a hundredth of a collision time, so the
+// integration is accurate on any time scale). Returns the pair at the requested times.
+template <class Rhs, class Rate>
+std::vector<std::pair<double, double>> integrate_temperatures(Rhs rhs, Rate rate, double tt, double tr,
+                                                              const std::vector<double>& times) {
     std::vector<std::pair<double, double>> out;
-    double t = 0.0, tt = t_tr0, tr = t_rot0;
+    double t = 0.0;
     for (double target : times) {
-        while (t < target) {
-            // Step limited by the current collision time so RK4 stays accurate on any scale.
-            const double rate = G * std::sqrt(std::max(tt, 1e-300)) * (c.A + c.C + c.B + 1e-3);
-            const double h = std::min(target - t, 0.01 / rate);
+        while (t < target && tt > 0.0) {
+            const double h = std::min(target - t, 0.01 / rate(tt));
             double k1t, k1r, k2t, k2r, k3t, k3r, k4t, k4r;
             rhs(tt, tr, k1t, k1r);
             rhs(tt + 0.5 * h * k1t, tr + 0.5 * h * k1r, k2t, k2r);
@@ -107,6 +101,22 @@ std::vector<std::pair<double, double>> rough_temperatures(double nu, double e, d
         out.emplace_back(tt, tr);
     }
     return out;
+}
+} // namespace
+
+std::vector<std::pair<double, double>> rough_temperatures(double nu, double e, double beta,
+                                                          double t_tr0, double t_rot0,
+                                                          const std::vector<double>& times,
+                                                          double q) {
+    const RoughCooling c = rough_cooling(nu, e, beta, q);
+    const double G = c.G_factor; // reduced units sigma = m = 1
+    auto rhs = [&](double tt, double tr, double& dtt, double& dtr) {
+        const double s = G * std::sqrt(std::max(tt, 0.0));
+        dtt = s * (-c.A * tt + c.B * tr);
+        dtr = s * (c.B * tt - c.C * tr);
+    };
+    auto rate = [&](double tt) { return G * std::sqrt(std::max(tt, 1e-300)) * (c.A + c.C + c.B + 1e-3); };
+    return integrate_temperatures(rhs, rate, t_tr0, t_rot0, times);
 }
 
 namespace {
@@ -228,24 +238,8 @@ std::vector<std::pair<double, double>> WaltonCooling::temperatures(double nu, do
         dtt = -w * a(ratio) * t;
         dtr = w * b(ratio) * t;
     };
-    std::vector<std::pair<double, double>> out;
-    double t = 0.0, tt = tt0, tr = tr0;
-    for (double target : times) {
-        while (t < target && tt > 0.0) {
-            const double rate = enskog_rate(nu, sigma, m, std::max(tt, 1e-300)) + 1e-300;
-            const double h = std::min(target - t, 0.01 / rate);
-            double k1t, k1r, k2t, k2r, k3t, k3r, k4t, k4r;
-            rhs(tt, tr, k1t, k1r);
-            rhs(tt + 0.5 * h * k1t, tr + 0.5 * h * k1r, k2t, k2r);
-            rhs(tt + 0.5 * h * k2t, tr + 0.5 * h * k2r, k3t, k3r);
-            rhs(tt + h * k3t, tr + h * k3r, k4t, k4r);
-            tt += h / 6.0 * (k1t + 2 * k2t + 2 * k3t + k4t);
-            tr += h / 6.0 * (k1r + 2 * k2r + 2 * k3r + k4r);
-            t += h;
-        }
-        out.emplace_back(tt, tr);
-    }
-    return out;
+    auto rate = [&](double tt) { return enskog_rate(nu, sigma, m, std::max(tt, 1e-300)) + 1e-300; };
+    return integrate_temperatures(rhs, rate, tt0, tr0, times);
 }
 
 } // namespace gg::theory

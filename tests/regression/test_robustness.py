@@ -144,14 +144,19 @@ r = run(tmp, *short, "--output", os.path.join(tmp, "n3.h5"))
 check("directory as scene refused", r.returncode == 2 and "is a directory" in r.stderr, r.stderr)
 
 # 4. --resume onto an output that is not the checkpoint's.
+def checkpointed(out, ck):
+    """A long run stopped by SIGTERM once it has written a checkpoint."""
+    p = start_long(out, "--checkpoint", ck, "--checkpoint-wall", "0.2")
+    deadline = time.time() + 60
+    while not os.path.exists(ck) and time.time() < deadline and p.poll() is None:
+        time.sleep(0.02)
+    p.send_signal(signal.SIGTERM)
+    p.communicate(timeout=120)
+    return os.path.exists(ck)
+
+
 a_out, a_ck = os.path.join(tmp, "a.h5"), os.path.join(tmp, "a.ckpt")
-p = start_long(a_out, "--checkpoint", a_ck, "--checkpoint-wall", "0.2")
-deadline = time.time() + 60
-while not os.path.exists(a_ck) and time.time() < deadline and p.poll() is None:
-    time.sleep(0.02)
-p.send_signal(signal.SIGTERM)
-p.communicate(timeout=120)
-check("checkpoint for resume tests", os.path.exists(a_ck))
+check("checkpoint for resume tests", checkpointed(a_out, a_ck))
 unrelated = os.path.join(tmp, "done.h5")
 d = digest(unrelated)
 r = run("--resume", a_ck, "--output", unrelated, "--quiet")
@@ -188,12 +193,7 @@ def write_records(recs, path):
 
 
 b_out, b_ck = os.path.join(tmp, "c.h5"), os.path.join(tmp, "c.ckpt")
-p = start_long(b_out, "--checkpoint", b_ck, "--checkpoint-wall", "0.2")
-deadline = time.time() + 60
-while not os.path.exists(b_ck) and time.time() < deadline and p.poll() is None:
-    time.sleep(0.02)
-p.send_signal(signal.SIGTERM)
-p.communicate(timeout=120)
+check("checkpoint to craft from", checkpointed(b_out, b_ck))
 recs = records(b_ck)
 for rec in recs:
     if rec[0] == f"{name}.id":
