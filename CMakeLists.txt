@@ -37,6 +37,13 @@ execute_process(COMMAND git rev-parse --short=12 HEAD
 if(NOT GG_GIT_REVISION)
   set(GG_GIT_REVISION "unknown")
 endif()
+set(GG_BUILD_FLAVOUR "")
+if(GG_SANITIZE)
+  string(APPEND GG_BUILD_FLAVOUR ", ASan/UBSan")
+endif()
+if(GG_NATIVE)
+  string(APPEND GG_BUILD_FLAVOUR ", -march=native")
+endif()
 configure_file(common/version.hpp.in ${CMAKE_BINARY_DIR}/generated/version.hpp @ONLY)
 
 add_subdirectory(common)
@@ -46,3 +53,16 @@ if(GG_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# cmake --install BUILD --prefix DIR: the engines in bin/, the docs, scenes and study scripts in
+# share/granular-gas/. No CMake package of the C++ core: its libraries are internal, static and
+# change with every session; the stable interfaces are the command line and the H5MD files
+# (docs/decisions.md 29).
+include(GNUInstallDirs)
+install(TARGETS edmd softdem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY studies/scenes DESTINATION ${CMAKE_INSTALL_DATADIR}/granular-gas)
+install(PROGRAMS studies/plot_run.py DESTINATION ${CMAKE_INSTALL_DATADIR}/granular-gas/studies)
+install(FILES studies/lib/plotting.py DESTINATION ${CMAKE_INSTALL_DATADIR}/granular-gas/studies/lib)
+

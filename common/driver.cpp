@@ -16,6 +16,7 @@
 #include "analysis/fits.hpp"
 #include "error.hpp"
 #include "initial_conditions.hpp"
+#include "io/export.hpp"
 #include "io/files.hpp"
 #include "io/summary.hpp"
 #include "signals.hpp"
@@ -581,16 +582,39 @@ int do_run(const Options& o, const EngineInfo& engine) {
     return kExitOk;
 }
 
+struct ExportCli {
+    std::string input, format = "xyz", output;
+    std::vector<std::int64_t> frames;
+    bool overwrite = false;
+};
+
+int do_export(const ExportCli& x, const EngineInfo& engine) {
+    ExportOptions o;
+    o.input = x.input;
+    o.format = x.format == "lammps-dump" ? ExportFormat::LammpsDump : ExportFormat::ExtendedXyz;
+    const std::string stem = x.input.size() > 3 && x.input.ends_with(".h5") ? x.input.substr(0, x.input.size() - 3)
+                                                                             : x.input;
+    o.output = !x.output.empty() ? x.output : stem + (o.format == ExportFormat::LammpsDump ? ".lammpstrj" : ".xyz");
+    o.frames = x.frames;
+    o.overwrite = x.overwrite;
+    check_distinct({{"the run", o.input}, {"--output", o.output}});
+    const std::size_t n = export_trajectory(o);
+    if (o.output != "-")
+        fmt::print(stderr, "{}: export: {} snapshot(s) of {} written to {}\n", engine.name, n, o.input, o.output);
+    return kExitOk;
+}
+
 } // namespace
 
 int cli_main(int argc, char** argv, const EngineInfo& engine) {
     CLI::App app{fmt::format("{}: homogeneous cooling of granular gases (granular-gas toolkit)", engine.name)};
     app.require_subcommand(1);
-    app.set_version_flag("--version", fmt::format("{} (granular-gas) {} ({})", engine.name, kVersion, kGitRevision));
+    app.set_version_flag("--version", fmt::format("{} (granular-gas) {}, git {}, {} build, {}", engine.name, kVersion,
+                                                  kGitRevision, kBuildType, kCompiler));
     if (argc > 1 && argv[1][0] != '-') {
         const std::string_view sub = argv[1];
-        if (sub != "run" && sub != "check" && sub != "keys") {
-            fmt::print(stderr, "{}: error: unknown subcommand '{}' (the subcommands are run, check and keys; "
+        if (sub != "run" && sub != "check" && sub != "keys" && sub != "export") {
+            fmt::print(stderr, "{}: error: unknown subcommand '{}' (the subcommands are run, check, keys and export; "
                        "{} --help)\n", engine.name, sub, engine.name);
             return kExitBadInput;
         }
@@ -622,6 +646,14 @@ int cli_main(int argc, char** argv, const EngineInfo& engine) {
     auto* check = app.add_subcommand("check", "validate a scene and print resolved and derived values");
     add_common(check, true);
     auto* keys = app.add_subcommand("keys", "print every scene key (Markdown table)");
+    auto* exp = app.add_subcommand("export", "write a run's particle snapshots as extended XYZ or a LAMMPS dump");
+    ExportCli x;
+    exp->add_option("run", x.input, "H5MD output of a run")->required();
+    exp->add_option("--format", x.format, "xyz (extended XYZ: OVITO, ASE) or lammps-dump (OVITO, VMD)")
+        ->check(CLI::IsMember({"xyz", "lammps-dump"}));
+    exp->add_option("--output", x.output, "file to write, - for stdout (default: RUN.xyz or RUN.lammpstrj)");
+    exp->add_option("--frames", x.frames, "snapshot indices to write (negative: from the end; default: all)");
+    exp->add_flag("--overwrite", x.overwrite, "replace an existing output file");
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -638,6 +670,7 @@ int cli_main(int argc, char** argv, const EngineInfo& engine) {
             return kExitOk;
         }
         if (check->parsed()) return do_check(o, engine);
+        if (exp->parsed()) return do_export(x, engine);
         return do_run(o, engine);
     } catch (const ConfigError& e) {
         fmt::print(stderr, "{}: error: {}\n", engine.name, e.what());

@@ -39,6 +39,9 @@ add_test(NAME sweep_runner
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_sweep.py ${CMAKE_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR})
 set_tests_properties(sweep_runner PROPERTIES LABELS cli TIMEOUT 600)
+add_test(NAME install_tree
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_install.py ${CMAKE_BINARY_DIR})
+set_tests_properties(install_tree PROPERTIES LABELS cli TIMEOUT 600)
 add_test(NAME engines_same_layout
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_engines.py
                  $<TARGET_FILE:edmd> $<TARGET_FILE:softdem> ${CMAKE_SOURCE_DIR})

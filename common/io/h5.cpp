@@ -342,6 +342,37 @@ std::vector<std::int64_t> read_ints(const Handle& loc, const std::string& path) 
     return out;
 }
 
+namespace {
+// One frame (index along the first dimension) of a dataset, converted to `mem_type`.
+template <class T>
+std::vector<T> read_frame_as(const Handle& loc, const std::string& path, std::uint64_t frame, hid mem_type) {
+    Handle d(check(H5Dopen2(loc.id(), path.c_str(), H5P_DEFAULT), "open dataset " + path), Handle::Kind::Dataset);
+    Handle space(check(H5Dget_space(d.id()), "read the shape of " + path), Handle::Kind::Dataspace);
+    const int rank = H5Sget_simple_extent_ndims(space.id());
+    if (rank < 1 || rank > 32) throw IoError(fmt::format("HDF5: {} is not a series of frames", path));
+    std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+    H5Sget_simple_extent_dims(space.id(), dims.data(), nullptr);
+    if (frame >= dims[0]) throw IoError(fmt::format("HDF5: {} has {} frames, not {}", path, dims[0], frame + 1));
+    std::vector<hsize_t> start(dims.size(), 0), count(dims);
+    start[0] = frame;
+    count[0] = 1;
+    check_status(H5Sselect_hyperslab(space.id(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+                 "select a frame of " + path);
+    const hsize_t n = std::accumulate(count.begin(), count.end(), hsize_t{1}, std::multiplies<>());
+    Handle mem(H5Screate_simple(1, &n, nullptr), Handle::Kind::Dataspace);
+    std::vector<T> out(n);
+    if (n) check_status(H5Dread(d.id(), mem_type, mem.id(), space.id(), H5P_DEFAULT, out.data()), "read " + path);
+    return out;
+}
+} // namespace
+
+std::vector<double> read_frame_doubles(const Handle& loc, const std::string& path, std::uint64_t frame) {
+    return read_frame_as<double>(loc, path, frame, H5T_NATIVE_DOUBLE);
+}
+std::vector<std::int64_t> read_frame_ints(const Handle& loc, const std::string& path, std::uint64_t frame) {
+    return read_frame_as<std::int64_t>(loc, path, frame, H5T_NATIVE_INT64);
+}
+
 std::string read_string(const Handle& loc, const std::string& path) {
     Handle d(check(H5Dopen2(loc.id(), path.c_str(), H5P_DEFAULT), "open dataset " + path),
              Handle::Kind::Dataset);

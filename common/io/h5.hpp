@@ -98,5 +98,8 @@ std::vector<std::uint64_t> dims_of(const Handle& loc, const std::string& path);
 std::vector<double> read_doubles(const Handle& loc, const std::string& path, std::vector<std::uint64_t>* dims = nullptr);
 std::vector<std::int64_t> read_ints(const Handle& loc, const std::string& path);
 std::string read_string(const Handle& loc, const std::string& path);
+/// One frame (first index) of a dataset, any numeric type converted.
+std::vector<double> read_frame_doubles(const Handle& loc, const std::string& path, std::uint64_t frame);
+std::vector<std::int64_t> read_frame_ints(const Handle& loc, const std::string& path, std::uint64_t frame);
 
 } // namespace gg::h5

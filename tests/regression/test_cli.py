@@ -5,6 +5,7 @@ Usage: test_cli.py ENGINE_BINARY SOURCE_DIR. Prints 'N passed, N failed' and exi
 """
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -139,6 +140,46 @@ if name == "softdem":
           and "realised restitution" in r.stderr, r.stderr)
     r = run("check", scene, "--set", "softdem.dt=5e-8")
     check("softdem check: no warning at t_c/62", r.returncode == 0 and "warning" not in r.stderr, r.stderr)
+# export: the snapshots as extended XYZ and a LAMMPS dump, read back and compared with the H5MD file.
+src = os.path.join(tmp, "rough.h5")
+xyz, dump = os.path.join(tmp, "rough.xyz"), os.path.join(tmp, "rough.lammpstrj")
+r = run("export", src)
+check("export xyz", r.returncode == 0 and os.path.exists(xyz), r.stderr)
+r = run("export", src, "--format", "lammps-dump", "--frames", "-1")
+check("export lammps dump", r.returncode == 0 and os.path.exists(dump), r.stderr)
+with h5py.File(src, "r") as f:
+    pos = f["particles/all/position/value"][:]
+    vel = f["particles/all/velocity/value"][:]
+    img = f["particles/all/image/value"][:]
+    box = f["particles/all/box/edges/value"][:]
+    tt = f["particles/all/position/time"][:]
+    rad = f["particles/all/radius"][:]
+with open(xyz) as fh:
+    lines = fh.read().splitlines()
+n = pos.shape[1]
+frames = len(lines) // (n + 2)
+ok = frames == pos.shape[0]
+for k in range(min(frames, pos.shape[0])):
+    head = lines[k * (n + 2) + 1]
+    lattice = [float(x) for x in re.search(r'Lattice="([^"]*)"', head).group(1).split()]
+    time_k = float(re.search(r"Time=(\S+)", head).group(1))
+    rows = np.array([line.split()[1:] for line in lines[k * (n + 2) + 2:(k + 1) * (n + 2)]], dtype=float)
+    ok = ok and time_k == tt[k] and lattice[0] == box[k][0] and lattice[4] == box[k][1] and lattice[8] == box[k][2]
+    ok = ok and np.array_equal(rows[:, 0:3], pos[k]) and np.array_equal(rows[:, 3], rad) \
+        and np.array_equal(rows[:, 5:8], vel[k])
+check("export xyz round trip (positions, radius, velocities, box to the last bit)", ok, lines[1][:200])
+with open(dump) as fh:
+    d = fh.read().splitlines()
+atoms = np.array([line.split() for line in d[11:11 + n]], dtype=float)
+check("export dump round trip", d[0] == "ITEM: TIMESTEP" and int(d[5]) == n
+      and np.array_equal(atoms[:, 2:5], pos[-1]) and np.array_equal(atoms[:, 5:8], img[-1])
+      and np.array_equal(atoms[:, 0], np.arange(1, n + 1)), "\n".join(d[:12]))
+r = run("export", src, "--frames", "7")
+check("export frame out of range exit 2", r.returncode == 2 and "out of range" in r.stderr, r.stderr)
+r = run("export", src)
+check("export refuses an existing file", r.returncode == 2 and "--overwrite" in r.stderr, r.stderr)
+r = run("export", os.path.join(tmp, "nothere.h5"))
+check("export of a missing file exit 2", r.returncode == 2, r.stderr)
 # A run too short for the power-law fit says so, without an inverted window.
 r = run("run", scene, "--set", "run.duration=1e-5", "--set", "particles.count=300",
         "--output", os.path.join(tmp, "tiny.h5"))
