@@ -374,10 +374,9 @@ void refuse_existing(const RunFiles& f, bool resume, bool overwrite) {
                                       "--resume to continue its run, or another path",
                                       role, path));
     };
-    if (!resume) {
-        check("output.file", f.output);
-        check("--checkpoint", f.checkpoint);
-    }
+    if (resume) return; // a resume continues its own output and rewrites its checkpoint and summary
+    check("output.file", f.output);
+    check("--checkpoint", f.checkpoint);
     check("--summary", f.summary);
 }
 

@@ -91,12 +91,17 @@ _, err = p.communicate(timeout=120)
 check("first run interrupted cleanly", p.returncode == 1 and "checkpoint written" in err, f"rc={p.returncode} {err}")
 check("first run's output readable", readable(live))
 check("lock released", not os.path.exists(live + ".lock"))
-p = subprocess.Popen([engine, "run", "--resume", live + ".ckpt", "--quiet"], stdout=subprocess.PIPE,
-                     stderr=subprocess.PIPE, text=True)
+live_summary = os.path.join(tmp, "live.json")
+with open(live_summary, "w") as fh:
+    fh.write("{}\n")  # the summary of the run being continued: a resume may rewrite it
+p = subprocess.Popen([engine, "run", "--resume", live + ".ckpt", "--quiet", "--summary", live_summary],
+                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 time.sleep(1.0)
 p.send_signal(signal.SIGTERM)
 _, err = p.communicate(timeout=120)
 check("first run resumes", p.returncode in (0, 1) and "error:" not in err, f"rc={p.returncode} {err}")
+with open(live_summary) as fh:
+    check("a resume rewrites its summary", json.load(fh).get("status") in ("ok", "interrupted"))
 check("resumed output readable", readable(live))
 
 # 2. An existing output is refused without --overwrite and kept byte for byte.
