@@ -36,12 +36,33 @@ void Progress::update(double time_s, std::uint64_t count, double energy_ratio, d
     const double since = std::chrono::duration<double>(now - last_).count();
     if (since < 2.0) return;
     const double rate = static_cast<double>(count - last_count_) / since;
-    // The ETA extrapolates the progress of the last interval, not of the whole run so far: the
-    // first seconds of a large run go to its dense early samples (log-spaced from a hundredth of
-    // a mean free time), and their cost extrapolated over the run overstated it 100-fold.
-    const double df = fraction - last_fraction_;
-    const std::string eta = df > 0 && fraction > 1e-4 ? fmt::format("ETA {:.0f} s", (1.0 - fraction) * since / df)
-                                                      : std::string("ETA ?");
+    // ETA = the engine's time per unit of progress times the progress left, plus the measured
+    // cost of a sample times the samples left. Samples are timed apart because the first seconds
+    // of a large run go to its dense early samples (log-spaced from a hundredth of a mean free
+    // time): extrapolating them as engine work overstated a 215 s run as 41,344 s.
+    const double sample_wall = sampler_ ? sampler_->wall_seconds() : 0.0;
+    const std::size_t taken = sampler_ ? sampler_->taken() : 0;
+    if (!started_ && resumed_) { // a resumed run begins part-way: measure from its first update
+        first_ = now;
+        first_fraction_ = fraction;
+        first_sample_wall_ = sample_wall;
+        first_samples_ = taken;
+    } else if (!started_ && sampler_ && taken > 0) {
+        first_ = sampler_->first_taken(); // after the engine's set-up (cells, first predictions)
+    }
+    started_ = true;
+    const double total = std::chrono::duration<double>(now - first_).count();
+    std::string eta = "ETA ?";
+    const double done = fraction - first_fraction_;
+    if (done > 1e-6) {
+        const double engine = std::max(0.0, total - (sample_wall - first_sample_wall_)) * (1.0 - fraction) / done;
+        const double per_sample = taken > first_samples_ ? (sample_wall - first_sample_wall_) /
+                                                               static_cast<double>(taken - first_samples_)
+                                                         : 0.0;
+        const double left = sampler_ && sampler_->planned() > taken ? static_cast<double>(sampler_->planned() - taken)
+                                                                    : 0.0;
+        eta = fmt::format("ETA {:.0f} s", engine + per_sample * left);
+    }
     fmt::print(stderr, "  t = {:.4g} s  {} = {}  {:.3g} {}/s  {} = {:.3g}  {:.1f}%  {}\n", time_s, unit_, count, rate,
                unit_, energy_label_, energy_ratio, 100.0 * fraction, eta);
     last_ = now;
@@ -76,6 +97,11 @@ void Sampler::take(double time, std::span<const Vec3> position, std::span<const 
     ctx.counters = counters;
     ctx.index = index_;
     ctx.interval = index_ == 0 ? 0.0 : ctx.time - last_;
+    const Timer timing(*this); // engines that time their whole sample make this a no-op
+    if (!took_) {
+        took_ = true;
+        first_taken_ = std::chrono::steady_clock::now();
+    }
     observers_.sample(ctx, writer_);
     const bool snap = scene_.output.snapshots > 0 &&
                       ((index_ == 0) || (snapshot_every_ > 0 && index_ % snapshot_every_ == 0) ||
@@ -482,6 +508,8 @@ int do_run(const Options& o, const EngineInfo& engine) {
     // edmd reports the translational energy (its rescaling clock), softdem the total kinetic one.
     Progress progress(o.quiet, engine.name == "edmd" ? "events" : "steps",
                       engine.name == "edmd" ? "E_tr/E0" : "E_kin/E0");
+    progress.watch(&sampler);
+    if (resume) progress.resumed();
     EngineResult result;
     RunSetup setup{scene, state, observers, sampler, progress, result, &checkpointer, resume.get(), o.threads};
     std::string status = "ok";

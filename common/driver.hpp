@@ -37,11 +37,21 @@ public:
     /// Last progress line: "finished" for a completed run, "stopped" otherwise.
     void done(bool finished);
     double elapsed() const;
+    /// The run's sampler: its measured cost per sample and remaining samples enter the ETA.
+    void watch(const class Sampler* sampler) { sampler_ = sampler; }
+    /// A resumed run: the ETA is measured from the first update on (the progress before the
+    /// checkpoint was not made by this process).
+    void resumed() { resumed_ = true; }
 
 private:
     bool quiet_;
     std::string unit_, energy_label_;
     double last_fraction_ = 0.0;
+    const class Sampler* sampler_ = nullptr;
+    bool started_ = false, resumed_ = false;
+    std::chrono::steady_clock::time_point first_ = std::chrono::steady_clock::now();
+    double first_fraction_ = 0.0, first_sample_wall_ = 0.0; // at the first update (a resume starts late)
+    std::size_t first_samples_ = 0;
     std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_ = start_;
     std::uint64_t last_count_ = 0;
     bool printed_ = false;
@@ -61,6 +71,32 @@ public:
               double box_side, const EngineCounters& counters, bool final_sample = false);
     std::size_t taken() const { return index_; }
     double last_time() const { return last_; }
+    /// Samples planned up to the schedule's horizon, and the wall time spent taking them so far.
+    std::size_t planned() const { return schedule_.count(); }
+    double wall_seconds() const { return wall_; }
+    /// Times an engine's whole sample (streaming or interpolating the state, then take()) into
+    /// wall_seconds(): hold the returned object for the duration; nested timers count once.
+    class Timer {
+    public:
+        explicit Timer(Sampler& s) : s_(s), outer_(!s.timing_), t0_(std::chrono::steady_clock::now()) {
+            s_.timing_ = true;
+        }
+        ~Timer() {
+            if (!outer_) return;
+            s_.timing_ = false;
+            s_.wall_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+        }
+        Timer(const Timer&) = delete;
+        Timer& operator=(const Timer&) = delete;
+
+    private:
+        Sampler& s_;
+        bool outer_;
+        std::chrono::steady_clock::time_point t0_;
+    };
+    [[nodiscard]] Timer timer() { return Timer(*this); }
+    /// When this process took its first sample (the engine's set-up is done by then).
+    std::chrono::steady_clock::time_point first_taken() const { return first_taken_; }
     void save(CheckpointWriter& w) const;
     /// Continues after the last sample taken before the checkpoint. When the stop condition
     /// changed on resume, the checkpointed run's spacing is carried on to the new horizon.
@@ -74,7 +110,9 @@ private:
     SampleSchedule schedule_;
     Units units_;
     std::size_t index_ = 0, snapshot_every_ = 1;
-    double next_ = 0.0, last_ = 0.0;
+    double next_ = 0.0, last_ = 0.0, wall_ = 0.0;
+    std::chrono::steady_clock::time_point first_taken_{};
+    bool took_ = false, timing_ = false;
 };
 
 /// Writes checkpoints on a simulated-time or wall-clock schedule and on SIGINT/SIGTERM.

@@ -919,6 +919,7 @@ private:
     }
 
     void sample(RunSetup& setup, double t_phys, bool final_sample) {
+        const auto timing = setup.sampler.timer(); // streaming the state is part of a sample's cost
         fill_scratch(to_internal(t_phys), pos_s_, vel_s_, ang_s_, img_s_);
         EngineCounters c;
         c.events = stats_.events;

@@ -523,6 +523,7 @@ private:
     }
 
     void interpolate_sample(RunSetup& setup, double t0, double ts, bool final_sample = false) {
+        const auto timing = setup.sampler.timer(); // interpolating the state is part of a sample's cost
         const double f = (ts - t0) / dt_;
         s_x_.resize(n_);
         s_v_.resize(n_);
@@ -564,6 +565,7 @@ private:
     void sample_now(RunSetup& setup, double t, const std::vector<Vec3>& x, const std::vector<Vec3>& v,
                     const std::vector<Vec3>& w, bool final_sample,
                     const std::vector<std::array<std::int32_t, 3>>* img = nullptr) {
+        const auto timing = setup.sampler.timer();
         out_x_ = by_id(x);
         out_v_ = by_id(v);
         out_w_ = by_id(w);
