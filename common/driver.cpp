@@ -270,7 +270,7 @@ constexpr double kPoorFit = 0.1;
 
 RunSummary summarize(const Scene& scene, std::string_view engine, const EngineResult& r,
                      const ObserverSet& obs, double wall, const std::string& output,
-                     const analysis::CoolingTheory& theory) {
+                     const analysis::CoolingTheory& theory, const TheoryCurves& th) {
     RunSummary s;
     s.engine = engine;
     s.particles = scene.particles.count;
@@ -307,8 +307,7 @@ RunSummary summarize(const Scene& scene, std::string_view engine, const EngineRe
         s.cooling_exponent = analysis::fit_power_law(t, total, t_lo, t.back());
         s.cooling_exponent_translational = analysis::fit_power_law(t, tr, t_lo, t.back());
         s.haff_fit = analysis::fit_haff(t, ratio, t.back());
-        // The same fits of the theory's curves at the same times.
-        const TheoryCurves th = theory_curves(theory, t);
+        // The same fits of the theory's curves (th: at the same times).
         std::vector<double> th_ratio(t.size()), th_total(t.size());
         for (std::size_t k = 0; k < t.size(); ++k) {
             th_ratio[k] = th.tr[k] / th.tr.front();
@@ -469,7 +468,7 @@ int do_run(const Options& o, const EngineInfo& engine) {
         state = make_initial_state(scene); // may take long at N = 1e7: honours SIGINT/SIGTERM
     } catch (const Interrupted& err) {
         RunSummary summary = summarize(scene, engine.name, EngineResult{}, ObserverSet(scene), 0.0, files.output,
-                                       analysis::cooling_theory(scene));
+                                       analysis::cooling_theory(scene), TheoryCurves{});
         summary.status = "interrupted";
         summary.message = err.what();
         write_summary(summary, files.summary);
@@ -534,6 +533,7 @@ int do_run(const Options& o, const EngineInfo& engine) {
     }
     progress.done(status == "ok");
     const analysis::CoolingTheory theory = analysis::cooling_theory(scene);
+    const TheoryCurves th = theory_curves(theory, observers.times()); // for the output and the summary
     if (!io_failed) {
         try {
             // n_eff(t) of the whole run (docs/theory.md) and the theory's energies, as series that
@@ -544,7 +544,6 @@ int do_run(const Options& o, const EngineInfo& engine) {
             writer->replace_aligned("local_exponent_total", analysis::local_exponent(t, total), "", "kinetic_energy_total");
             writer->replace_aligned("local_exponent_translational", analysis::local_exponent(t, observers.translational()),
                                     "", "kinetic_energy_total");
-            const TheoryCurves th = theory_curves(theory, t);
             writer->replace_aligned("theory_kinetic_energy_translational", th.tr, "J", "kinetic_energy_total",
                                     theory.name);
             writer->replace_aligned("theory_kinetic_energy_rotational", th.rot, "J", "kinetic_energy_total", theory.name);
@@ -557,7 +556,7 @@ int do_run(const Options& o, const EngineInfo& engine) {
             io_failed = true;
         }
     }
-    RunSummary summary = summarize(scene, engine.name, result, observers, progress.elapsed(), files.output, theory);
+    RunSummary summary = summarize(scene, engine.name, result, observers, progress.elapsed(), files.output, theory, th);
     summary.status = status;
     summary.message = message;
     summary.checkpoints = checkpointer.written();

@@ -6,12 +6,10 @@
 #include <limits>
 
 #include "analysis/theory.hpp"
+#include "particle_state.hpp"
 
 namespace gg::analysis {
 
-namespace {
-constexpr double kInertiaFactor = 0.1; // I = q m (sigma/2)^2 with q = 2/5: I = m sigma^2 / 10
-}
 
 CoolingTheory cooling_theory(const Scene& s) {
     CoolingTheory c;
@@ -21,7 +19,7 @@ CoolingTheory cooling_theory(const Scene& s) {
     c.count = static_cast<double>(s.particles.count);
     c.t_tr0 = s.derived.temperature0;
     const double w = s.initial.angular_velocity_std;
-    c.t_rot0 = kInertiaFactor * c.mass * c.sigma * c.sigma * w * w;
+    c.t_rot0 = ParticleState::kInertia * c.mass * c.sigma * c.sigma * w * w; // T_rot = I w_std^2, I = m sigma^2/10
     c.ratio_initial = c.t_tr0 > 0 ? c.t_rot0 / c.t_tr0 : 0.0;
     c.rough = s.rough();
     if (!c.rough) {
