@@ -630,6 +630,56 @@ int do_export(const ExportCli& x, const EngineInfo& engine) {
     return kExitOk;
 }
 
+struct ImpactCli {
+    std::vector<double> angles{0, 15, 30, 45, 60, 75, 85};
+    int phases = 32;
+    double dt = 0; // s; 0 = the scene's
+    bool json = false;
+};
+
+int do_impact(const Options& o, const ImpactCli& x, const EngineInfo& engine) {
+    const Scene scene = load_scene(o.scene, o.sets);
+    engine.validate(scene);
+    if (!(x.dt >= 0) || !std::isfinite(x.dt))
+        throw ConfigError(fmt::format("impact: --dt = {} s must be a positive step in s (0 or omitted: softdem.dt)",
+                                      x.dt));
+    const auto rows = engine.impact(scene, x.angles, x.phases, x.dt);
+    const double dt = x.dt > 0 ? x.dt : scene.derived.time_step;
+    if (x.json) {
+        std::string out = fmt::format("{{\"engine\": \"{}\", \"dt\": {}, \"contact_duration\": {}, \"restitution\": {}, "
+                                      "\"friction\": {}, \"phases\": {}, \"rows\": [",
+                                      engine.name, dt, scene.derived.contact_duration, scene.contact.restitution,
+                                      scene.contact.friction, x.phases);
+        for (std::size_t i = 0; i < rows.size(); ++i) {
+            const auto& r = rows[i];
+            out += fmt::format("{}\n  {{\"angle_deg\": {}, \"steps_per_contact\": {}, \"restitution_mean\": {}, "
+                               "\"restitution_rms_error\": {}, \"restitution_worst_error\": {}, \"restitution_model\": {}, \"beta_mean\": {}, "
+                               "\"beta_rms_error\": {}, \"beta_worst_error\": {}, \"beta_model\": {}, "
+                               "\"beta_sliding\": {}}}",
+                               i ? "," : "", r.angle_deg, r.steps_per_contact, r.restitution_mean,
+                               r.restitution_rms_error, r.restitution_worst_error, r.restitution_model, r.beta_mean, r.beta_rms_error,
+                               r.beta_worst_error, r.beta_model, r.beta_sliding);
+        }
+        fmt::print("{}]}}\n", out);
+        return kExitOk;
+    }
+    fmt::print("# {} impact: binary collisions integrated by the engine at dt = {:.4g} s ({:.3g} steps per contact "
+               "of t_c = {:.4g} s), {} phases of first contact per angle\n"
+               "# e: normal restitution of the contact point (contact.restitution = {}; the model's value departs from it "
+               "at grazing angles, where the line of centres turns during the contact); beta: tangential restitution of the "
+               "contact point; model: the continuous Walton-Braun + Cundall-Strack equations (dt -> 0); sliding: "
+               "Walton's gross-sliding value, docs/theory.md 5.5)\n",
+               engine.name, dt, scene.derived.contact_duration / dt, scene.derived.contact_duration, x.phases,
+               scene.contact.restitution);
+    fmt::print("{:>9} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}\n", "angle_deg", "e_mean", "e_model",
+               "e_rms_err", "e_worst", "beta_mean", "beta_model", "beta_rms", "beta_slide");
+    for (const auto& r : rows)
+        fmt::print("{:>9.4g} {:>10.6f} {:>10.6f} {:>10.2e} {:>10.2e} {:>10.6f} {:>10.6f} {:>10.2e} {:>10.5f}\n",
+                   r.angle_deg, r.restitution_mean, r.restitution_model, r.restitution_rms_error,
+                   r.restitution_worst_error, r.beta_mean, r.beta_model, r.beta_rms_error, r.beta_sliding);
+    return kExitOk;
+}
+
 } // namespace
 
 int cli_main(int argc, char** argv, const EngineInfo& engine) {
@@ -639,9 +689,9 @@ int cli_main(int argc, char** argv, const EngineInfo& engine) {
                                                   kGitRevision, kBuildType, kCompiler));
     if (argc > 1 && argv[1][0] != '-') {
         const std::string_view sub = argv[1];
-        if (sub != "run" && sub != "check" && sub != "keys" && sub != "export") {
-            fmt::print(stderr, "{}: error: unknown subcommand '{}' (the subcommands are run, check, keys and export; "
-                       "{} --help)\n", engine.name, sub, engine.name);
+        if (sub != "run" && sub != "check" && sub != "keys" && sub != "export" && !(engine.impact && sub == "impact")) {
+            fmt::print(stderr, "{}: error: unknown subcommand '{}' (the subcommands are run, check, keys, export{}; "
+                       "{} --help)\n", engine.name, sub, engine.impact ? " and impact" : "", engine.name);
             return kExitBadInput;
         }
     }
@@ -680,6 +730,18 @@ int cli_main(int argc, char** argv, const EngineInfo& engine) {
     exp->add_option("--output", x.output, "file to write, - for stdout (default: RUN.xyz or RUN.lammpstrj)");
     exp->add_option("--frames", x.frames, "snapshot indices to write (negative: from the end; default: all)");
     exp->add_flag("--overwrite", x.overwrite, "replace an existing output file");
+    ImpactCli ix;
+    CLI::App* imp = nullptr;
+    if (engine.impact) {
+        imp = app.add_subcommand("impact", "integrate one binary collision with the engine's step over impact angles "
+                                           "and contact phases: realised restitution against the model");
+        add_common(imp, true);
+        imp->add_option("--angles", ix.angles, "impact angles in degrees, 0 = head on (default 0 15 30 45 60 75 85)");
+        imp->add_option("--phases", ix.phases, "phases of first contact within a step per angle (default 32)")
+            ->check(CLI::Range(1, 100000));
+        imp->add_option("--dt", ix.dt, "time step in s (default: softdem.dt of the scene)");
+        imp->add_flag("--json", ix.json, "print JSON instead of a table");
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -697,6 +759,7 @@ int cli_main(int argc, char** argv, const EngineInfo& engine) {
         }
         if (check->parsed()) return do_check(o, engine);
         if (exp->parsed()) return do_export(x, engine);
+        if (imp && imp->parsed()) return do_impact(o, ix, engine);
         return do_run(o, engine);
     } catch (const ConfigError& e) {
         fmt::print(stderr, "{}: error: {}\n", engine.name, e.what());

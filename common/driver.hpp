@@ -162,6 +162,18 @@ struct RunSetup {
     int threads = 1;                          // --threads (engines with max_threads > 1)
 };
 
+/// One impact angle of `ENGINE impact`: a binary collision integrated by the engine, over the
+/// phases of first contact within a step, against the contact model's own outcome.
+struct ImpactRow {
+    double angle_deg = 0;           // between the relative velocity and the line of centres
+    double restitution_mean = 0, restitution_rms_error = 0, restitution_worst_error = 0;
+    double beta_mean = 0, beta_rms_error = 0, beta_worst_error = 0;
+    double restitution_model = 0;   // the model's restitution (dt -> 0)
+    double beta_model = 0;          // the model's beta (dt -> 0)
+    double beta_sliding = 0;        // Walton's gross-sliding beta (-1 when smooth)
+    double steps_per_contact = 0;   // t_c / dt
+};
+
 struct EngineInfo {
     std::string_view name;
     void (*run)(RunSetup&);
@@ -174,6 +186,9 @@ struct EngineInfo {
     std::string_view serial_reason = "it is serial";
     /// Engine-specific warnings about a valid scene (an under-resolved step), for check and run.
     std::vector<std::string> (*warnings)(const Scene&) = nullptr;
+    /// `impact`: binary collisions at these angles (degrees), phases, and step (s; 0 = the
+    /// scene's); null when the engine has no step to resolve a contact with.
+    std::vector<ImpactRow> (*impact)(const Scene&, const std::vector<double>&, int, double) = nullptr;
 };
 
 int cli_main(int argc, char** argv, const EngineInfo& engine);

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "softdem/engine.hpp"
+#include "softdem/impact.hpp"
 #include "error.hpp"
 #include "initial_conditions.hpp"
 #include "models/walton_braun.hpp"
@@ -320,4 +321,76 @@ TEST(SoftdemStability, TooLargeTimeStepStops) {
 
 TEST(SoftdemStability, TinyBoxIsRefused) {
     EXPECT_THROW(softdem::validate(test::scene("[particles]\ncount = 2\n[box]\nsolid_fraction = 0.5\n")), ConfigError);
+}
+
+// ------------------------------------------------------------------ softdem::impact (the engine)
+//
+// Head-on Walton-Braun collision under velocity Verlet (docs/theory.md 5.5). The force is
+// continuous but its slope jumps where the contact begins (0 -> K1), at the turning point
+// (K1 -> K2, detected at the sampled maximum overlap) and where it ends (K2 -> 0). Away from
+// those the scheme is exact up to its shadow energy, which returns the same speed at zero force.
+// Each jump within a step misplaces at most K dt^2 v / 8 of impulse (trapezoid against the exact
+// integral of a ramp starting a fraction phi into the step: phi (1 - phi) / 2 <= 1/8):
+//   entry      (w1 dt)^2 / 8
+//   exit       e (w2 dt)^2 / 8 = (w1 dt)^2 / (8 e)
+//   turning    the sampled maximum is short by <= delta_max (w1 dt)^2 / 8, which raises the
+//              permanent overlap and returns (1 - e^2)/e^2 of that fraction: (w1 dt)^2 (1 - e^2) / (8 e^2)
+// so |e_dt - e| <= B = (w1 dt)^2 / 8 (1 + 1/e + (1 - e^2)/e^2), w1 = sqrt(K1/m*).
+TEST(SoftdemImpact, HeadOnRestitutionWithinTheVerletBound) {
+    for (double e : {0.3, 0.49, 0.85, 0.97, 1.0}) {
+        const Scene sc = two_body_scene(e, 0.0);
+        const double tc = sc.derived.contact_duration / sc.units().time();
+        const double w1dt_per_step = 0.5 * std::numbers::pi * (1 + e); // w1 t_c
+        for (double steps : {5.0, 10.0, 20.0, 50.0, 100.0, 200.0}) {
+            const double w1dt = w1dt_per_step / steps;
+            const double bound = w1dt * w1dt / 8 * (1 + 1 / e + (1 - e * e) / (e * e));
+            double worst = 0;
+            for (int k = 0; k < 16; ++k)
+                worst = std::max(worst, std::abs(softdem::impact(sc, 0.0, (k + 0.5) / 16, tc / steps).restitution - e));
+            EXPECT_LE(worst, bound) << "e " << e << " steps per contact " << steps;
+            // ... and it is not loose by orders of magnitude: the bound is a bound on this error.
+            if (steps <= 20) {
+                EXPECT_GT(worst, 0.01 * bound) << "e " << e << " steps per contact " << steps;
+            }
+        }
+    }
+}
+
+TEST(SoftdemImpact, FineStepsReproduceTheModelObliqueAndRough) {
+    // At 1000 steps per contact e and beta are within 1e-4 of the model's (20000 steps) at any
+    // angle and phase: sticking (15 deg), stick-slip (30) and gross sliding (60, 80). A tangential
+    // spring started with a full step of stretch converged at first order and missed this by 2x.
+    const Scene sc = two_body_scene(0.85, 0.1);
+    const double tc = sc.derived.contact_duration / sc.units().time();
+    for (double deg : {0.0, 15.0, 30.0, 60.0, 80.0}) {
+        const double a = deg * std::numbers::pi / 180;
+        const auto model = softdem::impact_model(sc, a);
+        for (double phase : {0.1, 0.5, 0.9}) {
+            const auto o = softdem::impact(sc, a, phase, tc / 1000);
+            EXPECT_NEAR(o.restitution, model.restitution, 1e-4) << deg << " deg, phase " << phase;
+            EXPECT_NEAR(o.beta, model.beta, 1e-4) << deg << " deg, phase " << phase;
+        }
+        if (deg == 0.0) {
+            EXPECT_NEAR(model.restitution, 0.85, 1e-7);
+        }
+        // Gross sliding: Walton's beta = -1 + mu (1 + e)(7/2) cot(angle), e the model's own
+        // restitution at that angle. The soft contact's line of centres turns during the contact
+        // by the tangential travel over a diameter, theta_c = v_t t_c (reduced, impact speed 2),
+        // mixing normal and tangential velocity by that angle: |beta - Walton's| <= theta_c.
+        if (deg >= 60.0) {
+            const double walton = -1.0 + 0.1 * (1 + model.restitution) * 3.5 / std::tan(a);
+            const double theta_c = 2.0 * std::sin(a) * tc;
+            EXPECT_NEAR(model.beta, walton, theta_c) << deg << " deg";
+            EXPECT_NEAR(softdem::sliding_beta(sc, a), -1.0 + 0.1 * 1.85 * 3.5 / std::tan(a), 1e-12);
+        }
+    }
+}
+
+TEST(SoftdemImpact, BadAnglesAndPhasesAreRefused) {
+    const Scene sc = two_body_scene(0.85, 0.1);
+    EXPECT_THROW(softdem::impact(sc, -0.1, 0.5), ConfigError);
+    EXPECT_THROW(softdem::impact(sc, 0.5 * std::numbers::pi, 0.5), ConfigError);
+    EXPECT_THROW(softdem::impact(sc, 0.1, 1.0), ConfigError);
+    EXPECT_THROW(softdem::impact_table(sc, {95.0}, 4), ConfigError);
+    EXPECT_THROW(softdem::impact_table(sc, {10.0}, 0), ConfigError);
 }
