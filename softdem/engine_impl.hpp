@@ -474,9 +474,17 @@ private:
         const double r = std::sqrt(r2);
         const double overlap = 1.0 - r;
         const Vec3 n = d * (-1.0 / r); // from j to i
+        // The tangential spring of a new contact stretches only for the part of this step since
+        // the spheres touched, overlap / (approach speed): a full dt made beta converge at first
+        // order in dt (studies/engines, docs/decisions.md 30).
+        [[maybe_unused]] double spring_dt = dt_;
         if (!List::live(partner[k])) {
             partner[k] |= List::kLive;
             ++sums.begun;
+            if constexpr (kFriction) {
+                const double approach = -dot(v_[i] - v_[j], n);
+                if (approach * dt_ > overlap) spring_dt = overlap / approach;
+            }
         }
         mark_forced(i);
         mark_forced(j);
@@ -490,7 +498,7 @@ private:
             const double arm = 0.5 * r;
             const Vec3 gc = v_[i] - v_[j] - cross((w_[i] + w_[j]) * arm, n);
             const Vec3 gt = gc - n * dot(gc, n);
-            const auto tf = model_.tangential.force(h.tangential.xi, n, gt, nf.force, dt_);
+            const auto tf = model_.tangential.force(h.tangential.xi, n, gt, nf.force, spring_dt);
             sums.lost += tf.dissipated;
             sums.stored += model_.tangential.energy(h.tangential.xi);
             force += tf.force;
