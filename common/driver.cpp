@@ -690,8 +690,8 @@ int cli_main(int argc, char** argv, const EngineInfo& engine) {
     if (argc > 1 && argv[1][0] != '-') {
         const std::string_view sub = argv[1];
         if (sub != "run" && sub != "check" && sub != "keys" && sub != "export" && !(engine.impact && sub == "impact")) {
-            fmt::print(stderr, "{}: error: unknown subcommand '{}' (the subcommands are run, check, keys, export{}; "
-                       "{} --help)\n", engine.name, sub, engine.impact ? " and impact" : "", engine.name);
+            fmt::print(stderr, "{}: error: unknown subcommand '{}' (the subcommands are run, check, keys{}; "
+                       "{} --help)\n", engine.name, sub, engine.impact ? ", export and impact" : " and export", engine.name);
             return kExitBadInput;
         }
     }

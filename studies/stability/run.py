@@ -12,6 +12,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 OUT = HERE  # where analyse() reads runs and writes results (sweep.main sets it)
 sys.path.insert(0, os.path.join(HERE, "..", "lib"))
 import sweep  # noqa: E402
+from plotting import plt  # noqa: E402
 
 K1 = 5.72198e5          # N/m, the default scene's Hertz-matched loading stiffness
 TC = {e: 1.5707963267948966 * (1 + e) * (6.54e-7 / K1) ** 0.5 for e in (0.1, 0.3, 0.49, 0.85, 0.97, 1.0)}
@@ -150,9 +151,80 @@ def analyse(rows, outdir=HERE):
               f"{sum(t['status'] == 'failed' for t in table)}; refused as bad input (exit 2, nothing run): "
               f"{sum(t['status'] == 'refused' for t in table)}; missing (crash or hang): "
               f"{sum(t['status'] == 'missing' for t in table)}; NaN energies: {len(nan)}."]
+    plot_map(table)
+    lines += ["", "stability.png: the outcome of every case on maps of its control parameters (filled: finished; "
+              "x: exit 3, the documented physical failure; square: refused as bad input, exit 2)."]
     with open(os.path.join(OUT, "report.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     print(f"stability: {len(table)} cases; report in {OUT}/report.md")
+
+
+MARK = {"ok": ("o", "C2"), "failed": ("X", "C3"), "refused": ("s", "0.5"), "missing": ("*", "k")}
+
+
+def plot_map(table):
+    """Four panels: edmd restitution x TC, softdem restitution, softdem dt/t_c x stiffness, and
+    speed / size / density cases, each case marked by its outcome."""
+    fig, axes = plt.subplots(2, 2, figsize=(9, 7))
+
+    def mark(ax, x, y, t, label=None):
+        mk, color = MARK.get(t["status"], ("*", "k"))
+        ax.scatter([x], [y], marker=mk, s=60, color=color, edgecolors="k", linewidths=0.5, zorder=3)
+        if label:
+            ax.annotate(label, (x, y), fontsize=6, xytext=(4, 3), textcoords="offset points")
+
+    ax = axes[0, 0]
+    for t in table:
+        if t["case"].startswith("restitution") and t["engine"] == "edmd":
+            e = float(t["case"].split()[1].rstrip(","))
+            mark(ax, e, 1 if "TC = t_c" in t["case"] else 0, t)
+    ax.set_yticks([0, 1], ["no TC", "TC = t_c"])
+    ax.set_ylim(-0.5, 1.5)
+    ax.set_xlabel("restitution e")
+    ax.set_title("edmd, solid fraction 0.3, 1.2 s: inelastic collapse", fontsize=8)
+    ax = axes[0, 1]
+    for t in table:
+        if t["case"].startswith("restitution") and t["engine"] == "softdem":
+            mark(ax, float(t["case"].split()[1]), 0, t)
+        if t["case"].startswith("solid fraction"):
+            mark(ax, float(t["case"].split()[2]), 1 if t["engine"] == "edmd" else 2, t)
+    ax.set_yticks([0, 1, 2], ["softdem, phi 0.3\n(x = e)", "edmd\n(x = phi)", "softdem\n(x = phi)"])
+    ax.set_ylim(-0.5, 2.5)
+    ax.set_xlabel("restitution e, or solid fraction phi")
+    ax.set_title("soft spheres across e; dense starts", fontsize=8)
+    ax = axes[1, 0]
+    for t in table:
+        if t["case"].startswith("dt = t_c/"):
+            mark(ax, 1 / float(t["case"].split("/")[1]), 1.0, t)
+        elif t["case"].startswith("springs 100x"):
+            dt_over_tc = 1 / 50 if "t_c/50" in t["case"] else 4e-7 / (TC[0.85] / 10)
+            mark(ax, dt_over_tc, 100.0, t)
+    ax.axvline(2 / (0.5 * 3.14159265 * 1.85), color="C3", ls="--", lw=0.8,
+               label="velocity Verlet limit dt = 2/w1 (docs/theory.md 5.4)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("dt / t_c")
+    ax.set_ylabel("stiffness K1 / default")
+    ax.set_title("softdem time step against stiffness", fontsize=8)
+    ax.legend(fontsize=6)
+    ax = axes[1, 1]
+    for t in table:
+        if t["case"].startswith("velocity_std"):
+            mark(ax, float(t["case"].split()[1]), 0 if t["engine"] == "edmd" else 1, t)
+        elif t["case"].startswith("TC bias"):
+            tc = float(t["case"].split("=")[1].split()[0])
+            mark(ax, max(tc, 1e-8), 2, t)
+    ax.set_xscale("log")
+    ax.set_yticks([0, 1, 2], ["edmd\n(x = v0, m/s)", "softdem\n(x = v0, m/s)", "edmd TC\n(x = tc, s)"])
+    ax.set_ylim(-0.5, 2.5)
+    ax.set_title("scale: initial speed; TC duration (tc = 0 drawn at 1e-8)", fontsize=8)
+    for mk, (m, color) in MARK.items():
+        axes[0, 0].scatter([], [], marker=m, color=color, edgecolors="k", linewidths=0.5,
+                           label={"ok": "finished", "failed": "exit 3 (physical failure, diagnosed)",
+                                  "refused": "exit 2 (refused input)", "missing": "missing (crash/hang)"}[mk])
+    axes[0, 0].legend(fontsize=6, loc="center left")
+    fig.savefig(os.path.join(OUT, "stability.png"))
+    plt.close(fig)
 
 
 if __name__ == "__main__":

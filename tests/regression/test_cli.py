@@ -58,6 +58,22 @@ r = run("run", scene, "--output", "/nonexistent-dir/out.h5")
 check("unwritable output exit 2", r.returncode == 2 and "output.file" in r.stderr, r.stderr)
 r = run("frobnicate")
 check("bad subcommand exit 2", r.returncode == 2 and "unknown subcommand 'frobnicate'" in r.stderr, r.stderr)
+# softdem impact: a binary collision at the scene's step, as a table and as JSON; bad input exit 2
+if name == "softdem":
+    r = run("impact", scene, "--angles", "0", "45", "--phases", "8", "--json")
+    j = json.loads(r.stdout) if r.returncode == 0 else {}
+    rows = j.get("rows", [])
+    check("impact --json", r.returncode == 0 and len(rows) == 2 and abs(rows[0]["restitution_model"] - 0.85) < 1e-6
+          and rows[0]["restitution_worst_error"] > 1e-3, r.stdout + r.stderr)  # dt = 4e-7 s: 7.8 steps per contact
+    r = run("impact", scene, "--dt", "6e-8", "--angles", "30")
+    check("impact table", r.returncode == 0 and "beta_model" in r.stdout and "50" in r.stdout, r.stdout + r.stderr)
+    for bad, why in ((["--angles", "95"], "--angles 95"), (["--dt", "-1"], "--dt = -1"), (["--phases", "0"], "phases"),
+                     (["--set", "contact.restitution=2"], "contact.restitution")):
+        r = run("impact", scene, *bad)
+        check(f"impact {' '.join(bad)} refused", r.returncode == 2 and why in r.stderr, r.stderr)
+else:
+    r = run("impact", scene)
+    check("edmd has no impact", r.returncode == 2 and "unknown subcommand 'impact'" in r.stderr, r.stderr)
 r = run("--version")
 check("--version", r.returncode == 0 and name in r.stdout and "granular-gas" in r.stdout, r.stdout + r.stderr)
 # --set trims spaces around '='; suggestions only for near misses

@@ -85,7 +85,11 @@ void expect_order(double friction, double lo, double hi) {
 
 } // namespace
 
-TEST(SoftdemConvergence, SmoothGasIsSecondOrderInDt) { expect_order(0.0, 1.7, 2.3); }
+// Smooth spheres: head-on binary collisions converge at 2.0, oblique ones and the gas at
+// 1.5 +- 0.1 over t_c/30 .. t_c/200 (studies/engines/report.md; not yet explained, docs/theory.md
+// 5.5); this test's range t_c/40 .. t_c/160 measures 1.9. Range 1.4 .. 2.3; a first-order
+// defect (order ~1) fails it.
+TEST(SoftdemConvergence, SmoothGasConvergesAtTheMeasuredOrder) { expect_order(0.0, 1.4, 2.3); }
 // Rough spheres: the Coulomb cap's stick-slip switches are first order, so the many-body order
 // lies between 1 and 2 (measured 1.6 here, studies/engines/report.md); below 1.2 means the
 // tangential spring's first-step error is back (docs/decisions.md 30), which gave order ~1.
