@@ -633,18 +633,14 @@ int do_export(const ExportCli& x, const EngineInfo& engine) {
 struct ImpactCli {
     std::vector<double> angles{0, 15, 30, 45, 60, 75, 85};
     int phases = 32;
-    double dt = 0; // s; 0 = the scene's
     bool json = false;
 };
 
 int do_impact(const Options& o, const ImpactCli& x, const EngineInfo& engine) {
     const Scene scene = load_scene(o.scene, o.sets);
-    engine.validate(scene);
-    if (!(x.dt >= 0) || !std::isfinite(x.dt))
-        throw ConfigError(fmt::format("impact: --dt = {} s must be a positive step in s (0 or omitted: softdem.dt)",
-                                      x.dt));
-    const auto rows = engine.impact(scene, x.angles, x.phases, x.dt);
-    const double dt = x.dt > 0 ? x.dt : scene.derived.time_step;
+    engine.validate(scene); // the step too: try another with --set softdem.dt=...
+    const auto rows = engine.impact(scene, x.angles, x.phases);
+    const double dt = scene.derived.time_step;
     if (x.json) {
         std::string out = fmt::format("{{\"engine\": \"{}\", \"dt\": {}, \"contact_duration\": {}, \"restitution\": {}, "
                                       "\"friction\": {}, \"phases\": {}, \"rows\": [",
@@ -739,7 +735,6 @@ int cli_main(int argc, char** argv, const EngineInfo& engine) {
         imp->add_option("--angles", ix.angles, "impact angles in degrees, 0 = head on (default 0 15 30 45 60 75 85)");
         imp->add_option("--phases", ix.phases, "phases of first contact within a step per angle (default 32)")
             ->check(CLI::Range(1, 100000));
-        imp->add_option("--dt", ix.dt, "time step in s (default: softdem.dt of the scene)");
         imp->add_flag("--json", ix.json, "print JSON instead of a table");
     }
     try {

@@ -186,9 +186,9 @@ struct EngineInfo {
     std::string_view serial_reason = "it is serial";
     /// Engine-specific warnings about a valid scene (an under-resolved step), for check and run.
     std::vector<std::string> (*warnings)(const Scene&) = nullptr;
-    /// `impact`: binary collisions at these angles (degrees), phases, and step (s; 0 = the
-    /// scene's); null when the engine has no step to resolve a contact with.
-    std::vector<ImpactRow> (*impact)(const Scene&, const std::vector<double>&, int, double) = nullptr;
+    /// `impact`: binary collisions at these angles (degrees) and phases, at the scene's step;
+    /// null when the engine has no step to resolve a contact with.
+    std::vector<ImpactRow> (*impact)(const Scene&, const std::vector<double>&, int) = nullptr;
 };
 
 int cli_main(int argc, char** argv, const EngineInfo& engine);

@@ -100,10 +100,9 @@ double sliding_beta(const Scene& scene, double angle) {
     return -1.0 + scene.contact.friction * (1.0 + scene.contact.restitution) * (1.0 + 1.0 / kappa) / std::tan(angle);
 }
 
-std::vector<ImpactRow> impact_table(const Scene& scene, const std::vector<double>& angles_deg, int phases,
-                                    double dt_si) {
+std::vector<ImpactRow> impact_table(const Scene& scene, const std::vector<double>& angles_deg, int phases) {
     if (phases < 1) throw ConfigError(fmt::format("impact: --phases = {} must be at least 1", phases));
-    const double dt = (dt_si > 0 ? dt_si : scene.derived.time_step) / scene.units().time();
+    const double dt = scene.derived.time_step / scene.units().time();
     std::vector<ImpactRow> rows;
     for (double deg : angles_deg) {
         if (!(deg >= 0.0 && deg < 90.0))

@@ -33,8 +33,7 @@ double sliding_beta(const Scene& scene, double angle);
 
 
 /// Every angle in `angles_deg` (0 = head on) at `phases` phases of first contact (midpoints of
-/// [0, 1)); errors against impact_model(). dt_si <= 0: the scene's step.
-std::vector<ImpactRow> impact_table(const Scene& scene, const std::vector<double>& angles_deg, int phases,
-                                    double dt_si = 0);
+/// [0, 1)) at the scene's step; errors against impact_model().
+std::vector<ImpactRow> impact_table(const Scene& scene, const std::vector<double>& angles_deg, int phases);
 
 } // namespace gg::softdem

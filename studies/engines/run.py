@@ -300,8 +300,8 @@ def impact_tables():
     rows = []
     for mu in (0, 0.1):
         for frac in CONV_FRACS:
-            r = subprocess.run([sweep.binary("softdem"), "impact", SCENE, "--set", f"contact.friction={mu}", "--dt",
-                                f"{TC / frac:.6e}", "--phases", "64", "--angles", "0", "15", "30", "45", "60", "75",
+            r = subprocess.run([sweep.binary("softdem"), "impact", SCENE, "--set", f"contact.friction={mu}", "--set",
+                                f"softdem.dt={TC / frac:.6e}", "--phases", "64", "--angles", "0", "15", "30", "45", "60", "75",
                                 "--json"], capture_output=True, text=True, check=True)
             for row in json.loads(r.stdout)["rows"]:
                 rows.append({"friction": mu, "steps_per_contact": frac, **row})

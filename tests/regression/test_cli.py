@@ -65,9 +65,9 @@ if name == "softdem":
     rows = j.get("rows", [])
     check("impact --json", r.returncode == 0 and len(rows) == 2 and abs(rows[0]["restitution_model"] - 0.85) < 1e-6
           and rows[0]["restitution_worst_error"] > 1e-3, r.stdout + r.stderr)  # dt = 4e-7 s: 7.8 steps per contact
-    r = run("impact", scene, "--dt", "6e-8", "--angles", "30")
+    r = run("impact", scene, "--set", "softdem.dt=6e-8", "--angles", "30")
     check("impact table", r.returncode == 0 and "beta_model" in r.stdout and "50" in r.stdout, r.stdout + r.stderr)
-    for bad, why in ((["--angles", "95"], "--angles 95"), (["--dt", "-1"], "--dt = -1"), (["--phases", "0"], "phases"),
+    for bad, why in ((["--angles", "95"], "--angles 95"), (["--set", "softdem.dt=1e-5"], "stability limit"), (["--phases", "0"], "phases"),
                      (["--set", "contact.restitution=2"], "contact.restitution")):
         r = run("impact", scene, *bad)
         check(f"impact {' '.join(bad)} refused", r.returncode == 2 and why in r.stderr, r.stderr)
