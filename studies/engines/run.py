@@ -122,6 +122,15 @@ def export_initial(src_h5, dst):
 
 
 def peer_input(kind, data, dt, steps, every):
+    """The peer's input: its contact model, then the same integration and output for both."""
+    run = f"""fix integrate all nve/sphere
+timestep {dt}
+compute ke all ke
+thermo_style custom step time c_ke
+thermo_modify format float %.12g
+thermo {every}
+run {steps}
+"""
     if kind == "lmp":
         # Hooke spring K1 with the dashpot that gives e = 0.85 (velocity independent like
         # Walton-Braun): zeta = -ln e / sqrt(pi^2 + ln^2 e), gamma_n = 2 zeta sqrt(K1/m*).
@@ -137,14 +146,7 @@ pair_style gran/hooke/history {K1} NULL {gamma} 0.0 0.0 0
 pair_coeff * *
 neighbor 0.0002 bin
 neigh_modify delay 0 every 1 check yes
-fix 1 all nve/sphere
-timestep {dt}
-compute ke all ke
-thermo_style custom step time c_ke
-thermo_modify format float %.12g
-thermo {every}
-run {steps}
-"""
+""" + run
     # LIGGGHTS edinburgh/stiffness without adhesion or damping is Walton-Braun: loading K1,
     # unloading K2 = K1/e^2 (UnloadingStiffness is the ratio K2/K1).
     return f"""atom_style granular
@@ -169,14 +171,7 @@ fix m10 all property/global youngsModulus peratomtype 6.3e10
 fix m11 all property/global poissonsRatio peratomtype 0.2
 pair_style gran model edinburgh/stiffness tangential history
 pair_coeff * *
-fix integr all nve/sphere
-timestep {dt}
-compute ke all ke
-thermo_style custom step time c_ke
-thermo_modify format float %.12g
-thermo {every}
-run {steps}
-"""
+""" + run
 
 
 def run_peer(kind, frac, seed, outdir):
