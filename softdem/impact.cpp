@@ -61,7 +61,6 @@ ImpactOutcome impact(const Scene& scene, double angle, double phase, double dt_r
         const double overlap = 1.0 - norm(s.position[0] - s.position[1]);
         if (overlap > 0) {
             touched = true;
-            ++out.steps_in_contact;
         } else if (touched) {
             break;
         }
@@ -89,9 +88,7 @@ ImpactOutcome impact_model(const Scene& scene, double angle) {
     // 1e-7 (velocity Verlet converges at second order; the stick-slip transitions of the
     // Coulomb cap at first order with a small coefficient, 1e-6 at 1000 steps; docs/theory.md 5.5).
     const double tc = scene.derived.contact_duration / scene.units().time();
-    ImpactOutcome m = impact(scene, angle, 0.5, tc / 20000);
-    m.steps_in_contact = 0;
-    return m;
+    return impact(scene, angle, 0.5, tc / 20000);
 }
 
 double sliding_beta(const Scene& scene, double angle) {

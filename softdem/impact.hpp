@@ -13,7 +13,6 @@ namespace gg::softdem {
 struct ImpactOutcome {
     double restitution = 0;      // -g_n'/g_n of the contact point
     double beta = 0;             // -(g_t' . g_t)/|g_t|^2 of the contact point (-1: no tangential force)
-    double steps_in_contact = 0; // steps with overlap > 0
 };
 
 /// Two of the scene's spheres meet at relative speed 2 velocity_std with angle `angle` (rad)
