@@ -496,8 +496,18 @@ private:
             // Lever arm r/2 (the contact point halfway between the centres) makes the
             // torques conserve angular momentum exactly, overlap or not.
             const double arm = 0.5 * r;
-            const Vec3 gc = v_[i] - v_[j] - cross((w_[i] + w_[j]) * arm, n);
-            const Vec3 gt = gc - n * dot(gc, n);
+            // The spring stretches by the contact-point slip over the step, g_t dt with the
+            // velocities of mid-step (v_, w_ hold them here): taken in the mid-step geometry,
+            // where the drift put the centres halfway, and carried into this step's tangent
+            // plane. Projected on this step's normal instead, g_t picks up -g_n dn/dt dt/2 of
+            // the approach speed, a bias of one sign over the step that made beta converge at
+            // first order in dt (docs/decisions.md 32).
+            const Vec3 dh = d - (v_[j] - v_[i]) * (0.5 * dt_);
+            const double rh = std::sqrt(norm2(dh));
+            const Vec3 nh = dh * (-1.0 / rh);
+            const Vec3 gc = v_[i] - v_[j] - cross((w_[i] + w_[j]) * (0.5 * rh), nh);
+            Vec3 gt = gc - nh * dot(gc, nh);
+            gt -= n * dot(gt, n);
             const auto tf = model_.tangential.force(h.tangential.xi, n, gt, nf.force, spring_dt);
             sums.lost += tf.dissipated;
             sums.stored += model_.tangential.energy(h.tangential.xi);

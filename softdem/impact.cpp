@@ -85,8 +85,8 @@ ImpactOutcome impact(const Scene& scene, double angle, double phase, double dt_r
 
 ImpactOutcome impact_model(const Scene& scene, double angle) {
     // The model's continuous outcome: 20000 steps per contact, where every error left is below
-    // 1e-7 (velocity Verlet converges at second order; the stick-slip transitions of the
-    // Coulomb cap at first order with a small coefficient, 1e-6 at 1000 steps; docs/theory.md 5.5).
+    // 1e-8 (every outcome converges at second order, pooled RMS error x n^2 below ~3 at any
+    // angle; docs/theory.md 5.5).
     const double tc = scene.derived.contact_duration / scene.units().time();
     return impact(scene, angle, 0.5, tc / 20000);
 }

@@ -3,7 +3,8 @@
 // (1979); docs/theory.md 5.3). Per-contact history: the spring elongation xi (a 3-vector).
 //   xi is rotated into the current tangent plane (its length kept), then xi += g_t dt with g_t
 //   the tangential velocity of the contact point; F_t = -k_t xi; if |F_t| > mu F_n the spring is
-//   cut back to |xi| = mu F_n / k_t (sliding), and the energy removed from it is dissipated.
+//   held at |xi| = mu F_n / k_t (sliding), turned towards the slip by the midpoint rule, and the
+//   energy removed from it is dissipated.
 // Parameters: k_t > 0 (stiffness units), mu >= 0. With k_t = (2/7) K1 the tangential and normal
 // oscillations have equal frequency for solid spheres.
 #include <cmath>
@@ -27,15 +28,32 @@ struct CundallStrack {
         if (proj2 > 0.0) xi *= std::sqrt(len2 / proj2);
         const double before = 0.5 * kt * len2;
         const Vec3 f_old = xi * (-kt);
-        xi += gt * dt;
-        Vec3 f = xi * (-kt);
         const double cap = mu * normal_force;
-        const double f2 = norm2(f);
-        if (f2 > cap * cap) {
-            const double scale = cap / std::sqrt(f2);
-            f *= scale;
-            xi *= scale;
+        const double len = std::sqrt(len2);
+        const Vec3 slip = gt * dt;
+        Vec3 trial = xi + slip;
+        const double trial2 = norm2(trial);
+        if (kt * kt * trial2 > cap * cap) {
+            // Sliding: the spring is held at the cap, |xi| = mu F_n / k_t, and turns towards the
+            // slip, d(xi^)/dt = g_perp / |xi|. Cutting the trial spring back along itself turns
+            // it by g_perp dt / (|xi| + g_par dt), a first-order error whenever the slip is not
+            // along the spring (three-dimensional sliding: spinning spheres). The midpoint of
+            // that equation turns it by g_perp dt / (R_mid + g_par dt / 2), second order
+            // (docs/theory.md 5.3, docs/decisions.md 32). A spring overshooting through zero
+            // (a reversal within one step) is cut back along the trial.
+            const double r1 = cap / kt;
+            if (len > 0.0) {
+                const Vec3 u = xi * (1.0 / len);
+                const double g_par = dot(slip, u);
+                const double along = 0.5 * (len + r1 + g_par);
+                if (len + g_par > 0.0 && along > 0.0) trial = u * along + (slip - u * g_par);
+            }
+            const double t2 = norm2(trial);
+            xi = t2 > 0.0 ? trial * (r1 / std::sqrt(t2)) : trial;
+        } else {
+            xi = trial;
         }
+        Vec3 f = xi * (-kt);
         const double lost = -0.5 * dot(f_old + f, gt) * dt - (0.5 * kt * norm2(xi) - before);
         return {f, lost};
     }

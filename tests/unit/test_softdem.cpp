@@ -386,6 +386,99 @@ TEST(SoftdemImpact, FineStepsReproduceTheModelObliqueAndRough) {
     }
 }
 
+// Velocity Verlet is second order, and so is every collision outcome, once the error is averaged
+// over where the contact's start and end fall within a step. At a fixed dt the end's phase is
+// tied to the start's by the contact duration (head on at a whole number of steps per contact
+// the two coincide and their errors partly cancel), so the error at one dt oscillates about its
+// dt^2 trend; pooling the RMS over the phase of first contact and over grid offsets of up to two
+// steps per contact (n + 2 (j + 1/2)/J) removes that (docs/theory.md 5.5). From 200 to 3200 steps
+// per contact a second-order error falls by 16^2 = 256; the test asks for at least 16^1.75 = 128
+// (order >= 1.75). Each first-order defect found so far fails it: the tangential slip taken in
+// the end-of-step plane (beta at 15 deg: ratio 33, order 1.26) and cutting a 3-D sliding spring
+// back along itself (the spinning test below at 30 deg: ratio 34, order 1.27).
+namespace {
+template <class Error>
+double pooled_error(double steps, Error error) {
+    double sum = 0;
+    const int phases = 8, offsets = 4;
+    for (int j = 0; j < offsets; ++j)
+        for (int k = 0; k < phases; ++k) {
+            const double d = error(steps + 2.0 * (j + 0.5) / offsets, (k + 0.5) / phases);
+            sum += d * d;
+        }
+    return std::sqrt(sum / (phases * offsets));
+}
+} // namespace
+
+TEST(SoftdemImpact, ObliqueAndRoughCollisionsConvergeAtSecondOrder) {
+    struct Case {
+        double mu, deg;
+        bool beta;
+    };
+    for (const Case c : {Case{0.0, 45.0, false}, Case{0.1, 15.0, true}, Case{0.1, 45.0, true}, Case{0.1, 30.0, false}}) {
+        const Scene sc = two_body_scene(0.85, c.mu);
+        const double tc = sc.derived.contact_duration / sc.units().time();
+        const double a = c.deg * std::numbers::pi / 180;
+        const auto model = softdem::impact_model(sc, a);
+        auto error = [&](double steps, double phase) {
+            const auto o = softdem::impact(sc, a, phase, tc / steps);
+            return c.beta ? o.beta - model.beta : o.restitution - model.restitution;
+        };
+        const double coarse = pooled_error(200, error), fine = pooled_error(3200, error);
+        std::printf("mu %g, %g deg, %s: t_c/200 -> t_c/3200 error ratio %.1f (order %.2f)\n", c.mu, c.deg,
+                    c.beta ? "beta" : "e", coarse / fine, std::log(coarse / fine) / std::log(16.0));
+        EXPECT_GT(coarse / fine, 128.0) << "mu " << c.mu << ", " << c.deg << " deg, " << (c.beta ? "beta" : "e")
+                                        << ": pooled RMS error " << coarse << " at t_c/200, " << fine << " at t_c/3200";
+    }
+}
+
+TEST(SoftdemImpact, SpinningSlidingContactConvergesAtSecondOrder) {
+    // Sphere 0 spins about its flight direction and the vertical, impact at 30 deg: the contact
+    // point slips out of the plane of the collision, so the sliding spring turns within the tangent plane (planar
+    // collisions never exercise that). Error: |dv|^2 + |dw|^2 of sphere 0 after the collision
+    // against 20000 steps per contact.
+    const Scene sc = two_body_scene(0.85, 0.1);
+    const double tc = sc.derived.contact_duration / sc.units().time();
+    const double b = std::sin(30.0 * std::numbers::pi / 180);
+    auto outcome = [&](double steps, double phase) {
+        softdem::Options o;
+        o.dt = tc / steps;
+        o.max_overlap = 0.5;
+        ParticleState s = two_spheres(sc.derived.box_side / sc.particles.diameter, 2.0, b, Vec3{4, 0, 4});
+        // Centres 1.1 apart along x, closing at speed 2: they touch after `meet`. Moving each back
+        // by `shift` (each flies at speed 1) delays that to a whole number of steps plus `phase`.
+        const double meet = (1.1 - std::sqrt(1 - b * b)) / 2.0;
+        const double shift = (std::ceil(meet / o.dt) + phase) * o.dt - meet;
+        s.position[0].x -= shift;
+        s.position[1].x += shift;
+        auto sim = softdem::make_simulation(sc, std::move(s), o);
+        bool touched = false;
+        ParticleState st;
+        for (int k = 0; k < 1000000; ++k) {
+            sim->advance_steps(1);
+            st = sim->state();
+            const double overlap = 1.0 - norm(st.position[1] - st.position[0]);
+            if (overlap > 0) {
+                touched = true;
+            } else if (touched) {
+                break;
+            }
+        }
+        return std::pair{st.velocity[0], st.angular_velocity[0]};
+    };
+    const auto [v_ref, w_ref] = outcome(20000, 0.5);
+    auto error = [&](double steps, double phase) {
+        const auto [v, w] = outcome(steps, phase);
+        return std::sqrt(norm2(v - v_ref) + norm2(w - w_ref));
+    };
+    const double coarse = pooled_error(200, error), fine = pooled_error(3200, error);
+    std::printf("spinning, sliding: t_c/200 -> t_c/3200 error ratio %.1f (order %.2f)\n", coarse / fine,
+                std::log(coarse / fine) / std::log(16.0));
+    EXPECT_GT(coarse / fine, 128.0) << "pooled RMS error " << coarse << " at t_c/200, " << fine << " at t_c/3200";
+    // The outcome is really three-dimensional: the spin turned the slip out of the plane.
+    EXPECT_GT(std::abs(v_ref.z), 1e-3);
+}
+
 TEST(SoftdemImpact, BadAnglesAndPhasesAreRefused) {
     const Scene sc = two_body_scene(0.85, 0.1);
     EXPECT_THROW(softdem::impact(sc, -0.1, 0.5), ConfigError);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "initial_conditions.hpp"
@@ -51,46 +52,60 @@ void expect_order(double friction, double lo, double hi) {
     // 1000 spheres at solid fraction 0.1, e = 0.85, to t = 0.3 (reduced: 0.3 d/v0, about 0.4
     // collisions per sphere and ~200 contacts), where a 1e-6 perturbation has not yet grown past
     // linear response: the difference between two step sizes is deterministic, not noise.
-    const Scene sc = test::gas(1000, 0.1, 0.85, friction, 3);
-    const ParticleState init = make_initial_state(sc);
-    const double tc = sc.derived.contact_duration / sc.units().time();
+    // Eight initial states (seeds); seed s runs at n + 2 (s - 1/2)/8 steps per contact, so that
+    // where the contacts' ends fall within a step is averaged over as well as their starts (at a
+    // whole number of steps per contact head-on contacts end at the phase they began, and the
+    // measured order came out 1.6 instead of 2, docs/theory.md 5.5); each error is scaled back to
+    // the nominal n by (n_s / n)^2.
+    constexpr int kSeeds = 8;
     const double horizon = 0.3;
-    auto run = [&](double steps_per_contact) {
-        softdem::Options o;
-        o.dt = tc / steps_per_contact;
-        auto sim = softdem::make_simulation(sc, init, o);
-        sim->advance_steps(static_cast<std::uint64_t>(std::llround(horizon / o.dt)));
-        return sim->state();
-    };
-    // The same end time at every dt: steps per contact chosen so that horizon / dt is whole.
-    const double base = horizon / tc; // contacts per horizon
-    auto steps_for = [&](double approx) { return std::round(base * approx) / base; };
-    const ParticleState ref = run(steps_for(1280));
+    std::vector<double> log_err(3, 0.0);
+    const std::vector<double> nominal{40.0, 80.0, 160.0};
+    for (int seed = 1; seed <= kSeeds; ++seed) {
+        const Scene sc = test::gas(1000, 0.1, 0.85, friction, static_cast<unsigned>(seed));
+        const ParticleState init = make_initial_state(sc);
+        const double tc = sc.derived.contact_duration / sc.units().time();
+        auto run = [&](double steps_per_contact) {
+            softdem::Options o;
+            o.dt = tc / steps_per_contact;
+            auto sim = softdem::make_simulation(sc, init, o);
+            sim->advance_steps(static_cast<std::uint64_t>(std::llround(horizon / o.dt)));
+            return sim->state();
+        };
+        // The same end time at every dt: steps per contact chosen so that horizon / dt is whole.
+        const double base = horizon / tc; // contacts per horizon
+        auto steps_for = [&](double approx) { return std::round(base * approx) / base; };
+        const ParticleState ref = run(steps_for(1280));
+        for (std::size_t k = 0; k < nominal.size(); ++k) {
+            const double spc = steps_for(nominal[k] + 2.0 * (seed - 0.5) / kSeeds);
+            const double scale = (spc / nominal[k]) * (spc / nominal[k]);
+            log_err[k] += std::log(scale * velocity_error(run(spc), ref)) / kSeeds;
+        }
+    }
     std::vector<double> dts, errs;
-    for (double s : {40.0, 80.0, 160.0}) {
-        const double spc = steps_for(s);
-        dts.push_back(1.0 / spc);
-        errs.push_back(velocity_error(run(spc), ref));
+    for (std::size_t k = 0; k < nominal.size(); ++k) {
+        dts.push_back(1.0 / nominal[k]);
+        errs.push_back(std::exp(log_err[k])); // geometric mean over the seeds
     }
     const double p = order(dts, errs);
+    std::printf("friction %g: observed order %.3f (errors %.3g, %.3g, %.3g at t_c/40, /80, /160)\n", friction, p,
+                errs[0], errs[1], errs[2]);
     // Velocity Verlet is second order. Coarser than t_c/30 the binary collision's error is not
-    // yet asymptotic (it hardly changes from t_c/10 to t_c/20, studies/engines/convergence.png),
-    // so the order is fitted over t_c/40 .. t_c/160 against t_c/1280; the stick-slip switches of
-    // the Coulomb cap add a first-order term too small to show here (docs/theory.md 5.5).
-    // Range 2 +- 0.3: the least-squares slope of three points, each an RMS over ~400 contacts of
-    // random phase (their scatter moves a point by ~10 %, the slope by ~0.15).
+    // yet asymptotic, so the order is fitted over t_c/40 .. t_c/160 against t_c/1280. The
+    // geometric mean: one sphere whose error a near-grazing collision amplified can dominate a
+    // seed's RMS, and the spread of log error over seeds is ~0.3-0.8 (measured on the study's
+    // 16 seeds), so eight seeds place each point within ~20 % and the slope of three points
+    // within ~0.15: range 2 +- 0.3. Both first-order defects found (docs/decisions.md 30, 32)
+    // brought the rough gas to 1.3-1.8 over this range.
     EXPECT_GT(p, lo) << "friction " << friction << ": errors " << errs[0] << " .. " << errs[2];
     EXPECT_LT(p, hi) << "friction " << friction << ": errors " << errs[0] << " .. " << errs[2];
 }
 
 } // namespace
 
-// Smooth spheres: head-on binary collisions converge at 2.0, oblique ones and the gas at
-// 1.5 +- 0.1 over t_c/30 .. t_c/200 (studies/engines/report.md; not yet explained, docs/theory.md
-// 5.5); this test's range t_c/40 .. t_c/160 measures 1.9. Range 1.4 .. 2.3; a first-order
-// defect (order ~1) fails it.
-TEST(SoftdemConvergence, SmoothGasConvergesAtTheMeasuredOrder) { expect_order(0.0, 1.4, 2.3); }
-// Rough spheres: the Coulomb cap's stick-slip switches are first order, so the many-body order
-// lies between 1 and 2 (measured 1.6 here, studies/engines/report.md); below 1.2 means the
-// tangential spring's first-step error is back (docs/decisions.md 30), which gave order ~1.
-TEST(SoftdemConvergence, RoughGasConvergesBetweenFirstAndSecondOrder) { expect_order(0.1, 1.2, 2.3); }
+// Smooth spheres: every collision is second order once its phases are averaged (the study
+// measures 1.9-2.0 on 1000 spheres, studies/engines/report.md).
+TEST(SoftdemConvergence, SmoothGasConvergesAtSecondOrder) { expect_order(0.0, 1.7, 2.3); }
+// Rough spheres: the same, with the tangential spring integrated at second order as well
+// (slip taken at mid-step, sliding springs turned by the midpoint rule, docs/decisions.md 32).
+TEST(SoftdemConvergence, RoughGasConvergesAtSecondOrder) { expect_order(0.1, 1.7, 2.3); }
