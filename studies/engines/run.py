@@ -855,8 +855,10 @@ def write_report(table, zeta, resc, orders, conv, imp, peer_notes, run_sd, ref_m
         lines.append("- For 1 % in tau (bounded by the initial-rate error plus its s.e. where that is resolved, else "
                      "|error| + 3 s.e. of tau): " + "; ".join(txt) + ". The statistical error of one run (1.2 %) is "
                      "larger than any of these: an ensemble is needed either way, and edmd buys it at the lowest cost.")
+    t10, t50 = t_by.get("softdem dt=t_c/10"), t_by.get("softdem dt=t_c/50")
+    cost = f" at {t10['wall_s_per_run'] / t50['wall_s_per_run']:.2f} of the cost" if t10 and t50 else ""
     lines.append("- softdem's default step (no softdem.dt) is t_c/50: finer than the many-body accuracy needs "
-                 "(t_c/10 gives the same tau within the s.e. at a third of the cost), kept because single "
+                 f"(t_c/10 gives the same tau within the s.e.{cost}), kept because single "
                  "collisions are resolved to 1e-4 in e there (impact.csv) and rough contacts need it.")
     with open(os.path.join(OUT, "report.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
