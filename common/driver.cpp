@@ -206,14 +206,12 @@ void Checkpointer::write_common(CheckpointWriter& w, double t) {
 
 namespace {
 
-struct Options {
-    std::string scene;
-    std::vector<std::string> sets;
-    std::string output, summary, checkpoint, resume;
-    double checkpoint_every = 0, checkpoint_wall = 0;
-    bool quiet = false, overwrite = false;
-    int threads = 1;
-};
+using Options = RunOptions;
+
+// The scene a run is asked for: a file, or TOML text (the Python module's dict).
+Scene load_requested(const Options& o) {
+    return o.scene_text.empty() ? load_scene(o.scene, o.sets) : parse_scene(o.scene_text, o.scene_name, o.sets);
+}
 
 // key -> value of a resolved scene (comments stripped).
 std::map<std::string, std::string> resolved_map(const std::string& toml) {
@@ -428,13 +426,13 @@ int do_run(const Options& o, const EngineInfo& engine) {
         if (by != engine.name)
             throw ConfigError(fmt::format("resume: checkpoint '{}' was written by {}, not {}", o.resume, by, engine.name));
         const std::string saved = resume->get_string("scene");
-        scene = o.scene.empty() ? parse_scene(saved, o.resume, o.sets) : load_scene(o.scene, o.sets);
+        scene = o.scene.empty() && o.scene_text.empty() ? parse_scene(saved, o.resume, o.sets) : load_requested(o);
         check_resume_scene(saved, scene, o.resume);
         scene.output.file = o.output.empty() ? resume->get_string("output") : o.output;
         check_resume_stop(scene, *resume);
     } else {
-        if (o.scene.empty()) throw ConfigError("run: give a scene file (or --resume CHECKPOINT)");
-        scene = load_scene(o.scene, o.sets);
+        if (o.scene.empty() && o.scene_text.empty()) throw ConfigError("run: give a scene file (or --resume CHECKPOINT)");
+        scene = load_requested(o);
         if (!o.output.empty()) scene.output.file = o.output;
     }
     engine.validate(scene);
@@ -677,6 +675,8 @@ int do_impact(const Options& o, const ImpactCli& x, const EngineInfo& engine) {
 }
 
 } // namespace
+
+int run_scene(const RunOptions& options, const EngineInfo& engine) { return do_run(options, engine); }
 
 int cli_main(int argc, char** argv, const EngineInfo& engine) {
     CLI::App app{fmt::format("{}: homogeneous cooling of granular gases (granular-gas toolkit)", engine.name)};

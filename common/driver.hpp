@@ -191,6 +191,24 @@ struct EngineInfo {
     std::vector<ImpactRow> (*impact)(const Scene&, const std::vector<double>&, int) = nullptr;
 };
 
+/// What `ENGINE run` is asked to do: the command line's options, and the Python module's.
+struct RunOptions {
+    std::string scene;            // scene file, or
+    std::string scene_text;       // the scene itself, TOML (when scene is empty)
+    std::string scene_name = "<scene>"; // what errors call scene_text
+    std::vector<std::string> sets; // KEY=VALUE overrides, in order
+    std::string output, summary, checkpoint, resume;
+    double checkpoint_every = 0, checkpoint_wall = 0;
+    bool quiet = false, overwrite = false;
+    int threads = 1;
+};
+
+/// Runs a scene exactly as `ENGINE run` does (same validation, files, output and summary) and
+/// returns its exit code: 0 done, 3 a physical/numerical failure, 1 interrupted or an I/O
+/// failure (the summary says which). Bad input throws ConfigError before any file is touched.
+/// SIGINT/SIGTERM handlers are installed for the run (the caller restores its own).
+int run_scene(const RunOptions& options, const EngineInfo& engine);
+
 int cli_main(int argc, char** argv, const EngineInfo& engine);
 
 } // namespace gg

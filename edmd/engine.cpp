@@ -84,4 +84,10 @@ void run(RunSetup& setup) {
     sim->run(setup);
 }
 
+const EngineInfo& engine_info() {
+    static const EngineInfo info{"edmd", run, validate, describe, 1,
+                                 "event-driven dynamics processes one event at a time (use softdem for threads)"};
+    return info;
+}
+
 } // namespace gg::edmd

@@ -59,6 +59,8 @@ const char* loop_name(const Scene& scene);
 
 void run(RunSetup& setup);
 void validate(const Scene& scene);
+/// The engine as the command line and the Python module drive it.
+const EngineInfo& engine_info();
 std::string describe(const Scene& scene);
 
 } // namespace gg::edmd

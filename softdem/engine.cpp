@@ -1,4 +1,5 @@
 #include "engine.hpp"
+#include "impact.hpp"
 
 #include <cmath>
 #include <fmt/format.h>
@@ -196,6 +197,12 @@ void run(RunSetup& setup) {
     o.max_overlap = setup.scene.softdem.max_overlap;
     auto sim = make_simulation(setup.scene, std::move(setup.state), o);
     sim->run(setup);
+}
+
+const EngineInfo& engine_info() {
+    static const EngineInfo info{"softdem", run, validate, describe, max_threads(),
+                                 "this build has no OpenMP (cmake -DGG_OPENMP=ON)", warnings, impact_table};
+    return info;
 }
 
 } // namespace gg::softdem

@@ -53,6 +53,8 @@ void run(RunSetup& setup);
 /// 0 (any number) when built with OpenMP, else 1.
 int max_threads();
 void validate(const Scene& scene);
+/// The engine as the command line and the Python module drive it.
+const EngineInfo& engine_info();
 std::string describe(const Scene& scene);
 
 /// A head-on binary collision integrated with the engine's step and normal model, over the

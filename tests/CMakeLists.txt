@@ -46,6 +46,12 @@ set_tests_properties(sweep_runner PROPERTIES LABELS cli TIMEOUT 600)
 add_test(NAME install_tree
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_install.py ${CMAKE_BINARY_DIR})
 set_tests_properties(install_tree PROPERTIES LABELS cli TIMEOUT 600)
+if(TARGET gg_python)
+  add_test(NAME python_module
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_python.py ${CMAKE_BINARY_DIR}
+                   ${CMAKE_SOURCE_DIR})
+  set_tests_properties(python_module PROPERTIES LABELS cli TIMEOUT 600)
+endif()
 add_test(NAME engines_same_layout
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_engines.py
                  $<TARGET_FILE:edmd> $<TARGET_FILE:softdem> ${CMAKE_SOURCE_DIR})

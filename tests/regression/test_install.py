@@ -35,6 +35,18 @@ plot = os.path.join(prefix, "share", "granular-gas", "studies", "plot_run.py")
 r = subprocess.run(["/usr/bin/python3", plot, os.path.join(work, "edmd.h5"), os.path.join(work, "edmd.png")],
                    capture_output=True, text=True, env=dict(env, MPLBACKEND="Agg"), timeout=300)
 check("installed plot_run.py", r.returncode == 0 and os.path.exists(os.path.join(work, "edmd.png")), r.stderr)
+# The installed Python module (when this build has one): three lines in a fresh interpreter.
+if os.path.isdir(os.path.join(build, "python", "granular_gas")):
+    pkg = os.path.join(prefix, "lib", "python3", "dist-packages")
+    check("Python module installed", os.path.exists(os.path.join(pkg, "granular_gas", "__init__.py")),
+          str(os.listdir(os.path.join(prefix, "lib"))) if os.path.isdir(os.path.join(prefix, "lib")) else "")
+    snippet = ("import granular_gas as gg\n"
+               f"r = gg.run({scene!r}, set={{'particles.count': 200, 'run.duration': 0.005}}, output='py.h5')\n"
+               "print('n =', r.summary['cooling_exponent']['n'], gg.__file__)")
+    r = subprocess.run(["/usr/bin/python3", "-c", snippet], capture_output=True, text=True, cwd=work, timeout=300,
+                       env=dict(os.environ, PYTHONPATH=pkg))
+    check("installed module runs the installed scene", r.returncode == 0 and "n =" in r.stdout
+          and r.stdout.strip().endswith(os.path.join(pkg, "granular_gas", "__init__.py")), r.stdout + r.stderr)
 shutil.rmtree(prefix, ignore_errors=True)
 shutil.rmtree(work, ignore_errors=True)
 check.finish()

@@ -1,0 +1,115 @@
+// granular_gas._core: the engines in-process for Python (pybind11). The Python package
+// (python/granular_gas) wraps it; docs/python.md. A run here is `ENGINE run` (gg::run_scene):
+// the same validation, files, output and summary, so its results are the command line's bits.
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <csignal>
+#include <string>
+#include <vector>
+
+#include "driver.hpp"
+#include "edmd/engine.hpp"
+#include "error.hpp"
+#include "initial_conditions.hpp"
+#include "scene.hpp"
+#include "signals.hpp"
+#include "softdem/engine.hpp"
+
+namespace py = pybind11;
+
+namespace {
+
+const gg::EngineInfo& engine(const std::string& name) {
+    if (name == "edmd") return gg::edmd::engine_info();
+    if (name == "softdem") return gg::softdem::engine_info();
+    throw gg::ConfigError("engine: '" + name + "' is not an engine (the engines are edmd and softdem)");
+}
+
+// The run installs its own SIGINT/SIGTERM handlers (a checkpoint, then a clean stop); Python's
+// are put back afterwards, and a stop request left over is cleared.
+class SignalGuard {
+public:
+    SignalGuard() {
+        for (int k = 0; k < 3; ++k) sigaction(kSignals[k], nullptr, &saved_[k]);
+    }
+    ~SignalGuard() {
+        for (int k = 0; k < 3; ++k) sigaction(kSignals[k], &saved_[k], nullptr);
+        gg::clear_stop_request();
+    }
+    SignalGuard(const SignalGuard&) = delete;
+    SignalGuard& operator=(const SignalGuard&) = delete;
+
+private:
+    static constexpr int kSignals[3] = {SIGINT, SIGTERM, SIGXFSZ};
+    struct sigaction saved_[3];
+};
+
+gg::Scene scene_of(const std::string& path, const std::string& text, const std::string& name,
+                   const std::vector<std::string>& sets) {
+    return path.empty() ? gg::parse_scene(text, name, sets) : gg::load_scene(path, sets);
+}
+
+} // namespace
+
+PYBIND11_MODULE(_core, m) {
+    m.doc() = "The granular-gas engines in-process (use the granular_gas package, not this module).";
+    static py::exception<gg::ConfigError> config_error(m, "ConfigError", PyExc_ValueError);
+    static py::exception<gg::PhysicsError> physics_error(m, "PhysicsError", PyExc_RuntimeError);
+    py::register_exception_translator([](std::exception_ptr p) {
+        try {
+            if (p) std::rethrow_exception(p);
+        } catch (const gg::ConfigError& e) {
+            config_error(e.what());
+        } catch (const gg::PhysicsError& e) {
+            physics_error(e.what());
+        }
+    });
+    m.def(
+        "run",
+        [](const std::string& engine_name, const std::string& scene, const std::string& scene_text,
+           const std::string& scene_name, const std::vector<std::string>& sets, const std::string& output,
+           const std::string& summary, const std::string& checkpoint, const std::string& resume,
+           double checkpoint_every, double checkpoint_wall, bool quiet, bool overwrite, int threads) {
+            gg::RunOptions o;
+            o.scene = scene;
+            o.scene_text = scene_text;
+            o.scene_name = scene_name;
+            o.sets = sets;
+            o.output = output;
+            o.summary = summary;
+            o.checkpoint = checkpoint;
+            o.resume = resume;
+            o.checkpoint_every = checkpoint_every;
+            o.checkpoint_wall = checkpoint_wall;
+            o.quiet = quiet;
+            o.overwrite = overwrite;
+            o.threads = threads;
+            const gg::EngineInfo& info = engine(engine_name);
+            py::gil_scoped_release release;
+            SignalGuard guard;
+            return gg::run_scene(o, info);
+        },
+        py::arg("engine"), py::arg("scene"), py::arg("scene_text"), py::arg("scene_name"), py::arg("sets"),
+        py::arg("output"), py::arg("summary"), py::arg("checkpoint"), py::arg("resume"), py::arg("checkpoint_every"),
+        py::arg("checkpoint_wall"), py::arg("quiet"), py::arg("overwrite"), py::arg("threads"),
+        "Runs a scene as `ENGINE run` does; returns the exit code (the summary file says what happened).");
+    m.def(
+        "check",
+        [](const std::string& engine_name, const std::string& scene, const std::string& scene_text,
+           const std::string& scene_name, const std::vector<std::string>& sets) {
+            const gg::EngineInfo& info = engine(engine_name);
+            const gg::Scene s = scene_of(scene, scene_text, scene_name, sets);
+            info.validate(s);
+            gg::validate_placement(s);
+            py::dict out;
+            out["resolved"] = s.resolved_toml();
+            out["derived"] = s.derived_report();
+            out["engine"] = info.describe(s);
+            out["warnings"] = info.warnings ? info.warnings(s) : std::vector<std::string>{};
+            return out;
+        },
+        py::arg("engine"), py::arg("scene"), py::arg("scene_text"), py::arg("scene_name"), py::arg("sets"),
+        "Validates a scene as `ENGINE check` does; returns the resolved keys, derived quantities and warnings.");
+    m.def("keys", [] { return gg::scene_keys_markdown(); }, "Every scene key, as a Markdown table.");
+}
