@@ -135,6 +135,11 @@ const std::vector<KeySpec>& key_table() {
         {"output.snapshots", Type::Integer, Value{std::int64_t{2}}, 0, 1e6, false, false, {}, "",
          "particle snapshots (positions, velocities) spread over the samples; first and last included",
          GG_I(output.snapshots)},
+        {"output.mdanalysis", Type::Boolean, Value{true}, -kInf, kInf, false, false, {}, "",
+         "also write the snapshots' positions and box in nm (/particles/MDAnalysis), which MDAnalysis's "
+         "H5MD reader needs (it knows no metre)", GG_B(output.mdanalysis)},
+        {"output.author", Type::String, Value{std::string("")}, -kInf, kInf, false, false, {}, "",
+         "/h5md/author name; empty = $GG_AUTHOR, else the login name", GG_S(output.author)},
         {"observers.velocity_distribution", Type::Boolean, Value{true}, -kInf, kInf, false, false, {},
          "", "histograms of velocity components and speeds", GG_B(observers.velocity_distribution)},
         {"observers.pair_correlation", Type::Boolean, Value{true}, -kInf, kInf, false, false, {}, "",
@@ -305,7 +310,8 @@ Value read_value(const KeySpec& spec, const toml::node& node) {
 void check_range(const KeySpec& spec, const Value& v) {
     if (spec.type == Type::String) {
         if (spec.choices.empty()) {
-            if (as_s(v).empty())
+            // output.author: empty means "from the environment" (and comes back so on resume).
+            if (as_s(v).empty() && spec.name != std::string_view("output.author"))
                 throw ConfigError(fmt::format("scene: {} must not be empty", spec.name));
             return;
         }

@@ -76,6 +76,8 @@ struct Scene {
         std::string sampling;
         double first_sample; // s; 0 = derived (mean free time / 100)
         std::int64_t snapshots;
+        bool mdanalysis;     // the snapshots' positions again in nm, for MDAnalysis
+        std::string author;  // /h5md/author/@name; empty = from the environment
     } output;
     struct Observers {
         bool velocity_distribution, pair_correlation, structure, pressure;

@@ -8,7 +8,8 @@ shift || true
 
 packages=(cmake g++ make git pkg-config libhdf5-dev hdf5-tools libgtest-dev libbenchmark-dev
           libcli11-dev libtomlplusplus-dev libfmt-dev
-          python3-numpy python3-scipy python3-h5py python3-matplotlib python3-dev pybind11-dev)
+          python3-numpy python3-scipy python3-h5py python3-matplotlib python3-dev pybind11-dev
+          python3-mdanalysis)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -16,6 +16,12 @@ import numpy as np  # noqa: E402
 from plotting import haff, local_exponent, plt, series  # noqa: E402
 
 
+def grid(f, name):
+    """A time-independent grid (bin edges, the r grid): /parameters/NAME, or /observables/NAME in
+    files written before 2026-12-17."""
+    return f[f"parameters/{name}"][:] if f"parameters/{name}" in f else f[f"observables/{name}"][:]
+
+
 def theory(f, t):
     """The theory's E_tr, E_rot at t and its name: the run's own series if it wrote them, else
     Haff's law with the smooth-sphere tau of /parameters/derived (older files)."""
@@ -89,7 +95,7 @@ def main():
         x.legend(fontsize=8)
         x = ax[1, 0]
         if "velocity_component_distribution" in f["observables"]:
-            edges = f["observables/velocity_component_edges"][:]
+            edges = grid(f, "velocity_component_edges")
             c = 0.5 * (edges[1:] + edges[:-1])
             tv, fv = series(f, "velocity_component_distribution")
             for i, k in enumerate(np.unique(np.linspace(0, len(tv) - 1, 4).astype(int))):
@@ -103,7 +109,7 @@ def main():
             x.text(0.5, 0.5, "no velocity distributions in this run", ha="center", transform=x.transAxes)
         x = ax[1, 1]
         if "pair_distribution" in f["observables"]:
-            r = f["observables/pair_distribution_r"][:]
+            r = grid(f, "pair_distribution_r")
             d = 2 * f["particles/all/radius"][0]
             tg, g = series(f, "pair_distribution")
             for i, k in enumerate(np.unique(np.linspace(0, len(tg) - 1, 4).astype(int))):

@@ -34,6 +34,10 @@ foreach(engine edmd softdem)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_restart_cli.py
                    $<TARGET_FILE:${engine}> ${CMAKE_SOURCE_DIR})
   set_tests_properties(restart_${engine} PROPERTIES LABELS cli TIMEOUT 900)
+  add_test(NAME mdanalysis_${engine}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_mdanalysis.py
+                   $<TARGET_FILE:${engine}> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(mdanalysis_${engine} PROPERTIES LABELS cli TIMEOUT 300)
   add_test(NAME robustness_${engine}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_robustness.py
                    $<TARGET_FILE:${engine}> ${CMAKE_SOURCE_DIR})

@@ -1,6 +1,7 @@
 #include "io/h5md_writer.hpp"
 
 #include <fcntl.h>
+#include <pwd.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/statvfs.h>
@@ -8,6 +9,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdlib>
 #include <fmt/format.h>
 
 #include "error.hpp"
@@ -15,16 +17,30 @@
 
 namespace gg {
 
+namespace {
+// output.author, else $GG_AUTHOR, else the login name (H5MD asks for the person who made the file).
+std::string author_name(const Scene& scene) {
+    if (!scene.output.author.empty()) return scene.output.author;
+    if (const char* a = std::getenv("GG_AUTHOR"); a && *a) return a;
+    if (const passwd* pw = getpwuid(geteuid()); pw && pw->pw_name && *pw->pw_name) {
+        const std::string gecos = pw->pw_gecos ? std::string(pw->pw_gecos).substr(0, std::string(pw->pw_gecos).find(',')) : "";
+        return gecos.empty() ? std::string(pw->pw_name) : gecos + " (" + pw->pw_name + ")";
+    }
+    if (const char* u = std::getenv("USER"); u && *u) return u;
+    return "unknown (set output.author or GG_AUTHOR)";
+}
+} // namespace
+
 H5mdWriter::H5mdWriter(const std::string& path, const Scene& scene, std::string_view engine, std::string_view run_id)
     : path_(path), units_(scene.units()), n_(static_cast<std::size_t>(scene.particles.count)),
-      rotation_(scene.has_rotation()), box_side_(scene.derived.box_side) {
+      rotation_(scene.has_rotation()), box_side_(scene.derived.box_side), mdanalysis_(scene.output.mdanalysis) {
     file_ = h5::create_file(path);
     {
         auto h5md = h5::create_group(file_, "h5md");
         const std::int32_t version[2] = {1, 1};
         h5::attr_ints(h5md, "version", version);
         auto author = h5::create_group(h5md, "author");
-        h5::attr_string(author, "name", "granular-gas user");
+        h5::attr_string(author, "name", author_name(scene));
         auto creator = h5::create_group(h5md, "creator");
         h5::attr_string(creator, "name", fmt::format("granular-gas {}", engine));
         h5::attr_string(creator, "version", fmt::format("{} ({})", kVersion, kGitRevision));
@@ -95,9 +111,11 @@ void H5mdWriter::vector(std::string_view name, std::int64_t step, double time,
 
 void H5mdWriter::fixed(std::string_view name, std::span<const double> value, std::string_view unit) {
     const std::string n(name);
-    if (h5::exists(observables_, n)) return; // written before an interruption; identical data
-    h5::write_doubles(observables_, n, value, {value.size()});
-    if (!unit.empty()) h5::dataset_attr_vlstring(observables_, n, "unit", unit);
+    // Time-independent data (bin edges, the r grid) go to /parameters: readers that take every
+    // member of /observables for a time series (MDAnalysis) would stop at a plain dataset there.
+    if (h5::exists(parameters_, n)) return; // written before an interruption; identical data
+    h5::write_doubles(parameters_, n, value, {value.size()});
+    if (!unit.empty()) h5::dataset_attr_vlstring(parameters_, n, "unit", unit);
 }
 
 void H5mdWriter::flush() {
@@ -108,6 +126,8 @@ void H5mdWriter::flush() {
         for (auto* e : {&snaps_.pos_step, &snaps_.pos_time, &snaps_.pos_value, &snaps_.img_value, &snaps_.vel_value,
                         &snaps_.box_value})
             e->apply_cut();
+    if (snaps_.ready && mdanalysis_)
+        for (auto* e : {&snaps_.md_pos_value, &snaps_.md_box_value}) e->apply_cut();
     if (snaps_.ready && rotation_) snaps_.ang_value.apply_cut();
     h5::flush(file_);
     ensure_room();
@@ -145,7 +165,7 @@ void H5mdWriter::ensure_room() {
     const auto size = static_cast<std::uint64_t>(st.st_size);
     if (last_size_ > 0 && size > last_size_) max_growth_ = std::max(max_growth_, size - last_size_);
     last_size_ = size;
-    const std::uint64_t snapshot = static_cast<std::uint64_t>(n_) * (rotation_ ? 84 : 60) + 4096;
+    const std::uint64_t snapshot = static_cast<std::uint64_t>(n_) * ((rotation_ ? 84 : 60) + (mdanalysis_ ? 24 : 0)) + 4096;
     const std::uint64_t need = std::max<std::uint64_t>({std::uint64_t{1} << 20, 4 * max_growth_, 3 * snapshot});
     struct rlimit lim {};
     if (::getrlimit(RLIMIT_FSIZE, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY &&
@@ -172,7 +192,7 @@ void H5mdWriter::ensure_room() {
 }
 
 void H5mdWriter::replace_fixed(std::string_view name, std::span<const double> value, std::string_view unit) {
-    if (h5::exists(observables_, std::string(name))) h5::remove_link(observables_, std::string(name));
+    if (h5::exists(parameters_, std::string(name))) h5::remove_link(parameters_, std::string(name));
     fixed(name, value, unit);
 }
 
@@ -233,6 +253,23 @@ void H5mdWriter::snapshot(std::int64_t step, double time, std::span<const Vec3> 
             s.ang_value = h5::Extendible(s.angular, "value", h5::Extendible::Type::Double, {n_, 3});
             h5::attr_vlstring(s.ang_value.handle(), "unit", "s-1");
         }
+        if (mdanalysis_) {
+            // MDAnalysis 2.4 reads the first group of /particles (this name sorts before "all"),
+            // knows lengths only in Angstrom, nm, pm or fm, and takes the box as a matrix.
+            s.md = h5::create_group(particles_, "MDAnalysis");
+            s.md_box = h5::create_group(s.md, "box");
+            h5::attr_int(s.md_box, "dimension", 3);
+            h5::attr_strings(s.md_box, "boundary", {"periodic", "periodic", "periodic"});
+            s.md_edges = h5::create_group(s.md_box, "edges");
+            link_time(s.md_edges);
+            s.md_box_value = h5::Extendible(s.md_edges, "value", h5::Extendible::Type::Double, {3, 3});
+            h5::attr_vlstring(s.md_box_value.handle(), "unit", "nm");
+            s.md_position = h5::create_group(s.md, "position");
+            link_time(s.md_position);
+            s.md_pos_value = h5::Extendible(s.md_position, "value", h5::Extendible::Type::Double, {n_, 3});
+            h5::attr_vlstring(s.md_pos_value.handle(), "unit", "nm");
+            h5::hard_link(all, "velocity", s.md, "velocity");
+        }
         s.ready = true;
     }
     s.pos_step.append(&step);
@@ -246,6 +283,13 @@ void H5mdWriter::snapshot(std::int64_t step, double time, std::span<const Vec3> 
     write3(s.pos_value, position, units_.length);
     const double edges[3] = {box_side_, box_side_, box_side_};
     s.box_value.append(edges);
+    if (mdanalysis_) {
+        constexpr double kNm = 1e9;
+        write3(s.md_pos_value, position, units_.length * kNm);
+        const double l = box_side_ * kNm;
+        const double matrix[9] = {l, 0, 0, 0, l, 0, 0, 0, l};
+        s.md_box_value.append(matrix);
+    }
     write3(s.vel_value, velocity, units_.velocity);
     if (rotation_) {
         if (angular_velocity.size() == n_) write3(s.ang_value, angular_velocity, units_.angular_velocity());
@@ -264,7 +308,7 @@ namespace gg {
 
 H5mdWriter::H5mdWriter(const std::string& path, const Scene& scene, const CheckpointReader& ck)
     : path_(path), units_(scene.units()), n_(static_cast<std::size_t>(scene.particles.count)),
-      rotation_(scene.has_rotation()), box_side_(scene.derived.box_side) {
+      rotation_(scene.has_rotation()), box_side_(scene.derived.box_side), mdanalysis_(scene.output.mdanalysis) {
     file_ = h5::open_file_readwrite(path);
     particles_ = h5::open_group(file_, "particles");
     observables_ = h5::open_group(file_, "observables");
@@ -304,6 +348,16 @@ void H5mdWriter::open_snapshots(std::uint64_t frames) {
     s.img_value = h5::Extendible::reopen(s.image, "value", T::Int32, {n_, 3}, frames);
     s.velocity = h5::open_group(all, "velocity");
     s.vel_value = h5::Extendible::reopen(s.velocity, "value", T::Double, {n_, 3}, frames);
+    if (mdanalysis_ && h5::exists(particles_, "MDAnalysis")) {
+        s.md = h5::open_group(particles_, "MDAnalysis");
+        s.md_box = h5::open_group(s.md, "box");
+        s.md_edges = h5::open_group(s.md_box, "edges");
+        s.md_box_value = h5::Extendible::reopen(s.md_edges, "value", T::Double, {3, 3}, frames);
+        s.md_position = h5::open_group(s.md, "position");
+        s.md_pos_value = h5::Extendible::reopen(s.md_position, "value", T::Double, {n_, 3}, frames);
+    } else {
+        mdanalysis_ = false; // a file begun without the group stays without it
+    }
     if (rotation_) {
         s.angular = h5::open_group(all, "angular_velocity");
         s.ang_value = h5::Extendible::reopen(s.angular, "value", T::Double, {n_, 3}, frames);
@@ -366,10 +420,11 @@ void H5mdWriter::abandon() {
         s.group.release();
     }
     auto& z = snaps_;
-    for (auto* e : {&z.pos_step, &z.pos_time, &z.pos_value, &z.img_value, &z.vel_value, &z.ang_value, &z.box_value})
+    for (auto* e : {&z.pos_step, &z.pos_time, &z.pos_value, &z.img_value, &z.vel_value, &z.ang_value, &z.box_value,
+                    &z.md_pos_value, &z.md_box_value})
         e->release();
-    for (auto* h : {&z.position, &z.image, &z.velocity, &z.angular, &z.edges, &parameters_, &observables_, &particles_,
-                    &file_})
+    for (auto* h : {&z.position, &z.image, &z.velocity, &z.angular, &z.edges, &z.md_edges, &z.md_position, &z.md_box,
+                    &z.md, &parameters_, &observables_, &particles_, &file_})
         h->release();
 }
 

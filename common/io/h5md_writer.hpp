@@ -80,10 +80,15 @@ private:
     struct Snapshots {
         h5::Handle position, image, velocity, angular, edges;
         h5::Extendible pos_step, pos_time, pos_value, img_value, vel_value, ang_value, box_value;
+        // /particles/MDAnalysis (output.mdanalysis): positions and box matrix in nm, velocity and
+        // step/time hard-linked to /particles/all's.
+        h5::Handle md, md_box, md_position, md_edges;
+        h5::Extendible md_pos_value, md_box_value;
         bool ready = false;
     } snaps_;
     bool rotation_;
     double box_side_; // m
+    bool mdanalysis_ = false; // output.mdanalysis: /particles/MDAnalysis is written
     std::vector<double> buffer_;
     // Room kept ahead of the file's end (ensure_room): largest growth between two flushes seen,
     // the end of the space reserved so far, the file size at the last flush.

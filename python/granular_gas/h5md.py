@@ -58,10 +58,12 @@ def _text(v):
 
 class Run:
     """A run's output. ``path``; ``summary`` (the run summary, a dict, when the run was made by
-    :func:`granular_gas.run`); ``observables`` (name -> :class:`Observable`, or a numpy array for
-    time-independent data such as bin edges); ``snapshots`` (:class:`Snapshots`);
-    ``parameters`` (scene_verbatim, scene_resolved, derived, overrides, status, and the attributes
-    seed, engine, version, git_revision). Loaded on first use; ``status`` is the run's outcome."""
+    :func:`granular_gas.run`); ``observables`` (name -> :class:`Observable`; files written before
+    2026-12-17 also hold the time-independent grids here, as numpy arrays); ``snapshots``
+    (:class:`Snapshots`); ``parameters`` (scene_verbatim, scene_resolved, derived, overrides,
+    status, the distributions' grids velocity_component_edges, speed_edges, pair_distribution_r
+    as numpy arrays, and the attributes seed, engine, version, git_revision). Loaded on first use;
+    ``status`` is the run's outcome."""
 
     def __init__(self, path, summary=None):
         self.path = path

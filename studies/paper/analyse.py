@@ -9,6 +9,12 @@ import numpy as np
 
 from plotting import haff, local_exponent, plt
 
+
+def grid(f, name):
+    """A time-independent grid (bin edges, the r grid): /parameters/NAME, or /observables/NAME in
+    files written before 2026-12-17."""
+    return f[f"parameters/{name}"][:] if f"parameters/{name}" in f else f[f"observables/{name}"][:]
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 OUT = HERE  # where analyse() reads runs and writes results (sweep.main sets it)
 DT = 4e-7  # the paper's time step, s
@@ -30,9 +36,9 @@ def load(row):
         _, out["trans"] = series(f, "transverse_velocity_mode")
         _, out["dens"] = series(f, "density_fluctuation")
         out["tv"], out["fv"] = series(f, "speed_distribution")
-        out["speed_edges"] = f["observables/speed_edges"][:]
+        out["speed_edges"] = grid(f, "speed_edges")
         out["tg"], out["g"] = series(f, "pair_distribution")
-        out["r"] = f["observables/pair_distribution_r"][:] / 1e-3
+        out["r"] = grid(f, "pair_distribution_r") / 1e-3
         derived = f["parameters/derived"][()].decode()
         out["L_over_Lc"] = float(re.search(r"L/L_c = ([0-9.e+-]+)", derived).group(1))
     out["etot"] = out["etr"] + out["erot"]
