@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages the toolkit needs (only those missing; apt-get update once)
+# Installs the Debian 12 packages the toolkit needs (only those missing; apt-get update once; with
+# GG_TEST_DEPS=1 also those only the tests use)
 # and configures + builds a tree. Usage: [GG_TARGETS="edmd softdem"] scripts/setup.sh [BUILD_DIR] [extra cmake args...]
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -8,8 +9,9 @@ shift || true
 
 packages=(cmake g++ make git pkg-config libhdf5-dev hdf5-tools libgtest-dev libbenchmark-dev
           libcli11-dev libtomlplusplus-dev libfmt-dev
-          python3-numpy python3-scipy python3-h5py python3-matplotlib python3-dev pybind11-dev
-          python3-mdanalysis)
+          python3-numpy python3-scipy python3-h5py python3-matplotlib python3-dev pybind11-dev)
+# What only the tests use (scripts/test.sh sets GG_TEST_DEPS): MDAnalysis, for the H5MD round trip.
+if [ -n "${GG_TEST_DEPS:-}" ]; then packages+=(python3-mdanalysis); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
