@@ -57,6 +57,7 @@ struct Scene {
         double tc;                 // s
         double rescale_threshold;  // rescale velocities when E drops by this factor
         double collapse_rate_ratio;
+        double elastic_below;      // m/s; collisions approaching slower are elastic (0 = off)
     } edmd;
     struct Softdem {
         double young_modulus, poisson_ratio, match_velocity;

@@ -4,6 +4,7 @@
 
 #include "engine_impl.hpp"
 #include "error.hpp"
+#include "rules/elastic_below.hpp"
 #include "rules/rough_walton.hpp"
 #include "rules/smooth.hpp"
 #include "rules/tc_model.hpp"
@@ -14,7 +15,7 @@ namespace {
 // The one table of collision loops: picked once per run from the scene.
 struct LoopEntry {
     const char* name;
-    bool rough, tc;
+    bool rough, tc, elastic_below;
     std::unique_ptr<Simulation> (*make)(const Scene&, ParticleState, Options);
 };
 
@@ -22,30 +23,34 @@ SmoothRule smooth(const Scene& s) { return {s.contact.restitution}; }
 RoughWaltonRule rough(const Scene& s) {
     return {s.contact.restitution, s.contact.friction, s.contact.tangential_restitution};
 }
+template <class Rule> TcModel<Rule> tc(Rule r) { return {r}; }
+template <class Rule> ElasticBelow<Rule> elastic_below(const Scene& s, Rule r) {
+    return {r, s.edmd.elastic_below / s.initial.velocity_std};
+}
+template <class Rule> std::unique_ptr<Simulation> make(const Scene& s, ParticleState st, Options o, Rule r) {
+    return std::make_unique<Loop<Rule>>(s, std::move(st), r, o);
+}
 
+#define GG_LOOP(NAME, ROUGH, TC, EB, RULE)                                                                   \
+    {NAME, ROUGH, TC, EB, [](const Scene& s, ParticleState st, Options o) -> std::unique_ptr<Simulation> { \
+         return make(s, std::move(st), o, RULE);                                                           \
+     }}
 const LoopEntry kLoops[] = {
-    {"smooth", false, false,
-     [](const Scene& s, ParticleState st, Options o) -> std::unique_ptr<Simulation> {
-         return std::make_unique<Loop<SmoothRule>>(s, std::move(st), smooth(s), o);
-     }},
-    {"smooth+tc", false, true,
-     [](const Scene& s, ParticleState st, Options o) -> std::unique_ptr<Simulation> {
-         return std::make_unique<Loop<TcModel<SmoothRule>>>(s, std::move(st), TcModel<SmoothRule>{smooth(s)}, o);
-     }},
-    {"rough-walton", true, false,
-     [](const Scene& s, ParticleState st, Options o) -> std::unique_ptr<Simulation> {
-         return std::make_unique<Loop<RoughWaltonRule>>(s, std::move(st), rough(s), o);
-     }},
-    {"rough-walton+tc", true, true,
-     [](const Scene& s, ParticleState st, Options o) -> std::unique_ptr<Simulation> {
-         return std::make_unique<Loop<TcModel<RoughWaltonRule>>>(s, std::move(st),
-                                                                  TcModel<RoughWaltonRule>{rough(s)}, o);
-     }},
+    GG_LOOP("smooth", false, false, false, smooth(s)),
+    GG_LOOP("smooth+tc", false, true, false, tc(smooth(s))),
+    GG_LOOP("rough-walton", true, false, false, rough(s)),
+    GG_LOOP("rough-walton+tc", true, true, false, tc(rough(s))),
+    GG_LOOP("smooth+elastic-below", false, false, true, elastic_below(s, smooth(s))),
+    GG_LOOP("smooth+tc+elastic-below", false, true, true, elastic_below(s, tc(smooth(s)))),
+    GG_LOOP("rough-walton+elastic-below", true, false, true, elastic_below(s, rough(s))),
+    GG_LOOP("rough-walton+tc+elastic-below", true, true, true, elastic_below(s, tc(rough(s)))),
 };
+#undef GG_LOOP
 
 const LoopEntry& pick(const Scene& s) {
     for (const auto& e : kLoops)
-        if (e.rough == s.rough() && e.tc == (s.edmd.tc > 0.0)) return e;
+        if (e.rough == s.rough() && e.tc == (s.edmd.tc > 0.0) && e.elastic_below == (s.edmd.elastic_below > 0.0))
+            return e;
     return kLoops[0];
 }
 

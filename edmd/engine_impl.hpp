@@ -246,6 +246,7 @@ public:
         const Clock k = r.get<Clock>("edmd.clock");
         now_ = k[0], t_off_ = k[1], lambda_ = k[2], inv_lambda_ = k[3], energy_ = k[4], energy0_ = k[5];
         energy_ref_ = k[6], tc_int_ = k[7], virial_interval_ = k[8], window_time_ = k[9], window_sqrt_t_ = k[10];
+        sync_rule_scale();
         stats_ = r.get<Stats>("edmd.stats");
         window_start_ = r.get<std::uint64_t>("edmd.window_start");
         window_counts_ = r.get_vector<std::uint64_t>("edmd.window_counts", n_);
@@ -366,6 +367,11 @@ private:
     }
     void update_tc_clock() {
         if constexpr (Rule::kTc) tc_int_ = tc_phys_ / lambda_;
+        sync_rule_scale();
+    }
+    // Rules with a physical velocity scale (elastic_below.hpp) follow the velocity rescalings.
+    void sync_rule_scale() {
+        if constexpr (requires { rule_.rescale(lambda_); }) rule_.rescale(lambda_);
     }
 
     // ----------------------------------------------------------------------- cell bookkeeping

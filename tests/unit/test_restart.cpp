@@ -67,7 +67,10 @@ INSTANTIATE_TEST_SUITE_P(
                       "[particles]\ncount = 500\n[box]\nsolid_fraction = 0.3\n[contact]\nfriction = 0\n"
                       "restitution = 0.5\n[edmd]\ntc = 1e-6\n",
                       "[particles]\ncount = 500\n[box]\nsolid_fraction = 0.3\n[contact]\nfriction = 0.2\n"
-                      "restitution = 0.5\n[edmd]\ntc = 1e-6\n"));
+                      "restitution = 0.5\n[edmd]\ntc = 1e-6\n",
+                      // The guard's threshold follows the rescalings, also across a restart.
+                      "[particles]\ncount = 500\n[box]\nsolid_fraction = 0.3\n[contact]\nfriction = 0.2\n"
+                      "restitution = 0.5\n[edmd]\nelastic_below = 0.05\n"));
 
 class SoftdemRestart : public ::testing::TestWithParam<double> {};
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "rng.hpp"
+#include "rules/elastic_below.hpp"
 #include "rules/rough_walton.hpp"
 #include "rules/smooth.hpp"
 #include "rules/tc_model.hpp"
@@ -176,6 +177,59 @@ TEST(TcModel, RecentCollisionIsElasticAndSmooth) {
     EXPECT_EQ(p.wi.z, w0.z); // no tangential impulse
     EXPECT_NEAR(p.vi.x, 0.0, 1e-15);
     EXPECT_NEAR(p.vj.x, -1.0, 1e-15);
+}
+
+// The elastic-below-threshold guard (docs/theory.md 4.4): approach slower than u -> e = 1 and no
+// tangential impulse, energy conserved to round-off; faster -> the wrapped rule, unchanged.
+TEST(ElasticBelow, SlowPairsBounceElasticallyFastOnesWithTheRule) {
+    Rng rng(11);
+    const double e = 0.6, u = 0.8;
+    ElasticBelow<SmoothRule> smooth{{e}, u};
+    smooth.rescale(1.0);
+    ElasticBelow<RoughWaltonRule> rough{{e, 0.3, 0.33}, u};
+    rough.rescale(1.0);
+    int slow = 0, fast = 0;
+    for (int k = 0; k < 2000; ++k) {
+        Pair p = random_pair(rng), q = p, r = p;
+        const Vec3 n = p.ri - p.rj;
+        const double gn0 = dot(p.vi - p.vj, n);
+        const double e0 = energy(q, true);
+        const Outcome o = apply(smooth, p);
+        const Outcome orough = apply(rough, q);
+        const Outcome plain = apply(SmoothRule{e}, r);
+        if (-gn0 < u) {
+            ++slow;
+            EXPECT_NEAR(dot(p.vi - p.vj, n), -gn0, 1e-12);
+            EXPECT_EQ(o.energy_loss, 0.0);
+            EXPECT_EQ(orough.energy_loss, 0.0);
+            EXPECT_NEAR(energy(q, true), e0, 1e-12 * e0);
+            for (int d = 0; d < 3; ++d) EXPECT_EQ(q.wi[d], p.wi[d]); // no tangential impulse: spins as before
+        } else {
+            ++fast;
+            EXPECT_NEAR(dot(p.vi - p.vj, n), -e * gn0, 1e-12);
+            EXPECT_EQ(o.energy_loss, plain.energy_loss); // the wrapped rule's own bits
+            for (int d = 0; d < 3; ++d) EXPECT_EQ(p.vi[d], r.vi[d]);
+        }
+    }
+    EXPECT_GT(slow, 200); // both branches exercised by these random pairs
+    EXPECT_GT(fast, 200);
+}
+
+TEST(ElasticBelow, ForwardsTheTcFlagAndFollowsRescaling) {
+    ElasticBelow<TcModel<SmoothRule>> rule{{{0.5}}, 0.8};
+    rule.rescale(1.0);
+    // Approach speed 1 (n = x, v_i = -1): above u, so TC decides.
+    Pair p{{1, 0, 0}, {0, 0, 0}, {-1, 0, 0}, {0, 0, 0}, {}, {}};
+    Pair q = p;
+    EXPECT_NEAR(apply(rule, p, /*recent=*/true).energy_loss, 0.0, 1e-15);
+    EXPECT_NEAR(apply(rule, q, /*recent=*/false).energy_loss, 0.25 * (1 - 0.25), 1e-15);
+    // The engine's velocities are lambda times the reduced ones: at lambda = 2 the same pair (in
+    // internal units, approach 1) is slower than u = 0.8 reduced = 1.6 internal: elastic.
+    rule.rescale(2.0);
+    Pair r{{1, 0, 0}, {0, 0, 0}, {-1, 0, 0}, {0, 0, 0}, {}, {}};
+    EXPECT_EQ(apply(rule, r, false).energy_loss, 0.0);
+    EXPECT_NEAR(r.vi.x, 0.0, 1e-15);
+    EXPECT_NEAR(r.vj.x, -1.0, 1e-15);
 }
 
 TEST(RoughWalton, FastSpinsDoNotCorruptTheNormalImpulse) {

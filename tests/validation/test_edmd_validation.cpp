@@ -140,4 +140,13 @@ TEST(InelasticCollapse, DetectedWithoutTcAndPreventedWithTc) {
         EXPECT_NO_THROW(sim->advance_collisions(2000000));
         EXPECT_LT(sim->state().translational_energy(), 1e-3 * 1500);
     }
+    {
+        // The elastic-below-threshold guard instead (docs/theory.md 4.4): u = 1e-3 velocity_std,
+        // whose bias on the cooling rate is below 1e-6 until E has fallen to 1e-3 of E0
+        // (x = m u^2 / 4T = 2.5e-4 there, delta ~ x^2/2).
+        const auto sc = test::scene(base + "[edmd]\nelastic_below = 1e-3\n");
+        auto sim = edmd::make_simulation(sc, make_initial_state(sc));
+        EXPECT_NO_THROW(sim->advance_collisions(2000000));
+        EXPECT_LT(sim->state().translational_energy(), 1e-3 * 1500);
+    }
 }
