@@ -2,12 +2,8 @@
 
 #include <fmt/format.h>
 
-#include "engine_impl.hpp"
 #include "error.hpp"
-#include "rules/elastic_below.hpp"
-#include "rules/rough_walton.hpp"
-#include "rules/smooth.hpp"
-#include "rules/tc_model.hpp"
+#include "loop_rules.hpp"
 
 namespace gg::edmd {
 namespace {
@@ -19,31 +15,20 @@ struct LoopEntry {
     std::unique_ptr<Simulation> (*make)(const Scene&, ParticleState, Options);
 };
 
-SmoothRule smooth(const Scene& s) { return {s.contact.restitution}; }
-RoughWaltonRule rough(const Scene& s) {
-    return {s.contact.restitution, s.contact.friction, s.contact.tangential_restitution};
-}
-template <class Rule> TcModel<Rule> tc(Rule r) { return {r}; }
-template <class Rule> ElasticBelow<Rule> elastic_below(const Scene& s, Rule r) {
-    return {r, s.edmd.elastic_below / s.initial.velocity_std};
-}
-template <class Rule> std::unique_ptr<Simulation> make(const Scene& s, ParticleState st, Options o, Rule r) {
-    return std::make_unique<Loop<Rule>>(s, std::move(st), r, o);
-}
-
-#define GG_LOOP(NAME, ROUGH, TC, EB, RULE)                                                                   \
-    {NAME, ROUGH, TC, EB, [](const Scene& s, ParticleState st, Options o) -> std::unique_ptr<Simulation> { \
-         return make(s, std::move(st), o, RULE);                                                           \
+using namespace loops;
+#define GG_LOOP(NAME, ROUGH, TC, RULE)                                                                   \
+    {NAME, ROUGH, TC, false, [](const Scene& s, ParticleState st, Options o) -> std::unique_ptr<Simulation> { \
+         return make(s, std::move(st), o, RULE);                                                          \
      }}
 const LoopEntry kLoops[] = {
-    GG_LOOP("smooth", false, false, false, smooth(s)),
-    GG_LOOP("smooth+tc", false, true, false, tc(smooth(s))),
-    GG_LOOP("rough-walton", true, false, false, rough(s)),
-    GG_LOOP("rough-walton+tc", true, true, false, tc(rough(s))),
-    GG_LOOP("smooth+elastic-below", false, false, true, elastic_below(s, smooth(s))),
-    GG_LOOP("smooth+tc+elastic-below", false, true, true, elastic_below(s, tc(smooth(s)))),
-    GG_LOOP("rough-walton+elastic-below", true, false, true, elastic_below(s, rough(s))),
-    GG_LOOP("rough-walton+tc+elastic-below", true, true, true, elastic_below(s, tc(rough(s)))),
+    GG_LOOP("smooth", false, false, smooth(s)),
+    GG_LOOP("smooth+tc", false, true, tc(smooth(s))),
+    GG_LOOP("rough-walton", true, false, rough(s)),
+    GG_LOOP("rough-walton+tc", true, true, tc(rough(s))),
+    {"smooth+elastic-below", false, false, true, smooth_eb},
+    {"smooth+tc+elastic-below", false, true, true, smooth_tc_eb},
+    {"rough-walton+elastic-below", true, false, true, rough_eb},
+    {"rough-walton+tc+elastic-below", true, true, true, rough_tc_eb},
 };
 #undef GG_LOOP
 

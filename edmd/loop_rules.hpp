@@ -1,0 +1,29 @@
+#pragma once
+// The rules a scene asks for, built from it, and the loop made from a rule: shared by the loop
+// table (engine.cpp) and the translation unit of the guarded loops (loops_elastic_below.cpp).
+#include <memory>
+
+#include "engine_impl.hpp"
+#include "rules/rough_walton.hpp"
+#include "rules/smooth.hpp"
+#include "rules/tc_model.hpp"
+
+namespace gg::edmd::loops {
+
+inline SmoothRule smooth(const Scene& s) { return {s.contact.restitution}; }
+inline RoughWaltonRule rough(const Scene& s) {
+    return {s.contact.restitution, s.contact.friction, s.contact.tangential_restitution};
+}
+template <class Rule> TcModel<Rule> tc(Rule r) { return {r}; }
+template <class Rule> std::unique_ptr<Simulation> make(const Scene& s, ParticleState st, Options o, Rule r) {
+    return std::make_unique<Loop<Rule>>(s, std::move(st), r, o);
+}
+
+// The four loops with the elastic-below-threshold guard, compiled in their own translation unit
+// (loops_elastic_below.cpp) so that adding them leaves the inlining of the others as it was.
+std::unique_ptr<Simulation> smooth_eb(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> smooth_tc_eb(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> rough_eb(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> rough_tc_eb(const Scene&, ParticleState, Options);
+
+} // namespace gg::edmd::loops
