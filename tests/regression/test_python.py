@@ -152,5 +152,12 @@ if os.path.exists(longrun + ".ckpt") and "INTERRUPTED" in so:
     check("resume= continues it to its new end", resumed.status == "ok"
           and abs(resumed.summary["t_end"] - 1.5 * t_stop) < 1e-9 * t_stop, f"{resumed.status} {resumed.summary['t_end']}")
 
+# 7. The example script (docs/python.md) keeps working.
+ex = os.path.join(work, "example")
+r = subprocess.run(["/usr/bin/python3", os.path.join(source, "studies", "python_example.py"), ex], capture_output=True,
+                   text=True, timeout=300, env=dict(os.environ, PYTHONPATH=os.path.join(build, "python"), MPLBACKEND="Agg"))
+check("studies/python_example.py runs", r.returncode == 0 and os.path.exists(os.path.join(ex, "python_example.png"))
+      and r.stdout.count("n = ") == 2, r.stdout + r.stderr[-500:])
+
 shutil.rmtree(work, ignore_errors=True)
 check.finish()
