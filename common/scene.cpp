@@ -36,6 +36,7 @@ struct KeySpec {
     std::string_view help;
     void (*set)(Scene&, const Value&);
     std::optional<Value> (*get)(const Scene&);
+    bool may_be_empty = false; // a string key whose empty value means "derived"
 };
 
 double as_f(const Value& v) {
@@ -142,7 +143,7 @@ const std::vector<KeySpec>& key_table() {
          "also write the snapshots' positions and box in nm (/particles/MDAnalysis), which MDAnalysis's "
          "H5MD reader needs (it knows no metre)", GG_B(output.mdanalysis)},
         {"output.author", Type::String, Value{std::string("")}, -kInf, kInf, false, false, {}, "",
-         "/h5md/author name; empty = $GG_AUTHOR, else the login name", GG_S(output.author)},
+         "/h5md/author name; empty = $GG_AUTHOR, else the login name", GG_S(output.author), true},
         {"observers.velocity_distribution", Type::Boolean, Value{true}, -kInf, kInf, false, false, {},
          "", "histograms of velocity components and speeds", GG_B(observers.velocity_distribution)},
         {"observers.pair_correlation", Type::Boolean, Value{true}, -kInf, kInf, false, false, {}, "",
@@ -313,8 +314,7 @@ Value read_value(const KeySpec& spec, const toml::node& node) {
 void check_range(const KeySpec& spec, const Value& v) {
     if (spec.type == Type::String) {
         if (spec.choices.empty()) {
-            // output.author: empty means "from the environment" (and comes back so on resume).
-            if (as_s(v).empty() && spec.name != std::string_view("output.author"))
+            if (as_s(v).empty() && !spec.may_be_empty)
                 throw ConfigError(fmt::format("scene: {} must not be empty", spec.name));
             return;
         }

@@ -23,8 +23,9 @@ std::string author_name(const Scene& scene) {
     if (!scene.output.author.empty()) return scene.output.author;
     if (const char* a = std::getenv("GG_AUTHOR"); a && *a) return a;
     if (const passwd* pw = getpwuid(geteuid()); pw && pw->pw_name && *pw->pw_name) {
-        const std::string gecos = pw->pw_gecos ? std::string(pw->pw_gecos).substr(0, std::string(pw->pw_gecos).find(',')) : "";
-        return gecos.empty() ? std::string(pw->pw_name) : gecos + " (" + pw->pw_name + ")";
+        const std::string_view full = pw->pw_gecos ? std::string_view(pw->pw_gecos) : std::string_view();
+        const std::string_view real = full.substr(0, full.find(',')); // the GECOS field's first part
+        return real.empty() ? std::string(pw->pw_name) : fmt::format("{} ({})", real, pw->pw_name);
     }
     if (const char* u = std::getenv("USER"); u && *u) return u;
     return "unknown (set output.author or GG_AUTHOR)";

@@ -29,11 +29,9 @@ struct CundallStrack {
         const double before = 0.5 * kt * len2;
         const Vec3 f_old = xi * (-kt);
         const double cap = mu * normal_force;
-        const double len = std::sqrt(len2);
         const Vec3 slip = gt * dt;
         Vec3 trial = xi + slip;
-        const double trial2 = norm2(trial);
-        if (kt * kt * trial2 > cap * cap) {
+        if (kt * kt * norm2(trial) > cap * cap) {
             // Sliding: the spring is held at the cap, |xi| = mu F_n / k_t, and turns towards the
             // slip, d(xi^)/dt = g_perp / |xi|. Cutting the trial spring back along itself turns
             // it by g_perp dt / (|xi| + g_par dt), a first-order error whenever the slip is not
@@ -42,6 +40,7 @@ struct CundallStrack {
             // (docs/theory.md 5.3, docs/decisions.md 32). A spring overshooting through zero
             // (a reversal within one step) is cut back along the trial.
             const double r1 = cap / kt;
+            const double len = std::sqrt(len2);
             if (len > 0.0) {
                 const Vec3 u = xi * (1.0 / len);
                 const double g_par = dot(slip, u);

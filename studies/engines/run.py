@@ -71,7 +71,7 @@ SERIES = {}               # label -> dict(series, x, engine)
 
 
 def add(label, series, x, engine, seeds, **kw):
-    SERIES[label] = {"series": series, "x": x, "engine": engine, "seeds": seeds}
+    SERIES[label] = {"series": series, "x": x, "engine": engine, "seeds": seeds, "keys": kw}
     for seed in range(1, seeds + 1):
         p = {"engine": engine, **BASE, "initial.seed": seed, **{k.replace("__", "."): v for k, v in kw.items()}}
         POINTS.append(p)
@@ -135,10 +135,7 @@ def add_z(label, series, x, engine, **kw):
 add_z("edmd", "edmd (reference)", 0, "edmd")
 for label, spec in list(SERIES.items()):
     if spec["series"] in ("edmd, TC model", "softdem, dt at default K1", "softdem, stiffness at dt = t_c/20"):
-        kw = next({k: v for k, v in p.items() if k in ("edmd.tc", "softdem.dt", "softdem.loading_stiffness",
-                                                        "softdem.max_overlap")}
-                  for p in POINTS if CONFIG.get(sweep.point_id(p)) == (label, 1))
-        add_z(label, spec["series"], spec["x"], spec["engine"], **{k.replace(".", "__"): v for k, v in kw.items()})
+        add_z(label, spec["series"], spec["x"], spec["engine"], **spec["keys"])
 PEERS = {"LAMMPS gran/hooke/history dt=t_c/20": ("lmp", 20, 48),
          "LIGGGHTS edinburgh/stiffness dt=t_c/20": ("liggghts", 20, 24)}
 
