@@ -727,13 +727,15 @@ std::string Scene::derived_report() const {
                          d.box_side / sigma / static_cast<double>(m),
                          static_cast<double>(m * m * m) * (4 * 16 + 8) / 1e6);
     }
-    r += fmt::format("Hertz at {} m/s: max overlap {:.4g} m ({:.3g} d), contact time {:.4g} s\n",
-                     softdem.match_velocity, d.hertz_max_overlap, d.hertz_max_overlap / sigma,
-                     d.hertz_contact_time);
-    r += fmt::format("Walton-Braun K1 = {:.6g} N/m ({}), K2 = {:.6g} N/m, k_t = {:.6g} N/m\n",
-                     d.loading_stiffness,
-                     softdem.loading_stiffness ? "given" : "matched to Hertz " + softdem.match,
-                     d.unloading_stiffness, d.tangential_stiffness);
+    if (!is_viscoelastic()) { // the Walton-Braun springs (a viscoelastic scene's contact is printed above)
+        r += fmt::format("Hertz at {} m/s: max overlap {:.4g} m ({:.3g} d), contact time {:.4g} s\n",
+                         softdem.match_velocity, d.hertz_max_overlap, d.hertz_max_overlap / sigma,
+                         d.hertz_contact_time);
+        r += fmt::format("Walton-Braun K1 = {:.6g} N/m ({}), K2 = {:.6g} N/m, k_t = {:.6g} N/m\n",
+                         d.loading_stiffness,
+                         softdem.loading_stiffness ? "given" : "matched to Hertz " + softdem.match,
+                         d.unloading_stiffness, d.tangential_stiffness);
+    }
     r += fmt::format("contact duration         t_c   = {:.6g} s; t_c * w_E = {:.3g}\n",
                      d.contact_duration, d.collisions_in_contact);
     r += fmt::format("softdem time step        dt    = {:.6g} s ({}; t_c/dt = {:.3g})\n", d.time_step,

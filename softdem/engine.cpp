@@ -2,6 +2,7 @@
 #include "impact.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <fmt/format.h>
 
 #include "engine_impl.hpp"
@@ -10,16 +11,20 @@
 namespace gg::softdem {
 
 namespace {
-ContactModelOf<HertzViscoelastic> viscoelastic_model_of(const Scene& s) {
+using ViscoelasticModel = ContactModelOf<HertzViscoelastic, Mindlin>;
+
+ViscoelasticModel viscoelastic_model_of(const Scene& s) {
     // Reduced units (sigma = m = v0 = 1, m_eff = 1/2): F = rho xi^{3/2} with
-    // rho_reduced = rho sigma^{5/2} / (m v0^2), A_reduced = A v0 / sigma.
+    // rho_reduced = rho sigma^{5/2} / (m v0^2), A_reduced = A v0 / sigma. The Mindlin spring:
+    // k_t = kappa dF_el/dxi = kappa (3/2) rho xi^{1/2}, kappa = 2 (1 - nu)/(2 - nu) (mindlin.hpp).
     const Units u = s.units();
     const double rho = s.derived.viscoelastic_rho_over_mass * 0.5 * s.particles.mass;
-    ContactModelOf<HertzViscoelastic> m;
-    m.normal = {rho * std::pow(s.particles.diameter, 2.5) / (s.particles.mass * s.initial.velocity_std *
-                                                            s.initial.velocity_std),
-                s.derived.dissipation_time / u.time()};
-    m.tangential = {0.0, 0.0};
+    const double rho_reduced =
+        rho * std::pow(s.particles.diameter, 2.5) / (s.particles.mass * s.initial.velocity_std * s.initial.velocity_std);
+    const double nu = s.viscoelastic.poisson_ratio;
+    ViscoelasticModel m;
+    m.normal = {rho_reduced, s.derived.dissipation_time / u.time()};
+    m.tangential = {2.0 * (1.0 - nu) / (2.0 - nu) * 1.5 * rho_reduced, s.contact.friction};
     return m;
 }
 
@@ -80,11 +85,6 @@ void validate_step(const Scene& s) {
 
 // contact.model = "viscoelastic": the Hertz contact's own limits (docs/theory.md 9).
 void validate_viscoelastic(const Scene& s) {
-    if (s.rough())
-        throw ConfigError(fmt::format(
-            "softdem: contact.model = \"viscoelastic\" with contact.friction = {} is not available in softdem (its "
-            "viscoelastic contact has no tangential part yet); use contact.friction = 0, or edmd, whose viscoelastic "
-            "rule composes with Walton's rough rule", s.contact.friction));
     const auto& d = s.derived;
     const char* from = "viscoelastic.young_modulus, viscoelastic.poisson_ratio, initial.velocity_std";
     finite_positive("time step dt", d.time_step, "s", s.softdem.dt ? "softdem.dt" : from);
@@ -234,11 +234,23 @@ std::string describe(const Scene& s) {
                                    "steps per contact",
                                    c.mean_restitution, binary_collision_target(s), c.worst_error, c.steps_per_contact)
                      : fmt::format("{:.3g} steps per contact: error below 1e-6, not integrated", c.steps_per_contact);
-    const char* loop = s.is_viscoelastic() ? "viscoelastic hertz, no rotation"
+    const char* loop = s.is_viscoelastic() ? (s.rough() ? "viscoelastic hertz + mindlin, rotation" : "viscoelastic hertz, no rotation")
                        : s.rough()          ? "walton-braun + cundall-strack, rotation"
                                             : "walton-braun, no rotation";
-    return fmt::format("softdem loop                   : {} ({})\nbinary collision at this dt    : {}\n", loop, skin,
-                       binary);
+    std::string r = fmt::format("softdem loop                   : {} ({})\nbinary collision at this dt    : {}\n", loop, skin,
+                                binary);
+    if (s.is_viscoelastic() && s.rough()) {
+        // The sticking limit of the Mindlin spring, for matching Walton's beta0 (edmd and the theory).
+        Scene stick = s;
+        stick.contact.friction = 10.0;
+        const double nu = s.viscoelastic.poisson_ratio;
+        r += fmt::format("mindlin tangential spring      : k_t = kappa dF_el/dxi, kappa = 2 (1 - nu)/(2 - nu) = {:.4g} "
+                         "(viscoelastic.poisson_ratio = {}); a sticking impact (mu = 10, 10 deg, 2 velocity_std) gives "
+                         "beta = {:.4f}: the contact.tangential_restitution for edmd's Walton rule and the theory "
+                         "(theory.md 9.4)\n",
+                         2.0 * (1.0 - nu) / (2.0 - nu), nu, impact_model(stick, 10.0 * std::numbers::pi / 180).beta);
+    }
+    return r;
 }
 
 std::unique_ptr<Simulation> make_simulation(const Scene& s, ParticleState initial, Options o) {
@@ -251,9 +263,15 @@ std::unique_ptr<Simulation> make_simulation(const Scene& s, ParticleState initia
     const double max_ov = o.max_overlap > 0 ? o.max_overlap : s.softdem.max_overlap;
     const double dt_si = dt * u.time();
     // The one place where the loop is chosen: the normal model, with or without friction.
-    if (s.is_viscoelastic())
-        return std::make_unique<Loop<false, HertzViscoelastic>>(s, std::move(initial), viscoelastic_model_of(s), dt, skin,
-                                                                max_ov, s.derived.contact_duration, dt_si, o.threads);
+    if (s.is_viscoelastic()) {
+        if (s.rough())
+            return std::make_unique<Loop<true, HertzViscoelastic, Mindlin>>(
+                s, std::move(initial), viscoelastic_model_of(s), dt, skin, max_ov, s.derived.contact_duration, dt_si,
+                o.threads);
+        return std::make_unique<Loop<false, HertzViscoelastic, Mindlin>>(
+            s, std::move(initial), viscoelastic_model_of(s), dt, skin, max_ov, s.derived.contact_duration, dt_si,
+            o.threads);
+    }
     const ContactModel model = model_of(s);
     if (s.rough())
         return std::make_unique<Loop<true>>(s, std::move(initial), model, dt, skin, max_ov,

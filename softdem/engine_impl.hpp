@@ -29,14 +29,14 @@ namespace gg::softdem {
 
 struct NoHistory {};
 
-template <bool kFriction, class Normal = WaltonBraun> class Loop final : public Simulation {
+template <bool kFriction, class Normal = WaltonBraun, class Tangential = CundallStrack> class Loop final : public Simulation {
     struct History {
         NormalHistory normal;
-        [[no_unique_address]] std::conditional_t<kFriction, TangentialHistory, NoHistory> tangential;
+        [[no_unique_address]] std::conditional_t<kFriction, typename Tangential::History, NoHistory> tangential;
     };
 
 public:
-    Loop(const Scene& sc, ParticleState st, const ContactModelOf<Normal>& model, double dt, double skin, double max_overlap,
+    Loop(const Scene& sc, ParticleState st, const ContactModelOf<Normal, Tangential>& model, double dt, double skin, double max_overlap,
          double tc_si, double dt_si, int threads = 1)
         : model_(model), dt_(dt), skin_(std::abs(skin)), max_overlap_(max_overlap), tc_si_(tc_si), dt_si_(dt_si),
           n_(st.size()), box_{st.box_side}, list_(st.box_side, 1.0 + std::abs(skin), st.size()),
@@ -507,9 +507,9 @@ private:
             const Vec3 gc = v_[i] - v_[j] - cross((w_[i] + w_[j]) * (0.5 * rh), nh);
             Vec3 gt = gc - nh * dot(gc, nh);
             gt -= n * dot(gt, n);
-            const auto tf = model_.tangential.force(h.tangential.xi, n, gt, nf.force, spring_dt);
+            const auto tf = model_.tangential.force(h.tangential, n, gt, nf.force, overlap, spring_dt);
             sums.lost += tf.dissipated;
-            sums.stored += model_.tangential.energy(h.tangential.xi);
+            sums.stored += model_.tangential.energy(h.tangential);
             force += tf.force;
             const Vec3 tq = cross(n * -arm, tf.force);
             torque_[i] += tq;
@@ -616,7 +616,7 @@ private:
     static constexpr double kMinSkin = 0.01, kBuildFixed = 20.0; // see choose_skin()
     static constexpr std::size_t kReorderThreshold = 20000; // below, everything is in cache
     static constexpr std::uint64_t kReorderEvery = 10;       // every 10th list rebuild
-    ContactModelOf<Normal> model_;
+    ContactModelOf<Normal, Tangential> model_;
     double dt_, skin_, max_overlap_, tc_si_, dt_si_;
     std::size_t n_;
     PeriodicBox box_;

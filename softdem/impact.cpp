@@ -94,7 +94,10 @@ ImpactOutcome impact_model(const Scene& scene, double angle) {
 double sliding_beta(const Scene& scene, double angle) {
     if (!scene.rough() || angle <= 0) return -1.0;
     const double kappa = 0.4;
-    return -1.0 + scene.contact.friction * (1.0 + scene.contact.restitution) * (1.0 + 1.0 / kappa) / std::tan(angle);
+    // Viscoelastic spheres: e at this impact's normal speed.
+    const double e = scene.is_viscoelastic() ? scene.restitution_at(kSpeed * std::cos(angle) * scene.initial.velocity_std)
+                                             : scene.contact.restitution;
+    return -1.0 + scene.contact.friction * (1.0 + e) * (1.0 + 1.0 / kappa) / std::tan(angle);
 }
 
 std::vector<ImpactRow> impact_table(const Scene& scene, const std::vector<double>& angles_deg, int phases) {

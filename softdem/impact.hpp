@@ -28,6 +28,7 @@ ImpactOutcome impact_model(const Scene& scene, double angle);
 
 /// Walton's gross-sliding value beta = -1 + mu (1 + e) (1 + 1/kappa) cot(angle), kappa = 2/5
 /// (solid spheres), which the model reaches when the contact slides throughout; -1 when smooth.
+/// Viscoelastic spheres: e = e(v_n) at the impact's normal speed.
 double sliding_beta(const Scene& scene, double angle);
 
 

@@ -2,6 +2,8 @@
 // across rebuilds and wrapping, energy drift order, and the stability guard.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -13,6 +15,7 @@
 #include "softdem/impact.hpp"
 #include "error.hpp"
 #include "initial_conditions.hpp"
+#include "models/mindlin.hpp"
 #include "models/walton_braun.hpp"
 #include "neighbor_list.hpp"
 #include "test_support.hpp"
@@ -532,7 +535,7 @@ TEST(SoftdemViscoelastic, BinaryRestitutionOverFourDecadesOfSpeedAndElasticLimit
     EXPECT_LT(1.0 - last, 0.1);
 }
 
-TEST(SoftdemViscoelastic, RefusesFrictionAndOverSoftMaterials) {
+TEST(SoftdemViscoelastic, RefusesOverSoftMaterialsAndAcceptsFriction) {
     auto check = [](const std::string& toml, const std::string& fragment) {
         try {
             softdem::validate(test::scene(toml));
@@ -541,7 +544,160 @@ TEST(SoftdemViscoelastic, RefusesFrictionAndOverSoftMaterials) {
             EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
         }
     };
-    check("[contact]\nfriction = 0.1\nmodel = \"viscoelastic\"\n", "contact.friction");
+    // Rough viscoelastic spheres have the Mindlin-type tangential spring (docs/theory.md 9.4).
+    EXPECT_NO_THROW(softdem::validate(test::scene("[contact]\nfriction = 0.1\nmodel = \"viscoelastic\"\n")));
     check("[contact]\nfriction = 0\nmodel = \"viscoelastic\"\n[viscoelastic]\nyoung_modulus = 1e3\n",
           "viscoelastic.young_modulus");
+}
+
+// ---- the Mindlin-type tangential spring of viscoelastic contacts (docs/theory.md 9.4) ----
+
+TEST(SoftdemMindlin, StiffnessFollowsTheContactAndNeverCreatesEnergy) {
+    // Fixed slip (g_t = 0): loading keeps the force while the stiffness grows, unloading scales it
+    // down with the stiffness; both lower the spring's energy, and what they remove is booked.
+    softdem::Mindlin m{2.0, 1e9};
+    softdem::Mindlin::History h;
+    const Vec3 n{0, 0, 1}, none{};
+    // A new contact, one step of slip 1e-3 while k_t grows from 0 to k1 as sqrt(t): F = -(2/3) k1 1e-3
+    // (the step's mean stiffness).
+    auto r = m.force(h, n, Vec3{1e-3, 0, 0}, 1.0, 0.01, 1.0);
+    const double k1 = 2.0 * 0.1;
+    EXPECT_DOUBLE_EQ(h.kt, k1);
+    EXPECT_NEAR(r.force.x, -2.0 / 3.0 * k1 * 1e-3, 1e-18);
+    EXPECT_NEAR(r.dissipated, 0.5 * k1 * (2.0 / 3.0) * 1e-3 * 1e-3 - m.energy(h), 1e-20); // work - stored
+    const double e1 = m.energy(h);
+    r = m.force(h, n, none, 1.0, 0.04, 1.0); // k doubles
+    EXPECT_NEAR(r.force.x, -2.0 / 3.0 * k1 * 1e-3, 1e-18) << "loading keeps the force";
+    EXPECT_NEAR(r.dissipated, e1 - m.energy(h), 1e-20);
+    EXPECT_NEAR(m.energy(h), 0.5 * e1, 1e-20);
+    const double e2 = m.energy(h);
+    r = m.force(h, n, none, 1.0, 0.01, 1.0); // k halves
+    EXPECT_NEAR(r.force.x, -1.0 / 3.0 * k1 * 1e-3, 1e-18) << "unloading scales the force with the stiffness";
+    EXPECT_NEAR(r.dissipated, e2 - m.energy(h), 1e-20);
+    EXPECT_GT(r.dissipated, 0.0);
+    // The Coulomb cap: a large slip is held at mu F_n.
+    softdem::Mindlin capped{2.0, 0.1};
+    softdem::Mindlin::History hc;
+    r = capped.force(hc, n, Vec3{1.0, 0, 0}, 0.5, 0.01, 1.0);
+    EXPECT_NEAR(norm(r.force), 0.05, 1e-15);
+    EXPECT_GT(r.dissipated, 0.0);
+}
+
+namespace {
+Scene mindlin_scene(double mu, double velocity_std = 1.0, double e = 0.85) {
+    return test::scene(fmt::format("[particles]\ncount = 2\n[box]\nsolid_fraction = 1e-4\n[contact]\nrestitution = {}\n"
+                                   "friction = {}\nmodel = \"viscoelastic\"\n[initial]\nvelocity_std = {}\n",
+                                   e, mu, velocity_std));
+}
+} // namespace
+
+TEST(SoftdemMindlin, StickingImpactMatchesAnIndependentIntegrationOfTheModel) {
+    // mu = 10 (the contact slides only where F_n -> 0 at its end): the engine at 20000 steps per contact
+    // against this test's own RK4 of the model's equations for the pair in reduced units
+    // (sigma = m = v0 = 1; m_eff = 1/2; I = 1/10, so the contact point's tangential velocity g_t
+    // changes at 7 F_t):
+    //   xi' = u, u' = -2 F_n, F_n = max(0, rho xi^{3/2} + (3/2) A rho xi^{1/2} u),
+    //   loading (u > 0): F_t' = -k_t g_t;  unloading: F_t = -k_t s, s' = g_t;  g_t' = 7 F_t,
+    //   k_t = kappa (3/2) rho xi^{1/2}, kappa = 2 (1 - nu)/(2 - nu); |F_t| <= mu F_n (clamped
+    //   after each step; F_t = 0 once F_n = 0),
+    // with rho and A from Young's modulus, the Poisson ratio and the dissipation time as
+    // docs/theory.md 9.1 defines them (not the engine's conversion). The reference ignores the
+    // turn of the line of centres during the contact (relative size theta_c = v_t t_c, reduced):
+    // a slow gas (velocity_std 1 mm/s) makes it 1e-5, so the engines must agree to 2e-4 (the
+    // reference's own error at 2e5 RK4 steps per contact is below 1e-6).
+    const double mu = 10.0;
+    const Scene sc = mindlin_scene(mu, 1e-3);
+    const double sigma = sc.particles.diameter, mass = sc.particles.mass, v0 = sc.initial.velocity_std;
+    const double nu = sc.viscoelastic.poisson_ratio;
+    const double rho_si = 2.0 * sc.viscoelastic.young_modulus * std::sqrt(0.25 * sigma) / (3.0 * (1.0 - nu * nu));
+    const double rho = rho_si * std::pow(sigma, 2.5) / (mass * v0 * v0);
+    const double a_red = sc.derived.dissipation_time * v0 / sigma;
+    const double c = 2.0 * (1.0 - nu) / (2.0 - nu) * 1.5 * rho;
+    const double tc = sc.derived.contact_duration / sc.units().time();
+    for (double deg : {10.0, 30.0}) {
+        const double ang = deg * std::numbers::pi / 180;
+        const double theta_c = 2.0 * std::sin(ang) * tc;
+        ASSERT_LT(theta_c, 2e-5);
+        // Reference: y = (xi, u, g_t, F_t or s).
+        const double u0 = 2.0 * std::cos(ang), g0 = 2.0 * std::sin(ang);
+        double xi = 0, u = u0, g = g0, w = 0; // w: F_t while loading, s after
+        bool loading = true, pressing = true;
+        const double h = 1.5 * tc / 2e5;
+        auto fn = [&](double x, double uu) { return x > 0 ? std::max(0.0, rho * x * std::sqrt(x) + 1.5 * a_red * rho * std::sqrt(x) * uu) : 0.0; };
+        auto rhs = [&](const std::array<double, 4>& y) {
+            const double x = std::max(y[0], 0.0), kt = c * std::sqrt(x), f = fn(x, y[1]);
+            const double ft = !pressing ? 0.0 : loading ? y[3] : -kt * y[3];
+            return std::array<double, 4>{y[1], -2.0 * f, 7.0 * ft, loading ? -kt * y[2] : y[2]};
+        };
+        for (int k = 0; k < 10000000 && (xi > 0 || k == 0); ++k) {
+            std::array<double, 4> y{xi, u, g, w}, k1 = rhs(y), y2, y3, y4;
+            for (int i = 0; i < 4; ++i) y2[i] = y[i] + 0.5 * h * k1[i];
+            const auto k2 = rhs(y2);
+            for (int i = 0; i < 4; ++i) y3[i] = y[i] + 0.5 * h * k2[i];
+            const auto k3 = rhs(y3);
+            for (int i = 0; i < 4; ++i) y4[i] = y[i] + h * k3[i];
+            const auto k4 = rhs(y4);
+            for (int i = 0; i < 4; ++i) y[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+            xi = y[0], u = y[1], g = y[2], w = y[3];
+            const double cap = mu * fn(std::max(xi, 0.0), u), kt = c * std::sqrt(std::max(xi, 0.0));
+            if (loading) w = std::clamp(w, -cap, cap);
+            else if (kt * std::abs(w) > cap) w = std::copysign(cap / kt, w);
+            if (loading && u < 0) { // the turn: from the force to the spring, s = -F_t/k_t
+                loading = false;
+                w = -w / (c * std::sqrt(xi));
+            }
+            if (pressing && !loading && fn(xi, u) <= 0) pressing = false;
+        }
+        const double e_ref = -u / u0, beta_ref = -g / g0;
+        const auto model = softdem::impact_model(sc, ang);
+        std::printf("%g deg: e %.7f (reference %.7f), beta %.7f (reference %.7f)\n", deg, model.restitution, e_ref,
+                    model.beta, beta_ref);
+        EXPECT_NEAR(model.restitution, e_ref, 2e-4) << deg << " deg";
+        EXPECT_NEAR(model.beta, beta_ref, 2e-4) << deg << " deg";
+        EXPECT_NEAR(e_ref, sc.restitution_at(u0 * v0), 1e-4) << "the reference's normal part is the model's e(v)";
+        // A sticking Hertz-Mindlin contact reverses the tangential velocity (beta > -1, < 0 here).
+        EXPECT_GT(beta_ref, -1.0);
+    }
+}
+
+TEST(SoftdemMindlin, GrossSlidingReachesWaltonsValue) {
+    // mu = 0.1 at grazing angles: the contact slides throughout, so the tangential impulse is
+    // mu times the normal one and beta = -1 + mu (1 + e)(7/2) cot(angle), e the realised normal
+    // restitution; the turn of the line of centres (theta_c) bounds the difference, as for
+    // Cundall-Strack (FineStepsReproduceTheModelObliqueAndRough).
+    const Scene sc = mindlin_scene(0.1);
+    const double tc = sc.derived.contact_duration / sc.units().time();
+    for (double deg : {60.0, 80.0}) {
+        const double a = deg * std::numbers::pi / 180;
+        const auto model = softdem::impact_model(sc, a);
+        const double walton = -1.0 + 0.1 * (1 + model.restitution) * 3.5 / std::tan(a);
+        EXPECT_NEAR(model.beta, walton, 2.0 * std::sin(a) * tc) << deg << " deg";
+        EXPECT_NEAR(softdem::sliding_beta(sc, a), -1.0 + 0.1 * (1 + sc.restitution_at(2 * std::cos(a) * sc.initial.velocity_std)) * 3.5 / std::tan(a),
+                    1e-12);
+    }
+}
+
+TEST(SoftdemMindlin, RoughViscoelasticCollisionsConvergeAtSecondOrder) {
+    // The pooled RMS error of beta from t_c/200 to t_c/3200, as for Cundall-Strack above:
+    // stick-slip (mu = 0.1 at 15 deg) and sticking (mu = 10 at 30 deg). The spheres are nearly
+    // elastic (e = 0.995 at the mean impact speed): the damping term's xi^{1/2} start makes the
+    // normal impulse's error fall only as dt^{3/2} (pooled ratio 82 for e = 0.85 head on,
+    // docs/theory.md 9.2), and through the Coulomb cap beta would inherit it; with little damping
+    // the tangential spring's own order shows. (Its trapezoid stiffness at a new contact, k/2
+    // against the exact (2/3) k, left beta at order 1.38 at 15 deg and fails this.) Gross sliding
+    // (45 deg) has F_t = mu F_n, so its error is the normal impulse's: 2.4e-7 at t_c/200 (18x
+    // below Walton-Braun with Cundall-Strack), below the size where an order can be read off.
+    for (const double deg : {15.0, 30.0, 45.0}) {
+        const Scene sc = mindlin_scene(deg == 30.0 ? 10.0 : 0.1, 1.0, 0.995);
+        const double tc = sc.derived.contact_duration / sc.units().time();
+        const double a = deg * std::numbers::pi / 180;
+        const auto model = softdem::impact_model(sc, a);
+        auto error = [&](double steps, double phase) { return softdem::impact(sc, a, phase, tc / steps).beta - model.beta; };
+        const double coarse = pooled_error(200, error), fine = pooled_error(3200, error);
+        std::printf("mindlin %g deg, beta: pooled error %.3g at t_c/200, %.3g at t_c/3200 (ratio %.1f, order %.2f)\n",
+                    deg, coarse, fine, coarse / fine, std::log(coarse / fine) / std::log(16.0));
+        if (deg == 45.0) EXPECT_LT(coarse, 1e-6);
+        else EXPECT_GT(coarse / fine, 128.0) << deg << " deg: pooled RMS error " << coarse << " at t_c/200, " << fine
+                                             << " at t_c/3200";
+    }
 }
