@@ -354,7 +354,12 @@ std::string theory_report(const Scene& scene, const analysis::CoolingTheory& th)
     const double sigma = scene.particles.diameter;
     std::string r = fmt::format("theory                         : {}\n", th.name);
     r += fmt::format("Haff time of T_tr (this theory) tau   = {:.6g} s at the start", th.tau);
-    if (th.rough)
+    if (th.rough && th.viscoelastic)
+        r += fmt::format("; mean loss per collision a = {:.5g} T_tr at T0. Late times (e -> 1): the e = 1 Walton-rule "
+                         "theory, Haff's t^-2 from the tangential loss, with tau = {:.6g} s at T0 and T_rot/T_tr -> "
+                         "{:.4g} (theory.md 9.5)",
+                         th.loss_initial, th.tau_asymptotic, th.ratio_asymptotic);
+    else if (th.rough)
         r += std::isfinite(th.ratio_asymptotic)
                  ? fmt::format(", {:.6g} s at the asymptotic T_rot/T_tr = {:.4g}", th.tau_asymptotic, th.ratio_asymptotic)
                  : fmt::format("; T_rot/T_tr grows without bound (rotation freezes), tau -> {:.6g} s",
@@ -665,12 +670,16 @@ int do_impact(const Options& o, const ImpactCli& x, const EngineInfo& engine) {
     }
     fmt::print("# {} impact: binary collisions integrated by the engine at dt = {:.4g} s ({:.3g} steps per contact "
                "of t_c = {:.4g} s), {} phases of first contact per angle\n"
-               "# e: normal restitution of the contact point (contact.restitution = {}; the model's value departs from it "
+               "# e: normal restitution of the contact point ({}; the model's value departs from it "
                "at grazing angles, where the line of centres turns during the contact); beta: tangential restitution of the "
-               "contact point; model: the continuous Walton-Braun + Cundall-Strack equations (dt -> 0); sliding: "
+               "contact point; model: the continuous {} equations (dt -> 0); sliding: "
                "Walton's gross-sliding value, docs/theory.md 5.5)\n",
                engine.name, dt, scene.derived.contact_duration / dt, scene.derived.contact_duration, x.phases,
-               scene.contact.restitution);
+               scene.is_viscoelastic()
+                   ? fmt::format("viscoelastic: e(v) = {:.6g} at the head-on impact speed 2 velocity_std",
+                                 scene.restitution_at(2.0 * scene.initial.velocity_std))
+                   : fmt::format("contact.restitution = {}", scene.contact.restitution),
+               scene.is_viscoelastic() ? "viscoelastic Hertz + Mindlin" : "Walton-Braun + Cundall-Strack");
     fmt::print("{:>9} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}\n", "angle_deg", "e_mean", "e_model",
                "e_rms_err", "e_worst", "beta_mean", "beta_model", "beta_rms", "beta_slide");
     for (const auto& r : rows)

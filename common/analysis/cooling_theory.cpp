@@ -27,11 +27,24 @@ CoolingTheory cooling_theory(const Scene& s) {
         c.viscoelastic = true;
         c.beta = s.derived.viscoelastic_beta;
         if (c.rough) {
-            c.name = "rough viscoelastic spheres: no kinetic theory in this toolkit (the Walton-rule theory assumes a "
-                     "constant restitution; theory numbers are NaN)";
-            const double nan = std::numeric_limits<double>::quiet_NaN();
-            c.tau = c.tau_asymptotic = c.tau_viscoelastic = c.ratio_asymptotic = nan;
-            c.critical_box_size = s.derived.critical_box_size;
+            const double mu = s.contact.friction, beta0 = s.contact.tangential_restitution;
+            c.walton_viscoelastic =
+                std::make_shared<const theory::ViscoelasticWaltonCooling>(c.beta, c.mass, c.t_tr0, mu, beta0);
+            c.walton = std::make_shared<const theory::WaltonCooling>(1.0, mu, beta0); // e -> 1 at late times
+            const auto& ve = *c.walton_viscoelastic;
+            c.name = fmt::format("rough viscoelastic spheres: Walton-rule kinetic theory of T_tr and T_rot with each "
+                                 "impact's e(g_n) (mu = {}, beta0 = {}), from T_rot/T_tr = {:.3g}; late times: the "
+                                 "e = 1 Walton-rule theory",
+                                 mu, beta0, c.ratio_initial);
+            c.tau = ve.haff_tau(c.nu, c.sigma, c.t_tr0, c.ratio_initial);
+            c.loss_initial = ve.a(c.ratio_initial, c.t_tr0);
+            c.tau_viscoelastic = std::numeric_limits<double>::quiet_NaN();
+            c.ratio_asymptotic = c.walton->asymptotic_ratio();
+            c.tau_asymptotic = c.walton->haff_tau(c.nu, c.sigma, c.mass, c.t_tr0,
+                                                  std::isfinite(c.ratio_asymptotic) ? c.ratio_asymptotic : 999.0);
+            double a_max = c.loss_initial;
+            for (double r = c.ratio_initial; r < 999.0; r = 1.1 * r + 0.01) a_max = std::max(a_max, ve.a(r, c.t_tr0));
+            c.critical_box_size = theory::critical_box_size_for_rate(c.nu, 1.0, a_max) * c.sigma;
             return c;
         }
         c.name = "smooth viscoelastic spheres: Enskog cooling rate with e(g) averaged over a Maxwellian's collisions";
@@ -134,9 +147,9 @@ std::vector<std::pair<double, double>> CoolingTheory::energies(const std::vector
     out.reserve(times.size());
     const double to_e = 1.5 * count; // E = (3/2) N T for each of translation and rotation
     if (viscoelastic) {
-        const double nan = std::numeric_limits<double>::quiet_NaN();
         if (rough) {
-            for (std::size_t i = 0; i < times.size(); ++i) out.emplace_back(nan, nan);
+            for (const auto& [tt, tr] : walton_viscoelastic->temperatures(nu, sigma, t_tr0, t_rot0, times))
+                out.emplace_back(to_e * tt, to_e * tr);
             return out;
         }
         // d ln T / dt = -zeta(T) by RK4 with steps of 1 % in T, along the (sorted) times.
@@ -162,6 +175,48 @@ std::vector<std::pair<double, double>> CoolingTheory::energies(const std::vector
     }
     for (const auto& [tt, tr] : walton->temperatures(nu, sigma, mass, t_tr0, t_rot0, times))
         out.emplace_back(to_e * tt, to_e * tr);
+    return out;
+}
+
+std::vector<double> CoolingTheory::collisions_per_particle(const std::vector<double>& times) const {
+    std::vector<double> out;
+    out.reserve(times.size());
+    if (times.empty()) return out;
+    // dC/dt = w_E(T_tr(t)) on 64 points per decade of t, each interval with w_E a power of t
+    // through its ends (Haff's closed form is reproduced to 2e-5, tested), from 1e-6 of the first
+    // Haff time, below which C grows linearly (w_E(T0) t).
+    const double t_max = times.back();
+    const double t_min = std::min(1e-6 * tau, t_max);
+    std::vector<double> grid{0.0};
+    if (t_max > 0.0)
+        for (double t = t_min; t < t_max; t *= std::pow(10.0, 1.0 / 64)) grid.push_back(t);
+    grid.push_back(std::max(t_max, 0.0));
+    std::vector<double> all = grid;
+    all.insert(all.end(), times.begin(), times.end());
+    std::sort(all.begin(), all.end());
+    all.erase(std::unique(all.begin(), all.end()), all.end());
+    const auto e = energies(all);
+    const double to_t = 1.0 / (1.5 * count);
+    double c = 0.0;
+    std::size_t next = 0;
+    double prev_rate = theory::enskog_rate(nu, sigma, mass, e[0].first * to_t);
+    for (std::size_t k = 0; k < all.size() && next < times.size(); ++k) {
+        const double rate = theory::enskog_rate(nu, sigma, mass, e[k].first * to_t);
+        if (k == 1 || (k > 1 && all[k - 1] <= 0.0)) c += 0.5 * (rate + prev_rate) * (all[k] - all[k - 1]);
+        else if (k > 1) {
+            // The rate as a power of t across the interval, integrated exactly (exact for Haff's
+            // early w_E ~ const and late w_E ~ 1/t).
+            const double lr = std::log(all[k] / all[k - 1]), p1 = std::log(rate / prev_rate) / lr + 1.0;
+            const double x = p1 * lr;
+            c += prev_rate * all[k - 1] * (std::abs(x) > 1e-8 ? std::expm1(x) / p1 : lr);
+        }
+        prev_rate = rate;
+        while (next < times.size() && times[next] <= all[k]) {
+            out.push_back(c);
+            ++next;
+        }
+    }
+    while (out.size() < times.size()) out.push_back(c);
     return out;
 }
 

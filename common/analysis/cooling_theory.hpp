@@ -6,8 +6,10 @@
 //   rough spheres (friction > 0): the Walton-rule kinetic theory of T_tr and T_rot
 //   (theory::WaltonCooling), integrated from the scene's initial T_rot/T_tr;
 //   smooth viscoelastic spheres: the Enskog cooling rate with e(g) averaged over the collisions
-//   of a Maxwellian gas, integrated in T (docs/theory.md 9); rough viscoelastic spheres have no
-//   theory here (the Walton-rule theory assumes a constant e): their theory numbers are NaN.
+//   of a Maxwellian gas, integrated in T (docs/theory.md 9.3);
+//   rough viscoelastic spheres: the Walton-rule theory with each impact's e(g_n)
+//   (theory::ViscoelasticWaltonCooling, docs/theory.md 9.5); at late times e -> 1 and the gas
+//   follows the Walton-rule theory of e = 1 (Haff's t^-2 from the tangential loss alone).
 #include <memory>
 #include <string>
 #include <utility>
@@ -29,21 +31,27 @@ struct CoolingTheory {
     /// cooling rate over the run (rough: at the initial ratio; the shear viscosity stays the
     /// smooth-sphere Enskog one, docs/theory.md).
     double critical_box_size = 0;
-    /// Viscoelastic: the first-order law T = T0 (1 + t/tau_ve)^{-5/3} (theory.md 9), and the
-    /// collision-averaged loss 1 - e^2 at the start.
+    /// Viscoelastic: the first-order law T = T0 (1 + t/tau_ve)^{-5/3} (theory.md 9; smooth only,
+    /// NaN for rough), and the collision-averaged loss 1 - e^2 at the start (rough: the mean loss
+    /// a of the pair's translational energy per collision, in units of T_tr).
     double tau_viscoelastic = 0, loss_initial = 0;
     /// Viscoelastic: the cooling rate zeta(T) = -dlnT/dt (1/s) at temperature T (J).
     double viscoelastic_rate(double temperature) const;
     /// Predicted translational and rotational kinetic energies of the whole gas (J) at times (s).
     std::vector<std::pair<double, double>> energies(const std::vector<double>& times) const;
+    /// Predicted collisions per particle up to each of `times` (s, ascending): the Enskog rate at
+    /// the theory's T_tr(t), integrated (docs/theory.md 9.3; for smooth constant-e spheres it is
+    /// Haff's C = 6/(1 - e^2) ln(1 + t/tau)).
+    std::vector<double> collisions_per_particle(const std::vector<double>& times) const;
 
     // internals for energies()
     double nu = 0, sigma = 0, mass = 0, t_tr0 = 0, t_rot0 = 0, count = 0, beta = 0;
-    std::shared_ptr<const theory::WaltonCooling> walton; // rough scenes
+    std::shared_ptr<const theory::WaltonCooling> walton; // rough scenes (viscoelastic: the late, e = 1 theory)
+    std::shared_ptr<const theory::ViscoelasticWaltonCooling> walton_viscoelastic; // rough viscoelastic scenes
 };
 
-/// The theory of a scene. Rough scenes cost a quadrature of ~0.1 s (check and the end of a run
-/// only; scene parsing never calls this).
+/// The theory of a scene. Rough scenes cost a quadrature of ~0.1 s, rough viscoelastic ones ~0.5 s
+/// (check and the end of a run only; scene parsing never calls this).
 CoolingTheory cooling_theory(const Scene& scene);
 
 } // namespace gg::analysis

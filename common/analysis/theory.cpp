@@ -5,6 +5,7 @@
 #include <limits>
 #include <numbers>
 
+#include "analysis/viscoelastic.hpp"
 #include "rng.hpp"
 
 namespace gg::theory {
@@ -130,19 +131,19 @@ double interpolate(const std::vector<double>& y, double step, double x) {
 constexpr double kMaxU = 0.999; // R up to 999
 } // namespace
 
-WaltonCooling::WaltonCooling(double e, double mu, double beta0, double q) {
-    // Reduced units m = sigma = 1, T_tr = 1, contact normal n = z. For colliding pairs the
-    // normal relative speed is weighted by |g_n| (the collision kernel): Rayleigh with
-    // <g_n^2> = 2 <g_x^2> = 4 T/m; tangential components and spins are Maxwellian.
-    constexpr int kSamples = 1 << 16;
-    constexpr int kGrid = 97;
-    const double a_rad = 0.5, inertia = q * a_rad * a_rad, spin = a_rad / inertia;
-    const double s = std::sqrt(2.0); // std of each relative-velocity component, sqrt(2 T/m)
-    // Only the sum of the spins W = w_i + w_j enters: g_t depends on W x n, and the rotational
-    // energy change of the pair is I (dw.W + |dw|^2) for the common change dw. So an impact is
-    // five numbers: |g_n| (Rayleigh), g_x, g_y, W_x, W_y (normal), drawn as a Halton sequence
-    // (bases 2, 3, 5, 7, 11; Box-Muller for the normal pairs): the averages converge like 1/N
-    // rather than 1/sqrt(N), and the same draws serve every R.
+namespace {
+// An impact of Walton's rule in reduced units m = sigma = 1, T_tr = 1, contact normal n = z.
+// For colliding pairs the normal relative speed is weighted by |g_n| (the collision kernel):
+// Rayleigh with <g_n^2> = 2 <g_x^2> = 4 T/m; tangential components and spins are Maxwellian.
+// Only the sum of the spins W = w_i + w_j enters: g_t depends on W x n, and the rotational
+// energy change of the pair is I (dw.W + |dw|^2) for the common change dw. So an impact is
+// five numbers: |g_n| (Rayleigh), g_x, g_y, W_x, W_y (normal), drawn as a Halton sequence
+// (bases 2, 3, 5, 7, 11; Box-Muller for the normal pairs): the averages converge like 1/N
+// rather than 1/sqrt(N), and the same draws serve every R.
+struct WaltonDraw {
+    double gn, gx, gy, wx, wy;
+};
+std::vector<WaltonDraw> walton_draws(int samples) {
     auto halton = [](std::uint64_t i, std::uint64_t base) {
         double f = 1.0, r = 0.0;
         for (; i > 0; i /= base) {
@@ -151,14 +152,12 @@ WaltonCooling::WaltonCooling(double e, double mu, double beta0, double q) {
         }
         return r;
     };
-    struct Draw {
-        double gn, gx, gy, wx, wy;
-    };
-    std::vector<Draw> draws(kSamples);
+    const double s = std::sqrt(2.0); // std of each relative-velocity component, sqrt(2 T/m)
+    std::vector<WaltonDraw> draws(static_cast<std::size_t>(samples));
     const double two_pi = 2.0 * std::numbers::pi;
-    for (int i = 0; i < kSamples; ++i) {
+    for (int i = 0; i < samples; ++i) {
         const auto k = static_cast<std::uint64_t>(i) + 1;
-        Draw& d = draws[static_cast<std::size_t>(i)];
+        WaltonDraw& d = draws[static_cast<std::size_t>(i)];
         d.gn = s * std::sqrt(-2.0 * std::log(1.0 - halton(k, 2)));
         const double r1 = std::sqrt(-2.0 * std::log(1.0 - halton(k, 3))), p1 = two_pi * halton(k, 5);
         const double r2 = std::sqrt(-2.0 * std::log(1.0 - halton(k, 7))), p2 = two_pi * halton(k, 11);
@@ -167,6 +166,49 @@ WaltonCooling::WaltonCooling(double e, double mu, double beta0, double q) {
         d.wx = std::sqrt(2.0) * r2 * std::cos(p2); // W = w_i + w_j: variance twice a sphere's
         d.wy = std::sqrt(2.0) * r2 * std::sin(p2);
     }
+    return draws;
+}
+
+// The means of Walton's rule over the draws at T_rot/T_tr = ratio: -<dE_tr> and <dE_rot> per
+// collision in units of T_tr; restitution(i) is draw i's e (constant, or e(g_n)).
+template <class Restitution>
+std::pair<double, double> walton_means(const std::vector<WaltonDraw>& draws, double ratio, Restitution restitution,
+                                       double mu, double beta0, double q) {
+    const double a_rad = 0.5, inertia = q * a_rad * a_rad, spin = a_rad / inertia;
+    const double wstd = std::sqrt(ratio / inertia); // T_rot = I <w_x^2>
+    double d_tr = 0.0, d_rot = 0.0;
+    for (std::size_t i = 0; i < draws.size(); ++i) {
+        const WaltonDraw& d = draws[i];
+        const double e = restitution(i);
+        const double Wx = wstd * d.wx, Wy = wstd * d.wy;
+        // g = (gx, gy, -gn) approaching along n = z; g_t = g_tr - a W x n, W x z = (W_y, -W_x, 0)
+        const double tx = d.gx - a_rad * Wy, ty = d.gy + a_rad * Wx;
+        const double gt = std::sqrt(tx * tx + ty * ty);
+        double beta = beta0;
+        if (gt > 0.0) beta = std::min(beta0, -1.0 + mu * (1.0 + e) * (1.0 + 1.0 / q) * d.gn / gt);
+        const double c = -0.5 * q / (1.0 + q) * (1.0 + beta);
+        const double jx = c * tx, jy = c * ty, jz = 0.5 * (1.0 + e) * d.gn; // impulse on i (m = 1)
+        // g' = g + 2J; the pair's translational energy about its centre of mass is |g|^2/4.
+        const double gx2 = d.gx + 2 * jx, gy2 = d.gy + 2 * jy, gz2 = -d.gn + 2 * jz;
+        d_tr += 0.25 * (gx2 * gx2 + gy2 * gy2 + gz2 * gz2 - d.gx * d.gx - d.gy * d.gy - d.gn * d.gn);
+        // dw = -(a/I) n x J_t for both spheres, n x J_t = (-jy, jx, 0)
+        const double dwx = spin * jy, dwy = -spin * jx;
+        d_rot += inertia * (dwx * Wx + dwy * Wy + dwx * dwx + dwy * dwy);
+    }
+    const double n = static_cast<double>(draws.size());
+    return {-d_tr / n, d_rot / n};
+}
+
+// The first root R* of b(R) + R a(R) = (1 + R)(b/(1+R) + u a) on tables of a and b/(1 + R) over
+// u = R/(1 + R), by bisection between grid points where it changes sign; infinity if T_rot/T_tr
+// grows for ever, 0 if mu = 0.
+double asymptotic_ratio_of(const std::vector<double>& a, const std::vector<double>& b, double step);
+} // namespace
+
+WaltonCooling::WaltonCooling(double e, double mu, double beta0, double q) {
+    constexpr int kSamples = 1 << 16;
+    constexpr int kGrid = 97;
+    const std::vector<WaltonDraw> draws = walton_draws(kSamples);
     // The table runs over u = R/(1 + R) in [0, kMaxU]: with Coulomb sliding T_rot/T_tr need not
     // settle (rotation freezes while translation cools on), so R can grow by decades. b grows
     // like sqrt(R) there; b/(1 + R) is tabulated, which stays bounded.
@@ -175,47 +217,31 @@ WaltonCooling::WaltonCooling(double e, double mu, double beta0, double q) {
     b_.resize(kGrid);
     for (int k = 0; k < kGrid; ++k) {
         const double u = step_ * k, ratio = u / (1.0 - u);
-        const double wstd = std::sqrt(ratio / inertia); // T_rot = I <w_x^2>
-        double d_tr = 0.0, d_rot = 0.0;
-        for (const auto& d : draws) {
-            const double Wx = wstd * d.wx, Wy = wstd * d.wy;
-            // g = (gx, gy, -gn) approaching along n = z; g_t = g_tr - a W x n, W x z = (W_y, -W_x, 0)
-            const double tx = d.gx - a_rad * Wy, ty = d.gy + a_rad * Wx;
-            const double gt = std::sqrt(tx * tx + ty * ty);
-            double beta = beta0;
-            if (gt > 0.0) beta = std::min(beta0, -1.0 + mu * (1.0 + e) * (1.0 + 1.0 / q) * d.gn / gt);
-            const double c = -0.5 * q / (1.0 + q) * (1.0 + beta);
-            const double jx = c * tx, jy = c * ty, jz = 0.5 * (1.0 + e) * d.gn; // impulse on i (m = 1)
-            // g' = g + 2J; the pair's translational energy about its centre of mass is |g|^2/4.
-            const double gx2 = d.gx + 2 * jx, gy2 = d.gy + 2 * jy, gz2 = -d.gn + 2 * jz;
-            d_tr += 0.25 * (gx2 * gx2 + gy2 * gy2 + gz2 * gz2 - d.gx * d.gx - d.gy * d.gy - d.gn * d.gn);
-            // dw = -(a/I) n x J_t for both spheres, n x J_t = (-jy, jx, 0)
-            const double dwx = spin * jy, dwy = -spin * jx;
-            d_rot += inertia * (dwx * Wx + dwy * Wy + dwx * dwx + dwy * dwy);
-        }
-        a_[k] = -d_tr / kSamples;
-        b_[k] = d_rot / kSamples / (1.0 + ratio);
+        const auto [loss, gain] = walton_means(draws, ratio, [e](std::size_t) { return e; }, mu, beta0, q);
+        a_[k] = loss;
+        b_[k] = gain / (1.0 + ratio);
     }
-    // R*: the first root of b(R) + R a(R) = (1 + R)(b/(1+R) + u a), by bisection between grid
-    // points where it changes sign; none (infinity) if T_rot/T_tr grows for ever, 0 if mu = 0.
-    auto f = [&](double uu) { return interpolate(b_, step_, uu) + uu * interpolate(a_, step_, uu); };
-    ratio_star_ = std::numeric_limits<double>::infinity();
-    if (f(0.0) <= 0.0) {
-        ratio_star_ = 0.0;
-    } else {
-        for (int k = 1; k < kGrid; ++k) {
-            if (f(step_ * k) > 0.0) continue;
-            double lo = step_ * (k - 1), hi = step_ * k;
-            for (int it = 0; it < 100; ++it) {
-                const double mid = 0.5 * (lo + hi);
-                (f(mid) > 0.0 ? lo : hi) = mid;
-            }
-            const double u = 0.5 * (lo + hi);
-            ratio_star_ = u / (1.0 - u);
-            break;
-        }
-    }
+    ratio_star_ = asymptotic_ratio_of(a_, b_, step_);
 }
+
+namespace {
+double asymptotic_ratio_of(const std::vector<double>& a, const std::vector<double>& b, double step) {
+    const int grid = static_cast<int>(a.size());
+    auto f = [&](double uu) { return interpolate(b, step, uu) + uu * interpolate(a, step, uu); };
+    if (f(0.0) <= 0.0) return 0.0;
+    for (int k = 1; k < grid; ++k) {
+        if (f(step * k) > 0.0) continue;
+        double lo = step * (k - 1), hi = step * k;
+        for (int it = 0; it < 100; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            (f(mid) > 0.0 ? lo : hi) = mid;
+        }
+        const double u = 0.5 * (lo + hi);
+        return u / (1.0 - u);
+    }
+    return std::numeric_limits<double>::infinity();
+}
+} // namespace
 
 double WaltonCooling::a(double ratio) const { return interpolate(a_, step_, ratio / (1.0 + ratio)); }
 double WaltonCooling::b(double ratio) const {
@@ -239,6 +265,73 @@ std::vector<std::pair<double, double>> WaltonCooling::temperatures(double nu, do
         dtr = w * b(ratio) * t;
     };
     auto rate = [&](double tt) { return enskog_rate(nu, sigma, m, std::max(tt, 1e-300)) + 1e-300; };
+    return integrate_temperatures(rhs, rate, tt0, tr0, times);
+}
+
+ViscoelasticWaltonCooling::ViscoelasticWaltonCooling(double beta_ve, double mass, double t_tr0, double mu,
+                                                     double beta0, double q)
+    : beta_ve_(beta_ve), mass_(mass) {
+    constexpr int kSamples = 1 << 14;
+    constexpr int kPerDecade = 16;
+    grid_ = 97; // WaltonCooling's R grid
+    step_ = kMaxU / (grid_ - 1);
+    const std::vector<WaltonDraw> draws = walton_draws(kSamples);
+    // q of draw i at lambda: lambda (g_n / sqrt(T/m))^{1/5}; the draws' g_n are in units of sqrt(T/m).
+    std::vector<double> root(draws.size());
+    for (std::size_t i = 0; i < draws.size(); ++i) root[i] = std::pow(draws[i].gn, 0.2);
+    dl_ = std::log(10.0) / kPerDecade;
+    l0_ = std::log(beta_ve * std::pow(t_tr0 / mass, 0.1)) + 2 * dl_;
+    columns_ = 2 * kPerDecade + 3; // lambda from 10^{1/8} lambda_0 down to lambda_0 / 100
+    const auto& e_of = analysis::ViscoelasticRestitution::get();
+    a_.resize(static_cast<std::size_t>(columns_ * grid_));
+    b_.resize(a_.size());
+    std::vector<double> e(draws.size());
+    for (int j = 0; j < columns_; ++j) {
+        const double lambda = std::exp(l0_ - j * dl_);
+        for (std::size_t i = 0; i < draws.size(); ++i) e[i] = e_of(lambda * root[i]);
+        for (int k = 0; k < grid_; ++k) {
+            const double u = step_ * k, ratio = u / (1.0 - u);
+            const auto [loss, gain] = walton_means(draws, ratio, [&e](std::size_t i) { return e[i]; }, mu, beta0, q);
+            a_[static_cast<std::size_t>(j * grid_ + k)] = loss;
+            b_[static_cast<std::size_t>(j * grid_ + k)] = gain / (1.0 + ratio);
+        }
+    }
+}
+
+double ViscoelasticWaltonCooling::at(const std::vector<double>& table, double ratio, double t_tr) const {
+    // Bilinear in (u = R/(1 + R), ln lambda), clamped to the table.
+    const double lambda = beta_ve_ * std::pow(std::max(t_tr, 1e-300) / mass_, 0.1);
+    const double pos = std::clamp((l0_ - std::log(lambda)) / dl_, 0.0, columns_ - 1.0);
+    const auto j = std::min(static_cast<int>(pos), columns_ - 2);
+    const double fj = pos - j;
+    const double u = std::clamp(ratio / (1.0 + ratio) / step_, 0.0, grid_ - 1.0);
+    const auto k = std::min(static_cast<int>(u), grid_ - 2);
+    const double fk = u - k;
+    auto v = [&](int jj, int kk) { return table[static_cast<std::size_t>(jj * grid_ + kk)]; };
+    const double lo = v(j, k) + fk * (v(j, k + 1) - v(j, k)), hi = v(j + 1, k) + fk * (v(j + 1, k + 1) - v(j + 1, k));
+    return lo + fj * (hi - lo);
+}
+
+double ViscoelasticWaltonCooling::a(double ratio, double t_tr) const { return at(a_, ratio, t_tr); }
+double ViscoelasticWaltonCooling::b(double ratio, double t_tr) const { return (1.0 + ratio) * at(b_, ratio, t_tr); }
+
+double ViscoelasticWaltonCooling::haff_tau(double nu, double sigma, double t_tr, double ratio) const {
+    const double rate = a(ratio, t_tr);
+    if (!(rate > 0.0)) return std::numeric_limits<double>::infinity();
+    return 6.0 / (enskog_rate(nu, sigma, mass_, t_tr) * rate);
+}
+
+std::vector<std::pair<double, double>> ViscoelasticWaltonCooling::temperatures(double nu, double sigma, double tt0,
+                                                                               double tr0,
+                                                                               const std::vector<double>& times) const {
+    auto rhs = [&](double tt, double tr, double& dtt, double& dtr) {
+        const double t = std::max(tt, 0.0);
+        const double w = enskog_rate(nu, sigma, mass_, t) / 3.0;
+        const double ratio = t > 0.0 ? tr / t : 0.0;
+        dtt = -w * a(ratio, t) * t;
+        dtr = w * b(ratio, t) * t;
+    };
+    auto rate = [&](double tt) { return enskog_rate(nu, sigma, mass_, std::max(tt, 1e-300)) + 1e-300; };
     return integrate_temperatures(rhs, rate, tt0, tr0, times);
 }
 

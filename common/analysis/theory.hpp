@@ -81,4 +81,29 @@ private:
     std::vector<double> a_, b_;
 };
 
+/// Walton's rule for viscoelastic spheres (docs/theory.md 9.5): the averages of WaltonCooling with
+/// each impact's restitution e(q) of the viscoelastic contact (analysis::ViscoelasticRestitution),
+/// q = beta_ve g_n^{1/5}, beta_ve = A (rho/m_eff)^{2/5} (SI). The means a and b then depend on T_tr
+/// as well, through lambda = beta_ve (T_tr/m)^{1/10}: they are tabulated over R (the grid of
+/// WaltonCooling) and ln lambda (16 points per decade, from lambda at 18 T0 down to 1e-20 T0;
+/// colder gases use the last column, whose normal loss is then overestimated), with 2^14 impacts
+/// per point (quadrature error ~0.3 %, tested against WaltonCooling's 2^16).
+class ViscoelasticWaltonCooling {
+public:
+    ViscoelasticWaltonCooling(double beta_ve, double mass, double t_tr0, double friction, double beta0, double q = 0.4);
+    double a(double ratio, double t_tr) const; // -<dE_tr>/T_tr per collision at T_tr
+    double b(double ratio, double t_tr) const; // <dE_rot>/T_tr per collision at T_tr
+    /// Haff time of T_tr at (T_tr, R): tau = 6 / (w_E(T_tr) a).
+    double haff_tau(double solid_fraction, double diameter, double t_tr, double ratio) const;
+    /// Integrates the two equations as WaltonCooling::temperatures does.
+    std::vector<std::pair<double, double>> temperatures(double solid_fraction, double diameter, double t_tr0,
+                                                        double t_rot0, const std::vector<double>& times) const;
+
+private:
+    double at(const std::vector<double>& table, double ratio, double t_tr) const;
+    double beta_ve_ = 0, mass_ = 0, l0_ = 0, dl_ = 0, step_ = 0;
+    int columns_ = 0, grid_ = 0;
+    std::vector<double> a_, b_; // [column * grid_ + k]; b / (1 + R)
+};
+
 } // namespace gg::theory

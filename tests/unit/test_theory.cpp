@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "analysis/theory.hpp"
+#include "analysis/viscoelastic.hpp"
 
 namespace th = gg::theory;
 
@@ -103,4 +104,62 @@ TEST(Theory, WaltonCoolingCoulombSliding) {
     // Large friction approaches the always-sticking limit, which has a finite R*.
     const th::WaltonCooling rough(e, 5.0, 0.33);
     EXPECT_NEAR(rough.asymptotic_ratio(), stick.asymptotic_ratio(), 0.05 * stick.asymptotic_ratio());
+}
+
+// ---- Walton's rule with the viscoelastic e(g_n) (docs/theory.md 9.5) ----
+namespace {
+// <1 - e(q)^2> over the collisions of a Maxwellian gas at T/m = 1, q = lambda g^{1/5}: among
+// colliding pairs y = g^2/4 has the weight y exp(-y) (docs/theory.md 9.3); midpoint rule in u = y^{1/2}.
+double normal_loss(double lambda) {
+    const auto& e_of = gg::analysis::ViscoelasticRestitution::get();
+    const int n = 4000;
+    const double du = 8.0 / n;
+    double sum = 0;
+    for (int i = 0; i < n; ++i) {
+        const double u = (i + 0.5) * du, y = u * u, e = e_of(lambda * std::pow(2.0 * u, 0.2));
+        sum += (1 - e * e) * y * std::exp(-y) * 2 * u * du;
+    }
+    return sum;
+}
+} // namespace
+
+// Tolerances: 2^14 impacts per point (WaltonCooling has 2^16; both Halton) and linear
+// interpolation in ln lambda at 16 points per decade: 0.5 % + 0.002, as above.
+TEST(Theory, ViscoelasticWaltonCoolingLimits) {
+    // Reduced units: m = 1, T0 = 1, beta_ve = lambda at T0 (e = 0.85 at the mean impact speed
+    // needs beta_ve ~ 0.08, the default scene's).
+    const double beta_ve = 0.08;
+    const double temps[] = {1.0, 0.3, 1e-6};
+    // mu = 0: smooth viscoelastic spheres, a = <1 - e^2> (the smooth theory's loss), b = 0.
+    const th::ViscoelasticWaltonCooling smooth(beta_ve, 1.0, 1.0, 0.0, 0.33);
+    for (double t : temps) {
+        const double loss = normal_loss(beta_ve * std::pow(t, 0.1));
+        for (double r : {0.0, 1.0}) {
+            EXPECT_NEAR(smooth.a(r, t), loss, 0.005 * loss) << "T " << t << " R " << r;
+            EXPECT_NEAR(smooth.b(r, t), 0.0, 1e-12);
+        }
+    }
+    // mu -> infinity (beta = beta0 at every impact): the normal and tangential impulses change
+    // orthogonal parts of g, so a is the normal loss plus the tangential one of e = 1 spheres, and b
+    // does not depend on e.
+    const th::ViscoelasticWaltonCooling stick(beta_ve, 1.0, 1.0, 1e9, 0.33);
+    const th::WaltonCooling elastic_stick(1.0, 1e9, 0.33);
+    for (double t : temps)
+        for (double r : {0.0, 0.5, 2.0}) {
+            const double a = normal_loss(beta_ve * std::pow(t, 0.1)) + elastic_stick.a(r), b = elastic_stick.b(r);
+            EXPECT_NEAR(stick.a(r, t), a, 0.005 * std::abs(a) + 0.002) << "T " << t << " R " << r;
+            EXPECT_NEAR(stick.b(r, t), b, 0.005 * std::abs(b) + 0.002) << "T " << t << " R " << r;
+        }
+    // Coulomb friction with e -> 1 (a vanishing dissipation time): Walton's theory of e = 1.
+    const th::ViscoelasticWaltonCooling soft(1e-9, 1.0, 1.0, 0.1, 0.33);
+    const th::WaltonCooling elastic(1.0, 0.1, 0.33);
+    for (double r : {0.0, 0.5, 2.0}) {
+        EXPECT_NEAR(soft.a(r, 1.0), elastic.a(r), 0.005 * std::abs(elastic.a(r)) + 0.002) << r;
+        EXPECT_NEAR(soft.b(r, 1.0), elastic.b(r), 0.005 * std::abs(elastic.b(r)) + 0.002) << r;
+    }
+    // With Coulomb friction the normal restitution enters the sliding test, and a viscoelastic gas
+    // loses more than an elastic one at the same R while it is hot.
+    const th::ViscoelasticWaltonCooling coulomb(beta_ve, 1.0, 1.0, 0.1, 0.33);
+    EXPECT_GT(coulomb.a(0.5, 1.0), elastic.a(0.5) + 0.5 * normal_loss(beta_ve));
+    EXPECT_GT(coulomb.a(0.5, 1.0), coulomb.a(0.5, 1e-6)); // e -> 1 as the gas cools
 }

@@ -130,11 +130,12 @@ TEST(ViscoelasticCooling, SixteenDecadesFollowTheTheoryAndApproachFiveThirds) {
     const auto th = analysis::cooling_theory(sc);
     const double unit_t = sc.units().time();
     auto sim = edmd::make_simulation(sc, make_initial_state(sc));
-    std::vector<double> t, e, t_si;
+    std::vector<double> t, e, t_si, c;
     for (double x = 1e-2; x < 1e16; x *= 1.3) {
         sim->advance_to(x * th.tau / unit_t);
         t.push_back(sim->time());
         t_si.push_back(sim->time() * unit_t);
+        c.push_back(2.0 * static_cast<double>(sim->stats().collisions) / n); // each collision counts for two
         e.push_back(sim->state().translational_energy() / (1.5 * n));
         if (e.back() < 1e-16) break;
     }
@@ -172,6 +173,92 @@ TEST(ViscoelasticCooling, SixteenDecadesFollowTheTheoryAndApproachFiveThirds) {
     // measured one tracks it to the fluctuations of ln E between samples (~0.02).
     EXPECT_NEAR(late_th, 5.0 / 3.0, 0.03);
     EXPECT_NEAR(late, late_th, 0.03);
+    // Collisions per particle against the theory's (the Enskog rate along its T(t), theory.md 9.3).
+    const auto c_th = th.collisions_per_particle(t_si);
+    double worst_c = 0;
+    for (std::size_t k = 0; k < t.size(); ++k)
+        if (c[k] > 10) worst_c = std::max(worst_c, std::abs(c[k] / c_th[k] - 1));
+    std::printf("viscoelastic: %.4g collisions per particle (theory %.4g), worst |C/C_theory - 1| = %.4f\n", c.back(),
+                c_th.back(), worst_c);
+    // C integrates w_E ~ T^{1/2}, so the energy's deviations from the theory (1.9 % here) enter at
+    // half their size, and the Enskog rate itself is right to ~1 % at phi = 0.1 (ElasticGas):
+    // 0.05 (measured 0.0094).
+    EXPECT_LT(worst_c, 0.05);
+}
+
+// The theory's collision count for smooth constant-e spheres is Haff's closed form (theory.md 1.4).
+TEST(HomogeneousCooling, TheoryCollisionCountIsHaffs) {
+    const auto sc = test::scene("[contact]\nfriction = 0\nrestitution = 0.85\n");
+    const auto th = analysis::cooling_theory(sc);
+    const std::vector<double> t{0.01 * th.tau, th.tau, 1e3 * th.tau, 1e8 * th.tau};
+    const auto c = th.collisions_per_particle(t);
+    for (std::size_t k = 0; k < t.size(); ++k) {
+        const double haff = theory::haff_collisions_per_particle(t[k], th.tau, 0.85);
+        EXPECT_NEAR(c[k], haff, 2e-5 * haff) << "t/tau " << t[k] / th.tau;
+    }
+}
+
+// Rough viscoelastic spheres (docs/theory.md 9.5): Walton's rule (mu = 0.1, beta0 = 0.33) with
+// each impact's e(g_n), e = 0.9 at the mean impact speed of the initial gas (L/L_c = 0.86 at the
+// start; the box grows more stable as e -> 1). T_tr and T_rot follow the Walton-rule kinetic theory
+// with the viscoelastic e through 1e4 Haff times (E_tr falls by ~3e7), and as e -> 1 the cooling
+// returns to Haff's t^-2, set by the tangential loss alone (the e = 1 Walton-rule theory): unlike
+// smooth viscoelastic spheres (t^-5/3, above), rough ones do not cool ever slower.
+TEST(ViscoelasticCooling, RoughSpheresFollowTheWaltonRuleTheory) {
+    const auto sc = test::scene("[particles]\ncount = 1000\n[box]\nsolid_fraction = 0.1\n[contact]\nfriction = 0.1\n"
+                                "restitution = 0.9\nmodel = \"viscoelastic\"\n[initial]\nseed = 7\n");
+    const auto th = analysis::cooling_theory(sc);
+    ASSERT_TRUE(th.rough && th.viscoelastic);
+    const double unit_t = sc.units().time();
+    auto sim = edmd::make_simulation(sc, make_initial_state(sc));
+    std::vector<double> t_si, tr, rot;
+    for (double x = 1e-2; x < 1e4; x *= 1.5) {
+        sim->advance_to(x * th.tau / unit_t);
+        t_si.push_back(sim->time() * unit_t);
+        const auto st = sim->state();
+        tr.push_back(st.translational_energy());
+        rot.push_back(st.rotational_energy());
+    }
+    const auto pred = th.energies(t_si);
+    const double scale = tr[0] / pred[0].first; // reduced against SI energies
+    double worst_tr = 0, worst_rot = 0;
+    for (std::size_t k = 0; k < t_si.size(); ++k) {
+        const double r_tr = tr[k] / (pred[k].first * scale);
+        worst_tr = std::max(worst_tr, std::abs(r_tr - 1));
+        // As for the smooth case: Enskog theory neglects velocity correlations and the gas
+        // fluctuates by sqrt(2/(3N)) = 2.6 % (4 sigma ~ 10 %): 0.15 for T_tr.
+        EXPECT_NEAR(r_tr, 1.0, 0.15) << "t/tau " << t_si[k] / th.tau;
+        if (t_si[k] > th.tau) { // T_rot starts at 0: compare once it has grown
+            const double r_rot = rot[k] / (pred[k].second * scale);
+            worst_rot = std::max(worst_rot, std::abs(r_rot - 1));
+            EXPECT_NEAR(r_rot, 1.0, 0.15) << "t/tau " << t_si[k] / th.tau;
+        }
+    }
+    std::printf("rough viscoelastic: E_tr fell to %.3g of E0; T_rot/T_tr at the end %.3g (theory %.3g); worst "
+                "|E/E_theory - 1| = %.3f (translation), %.3f (rotation)\n",
+                tr.back() / tr[0], rot.back() / tr.back(), pred.back().second / pred.back().first, worst_tr, worst_rot);
+    EXPECT_LT(tr.back() / tr[0], 1e-5);
+    // The local exponent of E_tr over the last decade: theory and run both near 2.
+    std::vector<double> et(pred.size());
+    for (std::size_t k = 0; k < pred.size(); ++k) et[k] = pred[k].first;
+    const auto neff = analysis::local_exponent(t_si, tr), neff_th = analysis::local_exponent(t_si, et);
+    double late = 0, late_th = 0;
+    int count = 0;
+    for (std::size_t k = 0; k + 1 < t_si.size(); ++k)
+        if (t_si[k] > 1e3 * th.tau) {
+            late += neff[k];
+            late_th += neff_th[k];
+            ++count;
+        }
+    ASSERT_GT(count, 3);
+    late /= count;
+    late_th /= count;
+    std::printf("rough viscoelastic: late n_eff = %.4f, theory %.4f (Haff: 2)\n", late, late_th);
+    // The theory's late exponent is 2 less the fading normal loss (order q ~ 0.06 (T/T0)^{1/10},
+    // a few % of a at the end): within 0.1 of 2; the run's tracks it to the sample-to-sample
+    // fluctuations of ln E (~0.05 over the last decade's 6 samples).
+    EXPECT_NEAR(late_th, 2.0, 0.1);
+    EXPECT_NEAR(late, late_th, 0.1);
 }
 
 // Inelastic collapse (docs/theory.md 4.3): e = 0.3 at phi = 0.4 collapses without the TC model
