@@ -286,6 +286,7 @@ RunSummary summarize(const Scene& scene, std::string_view engine, const EngineRe
     s.haff_tau_theory = s.haff_tau_theory_initial = theory.tau;
     s.haff_tau_sonine = theory.rough ? std::numeric_limits<double>::quiet_NaN() : scene.derived.haff_tau_sonine;
     s.cooling_exponent_theory = std::numeric_limits<double>::quiet_NaN();
+    s.collisions_per_particle_theory = r.t_end > 0 ? theory.collisions_per_particle({r.t_end}).front() : 0.0;
     s.output = output;
     const auto& t = obs.times();
     const auto& tr = obs.translational();
@@ -606,11 +607,11 @@ int do_run(const Options& o, const EngineInfo& engine) {
                                 : summary.haff_fit.no_cooling ? std::string("none (no cooling over the run)")
                                                               : std::string("n/a");
         fmt::print(stderr,
-                   "{}: done: t = {:.4g} s, {} collisions ({:.1f} per particle), E_total/E0 = {:.4g}, n = {} vs "
+                   "{}: done: t = {:.4g} s, {} collisions ({:.1f} per particle, theory {:.1f}), E_total/E0 = {:.4g}, n = {} vs "
                    "theory {:.3f}, tau_fit = {} vs theory {:.4g} s (the same fit of the theory's E_tr(t); theory: {}); "
                    "output {}\n",
                    engine.name, result.t_end, result.collisions, summary.collisions_per_particle,
-                   summary.energy_initial > 0 ? summary.energy_final / summary.energy_initial : 0.0, fit,
+                   summary.collisions_per_particle_theory, summary.energy_initial > 0 ? summary.energy_final / summary.energy_initial : 0.0, fit,
                    summary.cooling_exponent_theory, tau, summary.haff_tau_theory, summary.theory, files.output);
         for (const auto& w : summary.warnings) fmt::print(stderr, "{}: warning: {}\n", engine.name, w);
     }

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/cooling_theory.hpp"
 #include "driver.hpp"
 #include "edmd/engine.hpp"
 #include "error.hpp"
@@ -111,5 +112,38 @@ PYBIND11_MODULE(_core, m) {
         },
         py::arg("engine"), py::arg("scene"), py::arg("scene_text"), py::arg("scene_name"), py::arg("sets"),
         "Validates a scene as `ENGINE check` does; returns the resolved keys, derived quantities and warnings.");
+    m.def(
+        "theory",
+        [](const std::string& scene, const std::string& scene_text, const std::string& scene_name,
+           const std::vector<std::string>& sets, const std::vector<double>& times, const std::vector<double>& speeds) {
+            const gg::Scene s = scene_of(scene, scene_text, scene_name, sets);
+            for (std::size_t k = 0; k < times.size(); ++k)
+                if (!(times[k] >= 0.0) || (k > 0 && times[k] < times[k - 1]))
+                    throw gg::ConfigError("theory: times must be ascending and >= 0 (s)");
+            for (double v : speeds)
+                if (!(v >= 0.0)) throw gg::ConfigError("theory: speeds must be >= 0 (m/s)");
+            const gg::analysis::CoolingTheory th = gg::analysis::cooling_theory(s);
+            py::dict out;
+            out["name"] = th.name;
+            out["tau"] = th.tau;
+            out["tau_asymptotic"] = th.tau_asymptotic;
+            out["ratio_asymptotic"] = th.ratio_asymptotic;
+            out["tau_viscoelastic"] = th.tau_viscoelastic;
+            out["critical_box_size"] = th.critical_box_size;
+            std::vector<double> tr, rot;
+            for (const auto& [a, b] : th.energies(times)) {
+                tr.push_back(a);
+                rot.push_back(b);
+            }
+            out["kinetic_energy_translational"] = tr;
+            out["kinetic_energy_rotational"] = rot;
+            out["collisions_per_particle"] = th.collisions_per_particle(times);
+            std::vector<double> e;
+            for (double v : speeds) e.push_back(s.restitution_at(v));
+            out["restitution"] = e;
+            return out;
+        },
+        py::arg("scene"), py::arg("scene_text"), py::arg("scene_name"), py::arg("sets"), py::arg("times"),
+        py::arg("speeds"), "The scene's cooling theory at the given times (s) and its restitution at the given impact speeds (m/s).");
     m.def("keys", [] { return gg::scene_keys_markdown(); }, "Every scene key, as a Markdown table.");
 }

@@ -44,6 +44,7 @@ std::string RunSummary::to_json() const {
     field("events", fmt::format("{}", events));
     field("collisions", fmt::format("{}", collisions));
     field("collisions_per_particle", num(collisions_per_particle));
+    field("collisions_per_particle_theory", num(collisions_per_particle_theory));
     field("steps", fmt::format("{}", steps));
     field("rescalings", fmt::format("{}", rescalings));
     field("checkpoints", fmt::format("{}", checkpoints));

@@ -24,6 +24,7 @@ struct RunSummary {
     std::string theory;
     double haff_tau_theory = 0, haff_tau_theory_initial = 0, haff_tau_sonine = 0;
     double cooling_exponent_theory = 0; // the paper's fit applied to the theory's E_total(t)
+    double collisions_per_particle_theory = 0; // the theory's collisions per particle up to t_end
     analysis::HaffFit haff_fit;
     analysis::PowerLawFit cooling_exponent, cooling_exponent_translational;
     std::vector<std::string> warnings; // what the numbers above should be read with

@@ -24,7 +24,7 @@ from . import _core
 from ._core import ConfigError, PhysicsError
 from .h5md import Observable, Run, Snapshots, read
 
-__all__ = ["run", "check", "keys", "read", "scene_toml", "ConfigError", "PhysicsError", "Run", "Observable",
+__all__ = ["run", "check", "theory", "keys", "read", "scene_toml", "ConfigError", "PhysicsError", "Run", "Observable",
            "Snapshots", "ENGINES"]
 
 ENGINES = ("edmd", "softdem")
@@ -132,6 +132,25 @@ def check(scene, engine="edmd", set=None):
     lines) and 'warnings' (a list)."""
     path, text, name = _scene_args(scene)
     return _core.check(_engine(engine), path, text, name, _sets(set))
+
+
+def theory(scene, times=(), speeds=(), set=None):
+    """The scene's cooling theory (docs/theory.md), the one every ``*_theory`` number of a run comes
+    from, as a dict of numpy arrays and numbers:
+
+    'name' (which theory), 'tau' (s, the Haff time of T_tr at the start), 'tau_asymptotic',
+    'ratio_asymptotic' (rough spheres: T_rot/T_tr that the cooling approaches), 'tau_viscoelastic'
+    (smooth viscoelastic spheres: T = T0 (1 + t/tau_ve)^(-5/3) at late times), 'critical_box_size' (m);
+    at ``times`` (s, ascending): 'kinetic_energy_translational', 'kinetic_energy_rotational' (J, the
+    whole gas) and 'collisions_per_particle' (the Enskog rate integrated along T_tr(t)); at
+    ``speeds`` (normal impact speeds, m/s): 'restitution' (e(v) of a viscoelastic scene, the constant
+    e otherwise)."""
+    import numpy as np
+    path, text, name = _scene_args(scene)
+    out = _core.theory(path, text, name, _sets(set), [float(t) for t in times], [float(v) for v in speeds])
+    for key in ("kinetic_energy_translational", "kinetic_energy_rotational", "collisions_per_particle", "restitution"):
+        out[key] = np.asarray(out[key])
+    return out
 
 
 def keys():

@@ -107,7 +107,7 @@ try:
 except json.JSONDecodeError:
     summary = {}
 for key in ["engine", "status", "particles", "solid_fraction", "restitution", "friction", "t_end", "events",
-            "collisions", "collisions_per_particle", "steps", "wall_seconds", "sampling_seconds", "energy_initial", "energy_final",
+            "collisions", "collisions_per_particle", "collisions_per_particle_theory", "steps", "wall_seconds", "sampling_seconds", "energy_initial", "energy_final",
             "translational_energy_final", "rotational_energy_final", "haff_tau_theory", "haff_tau_fit",
             "cooling_exponent", "output"]:
     check(f"summary has {key}", key in summary, str(summary)[:300])

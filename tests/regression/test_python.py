@@ -63,6 +63,29 @@ for engine in gg.ENGINES:
     check(f"{engine}: parameters", run.parameters["engine"] == engine and "count" in run.parameters["scene_verbatim"]
           and run.status == "ok", str({k: str(v)[:40] for k, v in run.parameters.items()}))
 
+    # The theory helper is the run's own theory: its energies at the sample times are the file's
+    # theory series bit for bit, and its collisions to t_end are the summary's.
+    th = gg.theory(scene, times=e.time, set=small)
+    th_file = run.observables["theory_kinetic_energy_translational"].value
+    check(f"{engine}: gg.theory energies are the run's theory series", np.array_equal(th["kinetic_energy_translational"],
+                                                                                      th_file), th["name"])
+    c_end = gg.theory(scene, times=[run.summary["t_end"]], set=small)["collisions_per_particle"][0]
+    check(f"{engine}: gg.theory collisions are the summary's", c_end == run.summary["collisions_per_particle_theory"],
+          f"{c_end} {run.summary['collisions_per_particle_theory']}")
+
+# The theory helper for a viscoelastic scene: e(v) rises to 1 as v -> 0, the late law's time scale,
+# bad times refused.
+ve = gg.theory(scene, times=[0.0, 0.1], speeds=[1e-3, 1.0, 10.0],
+               set={"contact.model": "viscoelastic", "contact.friction": 0})
+check("gg.theory: viscoelastic e(v) falls with speed", 1 > ve["restitution"][0] > ve["restitution"][1] > ve["restitution"][2] > 0,
+      str(ve["restitution"]))
+check("gg.theory: tau_viscoelastic", ve["tau_viscoelastic"] > 0 and ve["collisions_per_particle"][0] == 0, str(ve))
+try:
+    gg.theory(scene, times=[1.0, 0.5])
+    check("gg.theory refuses descending times", False)
+except gg.ConfigError as err:
+    check("gg.theory refuses descending times", "ascending" in str(err), str(err))
+
 # 2. A scene as a dict, and the reader on its own.
 out = os.path.join(work, "dict.h5")
 run = gg.run({"particles": {"count": 200}, "box": {"solid_fraction": 0.2}, "contact": {"restitution": 0.9},
