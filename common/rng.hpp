@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 namespace gg {
 
@@ -54,6 +55,18 @@ public:
     }
 
     const std::array<std::uint64_t, 4>& state() const { return state_; }
+    /// The whole generator state (for checkpoints): the four words, the cached normal and its flag.
+    std::array<std::uint64_t, 6> save() const {
+        std::uint64_t spare_bits;
+        static_assert(sizeof spare_bits == sizeof spare_);
+        std::memcpy(&spare_bits, &spare_, sizeof spare_bits);
+        return {state_[0], state_[1], state_[2], state_[3], spare_bits, has_spare_ ? 1u : 0u};
+    }
+    void restore(const std::array<std::uint64_t, 6>& s) {
+        for (int k = 0; k < 4; ++k) state_[static_cast<std::size_t>(k)] = s[static_cast<std::size_t>(k)];
+        std::memcpy(&spare_, &s[4], sizeof spare_);
+        has_spare_ = s[5] != 0;
+    }
 
 private:
     static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }

@@ -109,6 +109,22 @@ const std::vector<KeySpec>& key_table() {
         {"viscoelastic.reference_speed", Type::Float, std::nullopt, 0, kInf, true, true, {}, "m/s",
          "normal impact speed of viscoelastic.restitution; absent = sqrt(pi) initial.velocity_std, the mean "
          "normal speed of the initial gas's collisions", GG_OPT_F(viscoelastic.reference_speed)},
+        {"thermostat.kind", Type::String, Value{std::string("none")}, -kInf, kInf, false, false,
+         {"none", "white_noise"}, "",
+         "none (free cooling) or white_noise: random, momentum-conserving velocity kicks that drive a steady "
+         "state (docs/theory.md 10; smooth spheres with constant e)", GG_S(thermostat.kind)},
+        {"thermostat.noise", Type::Float, std::nullopt, 0, kInf, true, true, {}, "m^2/s^3",
+         "noise strength D: each velocity component gains variance 2 D per second; absent = from "
+         "thermostat.velocity_std", GG_OPT_F(thermostat.noise)},
+        {"thermostat.velocity_std", Type::Float, std::nullopt, 0, kInf, true, true, {}, "m/s",
+         "the steady velocity std that D is chosen for (Enskog theory with the driven a2); absent = "
+         "initial.velocity_std", GG_OPT_F(thermostat.velocity_std)},
+        {"thermostat.kicks_per_collision", Type::Float, std::nullopt, 0, 1e4, true, false, {}, "",
+         "kicks per particle per collision time at the steady temperature (edmd: pair kicks; softdem: every "
+         "particle at once, at most once a step); absent = 10", GG_OPT_F(thermostat.kicks_per_collision)},
+        {"thermostat.average_from", Type::Float, std::nullopt, 0, kInf, false, true, {}, "s",
+         "start of the summary's steady-state averages; absent = where the transient ends (MSER rule on T_tr)",
+         GG_OPT_F(thermostat.average_from)},
         {"edmd.tc", Type::Float, Value{0.0}, 0, kInf, false, true, {}, "s",
          "TC-model duration (Luding-McNamara); 0 = off", GG_F(edmd.tc)},
         {"edmd.rescale_threshold", Type::Float, Value{1.0e-6}, 0, 1, false, true, {}, "",
@@ -432,6 +448,17 @@ void derive(Scene& s) {
         d.viscoelastic_beta = d.dissipation_time * scale;
     }
 
+    if (s.is_driven()) {
+        // theory.md 10: dT/dt = 2 m D - zeta(T) T; D from the steady velocity std unless given.
+        const auto& th = s.thermostat;
+        const double vs = th.velocity_std ? *th.velocity_std : s.initial.velocity_std;
+        d.thermostat_noise = th.noise ? *th.noise : theory::driven_noise(nu, e, sigma, m, m * vs * vs);
+        d.thermostat_temperature = theory::driven_temperature(nu, e, sigma, m, d.thermostat_noise);
+        const double t_kick = std::isfinite(d.thermostat_temperature) ? d.thermostat_temperature : d.temperature0;
+        d.thermostat_kick_rate = (th.kicks_per_collision ? *th.kicks_per_collision : 10.0) *
+                                 theory::enskog_rate(nu, sigma, m, t_kick);
+    }
+
     // Hertz contact of two identical spheres (theory.md 5.2) at the match velocity.
     const double m_red = 0.5 * m, r_red = 0.25 * sigma;
     const double e_star =
@@ -474,6 +501,41 @@ void validate_cross(const Scene& s) {
     } else if (ve.dissipation_time && ve.restitution) {
         throw ConfigError("scene: viscoelastic.dissipation_time and viscoelastic.restitution both given; give one "
                           "(A directly, or the restitution at viscoelastic.reference_speed from which A follows)");
+    }
+    const auto& th = s.thermostat;
+    if (!s.is_driven()) {
+        for (const auto& [key, set] : {std::pair{"thermostat.noise", th.noise.has_value()},
+                                       std::pair{"thermostat.velocity_std", th.velocity_std.has_value()},
+                                       std::pair{"thermostat.kicks_per_collision", th.kicks_per_collision.has_value()},
+                                       std::pair{"thermostat.average_from", th.average_from.has_value()}})
+            if (set)
+                throw ConfigError(fmt::format("scene: {} is set but thermostat.kind = \"none\"; it applies only to "
+                                              "thermostat.kind = \"white_noise\"", key));
+    } else {
+        if (th.noise && th.velocity_std)
+            throw ConfigError("scene: thermostat.noise and thermostat.velocity_std both given; give one (D directly, or "
+                              "the steady velocity std from which D follows)");
+        if (s.rough())
+            throw ConfigError(fmt::format(
+                "scene: thermostat.kind = \"white_noise\" with contact.friction = {} is not available: the driven "
+                "theory and the kicks are for smooth spheres; use contact.friction = 0",
+                format_double(s.contact.friction)));
+        if (s.is_viscoelastic())
+            throw ConfigError("scene: thermostat.kind = \"white_noise\" with contact.model = \"viscoelastic\" is not "
+                              "available (the driven theory assumes a constant restitution); use contact.model = "
+                              "\"constant\"");
+        if (s.run.energy_ratio > 0.0)
+            throw ConfigError(fmt::format(
+                "scene: run.energy_ratio = {} with a thermostat: a driven gas does not cool down to a ratio; use "
+                "run.duration or run.collisions_per_particle", format_double(s.run.energy_ratio)));
+        if (th.average_from && *th.average_from >= s.run.duration && s.run.collisions_per_particle <= 0)
+            throw ConfigError(fmt::format("scene: thermostat.average_from = {} s is not before the end of the run "
+                                          "(run.duration = {} s): nothing would be averaged",
+                                          format_double(*th.average_from), format_double(s.run.duration)));
+        if (s.contact.restitution >= 1.0 && !th.noise)
+            throw ConfigError("scene: a thermostat with contact.restitution = 1 has no steady state (the elastic gas "
+                              "heats at the injected rate for ever), so thermostat.velocity_std cannot set the noise; "
+                              "give thermostat.noise (m^2/s^3)");
     }
     const auto mesh = s.observers.correlation_mesh;
     if (mesh != 0 && (mesh < 4 || (mesh & (mesh - 1)) != 0))
@@ -521,6 +583,21 @@ void validate_derived(const Scene& s) {
     require("Enskog collision rate", d.enskog_rate, "1/s");
     require("mean free time", d.mean_free_time, "s");
     if (s.contact.restitution < 1.0) require("Haff time", d.haff_tau, "s");
+    if (s.is_driven()) {
+        const char* from = s.thermostat.noise ? "thermostat.noise" : "thermostat.velocity_std";
+        auto require_driven = [&](std::string_view what, double v, std::string_view unit) {
+            if (std::isnormal(v) && v > 0.0) return;
+            throw ConfigError(fmt::format("scene: the derived {} is {} {} (from {}); it must be a finite positive "
+                                          "number: choose less extreme values",
+                                          what, format_double(v), unit, from));
+        };
+        require_driven("thermostat noise D", d.thermostat_noise, "m^2/s^3");
+        require_driven("noise D in units of v0^3/d", d.thermostat_noise * u.time() / (s.initial.velocity_std *
+                                                                                      s.initial.velocity_std), "");
+        require_driven("kick rate", d.thermostat_kick_rate, "1/s");
+        require_driven("kick rate in units of v0/d", d.thermostat_kick_rate * u.time(), "");
+        if (s.contact.restitution < 1.0) require_driven("steady temperature", d.thermostat_temperature, "J");
+    }
     if (s.initial.angular_velocity_std > 0.0) {
         const double w = s.initial.angular_velocity_std / u.angular_velocity();
         if (!(std::isnormal(w) && w < 1e100))
@@ -704,6 +781,23 @@ std::string Scene::derived_report() const {
                      d.critical_box_size, d.critical_box_size / sigma,
                      d.box_side / d.critical_box_size,
                      d.box_side < d.critical_box_size ? "shear-stable" : "shear-unstable", smooth);
+    if (is_driven()) {
+        const double ts = d.thermostat_temperature, m = particles.mass;
+        r += fmt::format("white-noise thermostat         : D = {:.6g} m^2/s^3 ({}); kicks {:.6g} per particle per s "
+                         "({:.4g} per collision time at the steady T)\n",
+                         d.thermostat_noise, thermostat.noise ? "given" : "for thermostat.velocity_std",
+                         d.thermostat_kick_rate,
+                         std::isfinite(ts) ? d.thermostat_kick_rate / theory::enskog_rate(box.solid_fraction, sigma, m, ts)
+                                           : d.thermostat_kick_rate / d.enskog_rate);
+        if (std::isfinite(ts))
+            r += fmt::format("steady state (Enskog, driven a2 = {:.4g}, theory.md 10): T = {:.6g} J, velocity std = "
+                             "{:.6g} m/s, collision rate {:.6g} 1/s per particle\n",
+                             theory::sonine_a2_driven(contact.restitution), ts, std::sqrt(ts / m),
+                             theory::enskog_rate(box.solid_fraction, sigma, m, ts));
+        else
+            r += fmt::format("steady state                   : none (e = 1: the gas heats at dT/dt = 2 m D = {:.6g} "
+                             "J/s, theory.md 10)\n", 2.0 * m * d.thermostat_noise);
+    }
     if (is_viscoelastic()) {
         const double v0 = d.reference_speed;
         r += fmt::format("viscoelastic spheres: Hertz rho/m_eff = {:.6g} m^-1/2 s^-2, A = {:.6g} s{}; "

@@ -40,6 +40,10 @@ struct DerivedQuantities {
     double dissipation_time = 0;           // s, A
     double viscoelastic_beta = 0;          // (s/m)^{1/5}, A (rho/m_eff)^{2/5}
     double reference_speed = 0;            // m/s
+    // White-noise thermostat (thermostat.kind = "white_noise"; theory.md 10).
+    double thermostat_noise = 0;       // m^2/s^3, D: each velocity component gains variance 2 D per second
+    double thermostat_temperature = 0; // J, the theory's steady T = m <v_x^2> (inf for e = 1)
+    double thermostat_kick_rate = 0;   // 1/s, kicks per particle per second
 };
 
 struct Scene {
@@ -66,6 +70,13 @@ struct Scene {
         std::optional<double> restitution;      // at reference_speed; absent = contact.restitution
         std::optional<double> reference_speed;  // m/s; absent = sqrt(pi) initial.velocity_std
     } viscoelastic;
+    struct Thermostat {
+        std::string kind;                           // "none" or "white_noise"
+        std::optional<double> noise;                // m^2/s^3, D
+        std::optional<double> velocity_std;         // m/s, the steady velocity std D is chosen for
+        std::optional<double> kicks_per_collision;  // kicks per particle per collision time at the steady T
+        std::optional<double> average_from;         // s, start of the steady-state averages; absent = detected
+    } thermostat;
     struct Edmd {
         double tc;                 // s
         double rescale_threshold;  // rescale velocities when E drops by this factor
@@ -108,6 +119,8 @@ struct Scene {
 
     bool rough() const { return contact.friction > 0.0; }
     bool is_viscoelastic() const { return contact.model == "viscoelastic"; }
+    /// Driven by the white-noise thermostat (theory.md 10).
+    bool is_driven() const { return thermostat.kind != "none"; }
     /// Normal restitution at impact speed v (m/s): contact.restitution, or the viscoelastic e(v).
     double restitution_at(double v) const;
     bool has_rotation() const { return rough() || initial.angular_velocity_std > 0.0; }

@@ -23,6 +23,18 @@ CoolingTheory cooling_theory(const Scene& s) {
     c.t_rot0 = ParticleState::kInertia * c.mass * c.sigma * c.sigma * w * w; // T_rot = I w_std^2, I = m sigma^2/10
     c.ratio_initial = c.t_tr0 > 0 ? c.t_rot0 / c.t_tr0 : 0.0;
     c.rough = s.rough();
+    c.restitution = s.contact.restitution;
+    if (s.is_driven()) { // smooth constant-e spheres only (scene validation)
+        c.driven = true;
+        c.noise = s.derived.thermostat_noise;
+        c.temperature_steady = s.derived.thermostat_temperature;
+        c.name = "smooth spheres driven by white noise: dT/dt = 2 m D - zeta(T) T, Enskog cooling rate with the driven "
+                 "Sonine a2 (van Noije & Ernst 1998)";
+        c.tau = c.tau_asymptotic = s.derived.haff_tau;
+        c.ratio_asymptotic = c.ratio_initial;
+        c.critical_box_size = s.derived.critical_box_size;
+        return c;
+    }
     if (s.is_viscoelastic()) {
         c.viscoelastic = true;
         c.beta = s.derived.viscoelastic_beta;
@@ -146,6 +158,11 @@ std::vector<std::pair<double, double>> CoolingTheory::energies(const std::vector
     std::vector<std::pair<double, double>> out;
     out.reserve(times.size());
     const double to_e = 1.5 * count; // E = (3/2) N T for each of translation and rotation
+    if (driven) {
+        const auto T = theory::driven_temperatures(nu, restitution, sigma, mass, noise, t_tr0, times);
+        for (double x : T) out.emplace_back(to_e * x, to_e * t_rot0);
+        return out;
+    }
     if (viscoelastic) {
         if (rough) {
             for (const auto& [tt, tr] : walton_viscoelastic->temperatures(nu, sigma, t_tr0, t_rot0, times))

@@ -9,7 +9,9 @@
 //   of a Maxwellian gas, integrated in T (docs/theory.md 9.3);
 //   rough viscoelastic spheres: the Walton-rule theory with each impact's e(g_n)
 //   (theory::ViscoelasticWaltonCooling, docs/theory.md 9.5); at late times e -> 1 and the gas
-//   follows the Walton-rule theory of e = 1 (Haff's t^-2 from the tangential loss alone).
+//   follows the Walton-rule theory of e = 1 (Haff's t^-2 from the tangential loss alone);
+//   smooth spheres driven by the white-noise thermostat: dT/dt = 2 m D - zeta(T) T with the
+//   Enskog rate and the driven Sonine a2 (docs/theory.md 10).
 #include <memory>
 #include <string>
 #include <utility>
@@ -24,6 +26,9 @@ struct CoolingTheory {
     std::string name;          // which theory, for every line that prints one of its numbers
     bool rough = false;
     bool viscoelastic = false;
+    bool driven = false;           // white-noise thermostat (docs/theory.md 10)
+    double noise = 0;              // m^2/s^3, D
+    double temperature_steady = 0; // J, the steady T (inf for e = 1)
     double tau = 0;            // s, Haff time of T_tr at the start (initial T_rot/T_tr)
     double tau_asymptotic = 0; // s, at the asymptotic ratio (smooth: = tau; inf if none)
     double ratio_initial = 0, ratio_asymptotic = 0; // T_rot/T_tr (asymptotic: inf if it grows)
@@ -45,7 +50,7 @@ struct CoolingTheory {
     std::vector<double> collisions_per_particle(const std::vector<double>& times) const;
 
     // internals for energies()
-    double nu = 0, sigma = 0, mass = 0, t_tr0 = 0, t_rot0 = 0, count = 0, beta = 0;
+    double nu = 0, sigma = 0, mass = 0, t_tr0 = 0, t_rot0 = 0, count = 0, beta = 0, restitution = 0;
     std::shared_ptr<const theory::WaltonCooling> walton; // rough scenes (viscoelastic: the late, e = 1 theory)
     std::shared_ptr<const theory::ViscoelasticWaltonCooling> walton_viscoelastic; // rough viscoelastic scenes
 };

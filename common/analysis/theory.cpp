@@ -33,6 +33,48 @@ double haff_tau_sonine(double nu, double e, double sigma, double m, double T0) {
     return haff_tau(nu, e, sigma, m, T0) / (1.0 + 3.0 * sonine_a2(e) / 16.0);
 }
 
+double sonine_a2_driven(double e) {
+    return 16.0 * (1.0 - e) * (1.0 - 2.0 * e * e) / (241.0 - 177.0 * e + 30.0 * e * e * (1.0 - e));
+}
+
+namespace {
+// zeta(T) T = k T^{3/2} for the driven gas: k = 8 nu chi (1 - e^2)(1 + 3 a2/16) / (sqrt(pi m) sigma).
+double driven_loss_coefficient(double nu, double e, double sigma, double m) {
+    return 8.0 * nu * chi_cs(nu) * (1.0 - e * e) * (1.0 + 3.0 * sonine_a2_driven(e) / 16.0) /
+           (std::sqrt(std::numbers::pi * m) * sigma);
+}
+} // namespace
+
+double driven_temperature(double nu, double e, double sigma, double m, double noise) {
+    const double k = driven_loss_coefficient(nu, e, sigma, m);
+    if (!(k > 0.0)) return std::numeric_limits<double>::infinity();
+    return std::pow(2.0 * m * noise / k, 2.0 / 3.0);
+}
+
+double driven_noise(double nu, double e, double sigma, double m, double temperature) {
+    return driven_loss_coefficient(nu, e, sigma, m) * std::pow(temperature, 1.5) / (2.0 * m);
+}
+
+std::vector<double> driven_temperatures(double nu, double e, double sigma, double m, double noise, double t0,
+                                        const std::vector<double>& times) {
+    const double k = driven_loss_coefficient(nu, e, sigma, m), gain = 2.0 * m * noise;
+    auto f = [&](double T) { return gain - k * std::pow(std::max(T, 0.0), 1.5); };
+    std::vector<double> out;
+    out.reserve(times.size());
+    double t = 0.0, T = t0;
+    for (double target : times) {
+        while (t < target) {
+            const double rate = std::max(1.5 * k * std::sqrt(std::max(T, 0.0)), gain / std::max(T, 1e-300));
+            const double h = std::min(target - t, 0.01 / rate);
+            const double k1 = f(T), k2 = f(T + 0.5 * h * k1), k3 = f(T + 0.5 * h * k2), k4 = f(T + h * k3);
+            T += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+            t += h;
+        }
+        out.push_back(T);
+    }
+    return out;
+}
+
 double haff_energy_ratio(double t, double tau) {
     const double x = 1.0 + t / tau;
     return 1.0 / (x * x);

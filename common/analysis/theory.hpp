@@ -21,6 +21,21 @@ double sonine_a2(double restitution);
 /// Haff tau with the Sonine correction, tau / (1 + 3 a2/16) (1.5).
 double haff_tau_sonine(double solid_fraction, double restitution, double diameter, double mass,
                        double temperature0);
+/// White-noise driving (docs/theory.md 10): every velocity component diffuses, gaining variance
+/// 2 D per unit time (D in m^2/s^3), so the injected power per particle is 3 m D and dT/dt = 2 m D.
+/// Second Sonine coefficient of the driven steady state (van Noije & Ernst, Granular Matter 1, 57
+/// (1998)): a2 = 16 (1 - e)(1 - 2 e^2) / (241 - 177 e + 30 e^2 (1 - e)).
+double sonine_a2_driven(double restitution);
+/// Steady temperature T = m <v_x^2> of smooth spheres driven with noise D: 2 m D = zeta(T) T with
+/// zeta = (w_E/3)(1 - e^2)(1 + 3 a2/16), the Enskog cooling rate with the driven a2;
+/// T = [sqrt(pi) m^{3/2} D sigma / (4 nu chi (1 - e^2)(1 + 3 a2/16))]^{2/3}. +inf for e = 1.
+double driven_temperature(double solid_fraction, double restitution, double diameter, double mass, double noise);
+/// The noise D whose steady temperature is T (the inverse of driven_temperature).
+double driven_noise(double solid_fraction, double restitution, double diameter, double mass, double temperature);
+/// T(t) of the driven gas from T0: dT/dt = 2 m D - zeta(T) T (RK4, steps of 1 % of the fastest
+/// relative change), at the requested times (ascending).
+std::vector<double> driven_temperatures(double solid_fraction, double restitution, double diameter, double mass,
+                                        double noise, double t0, const std::vector<double>& times);
 /// Haff's law E/E0 = (1 + t/tau)^-2.
 double haff_energy_ratio(double t, double tau);
 /// Collisions per particle up to t in Haff cooling, C = 6/(1 - e^2) ln(1 + t/tau) (1.4).

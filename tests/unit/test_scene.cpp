@@ -97,6 +97,29 @@ TEST(SceneValidation, ViscoelasticKeys) {
     const auto b = gg::parse_scene(ve + fmt::format("dissipation_time = {:.17g}\n", a.derived.dissipation_time), "t", {});
     EXPECT_NEAR(b.restitution_at(2.0), 0.8, 1e-9);
 }
+TEST(SceneValidation, ThermostatKeys) {
+    const std::string wn = "[contact]\nfriction = 0\n[thermostat]\nkind = \"white_noise\"\n";
+    expect_error(wn + "noise = -1\n", {"thermostat.noise", "-1", "> 0.0"});
+    expect_error(wn + "velocity_std = 0\n", {"thermostat.velocity_std", "> 0.0"});
+    expect_error(wn + "kicks_per_collision = 0\n", {"thermostat.kicks_per_collision", "(0.0, 10000.0]"});
+    expect_error(wn + "noise = 10\nvelocity_std = 1\n", {"thermostat.noise", "thermostat.velocity_std", "give one"});
+    expect_error(wn + "average_from = 2\n", {"thermostat.average_from", "run.duration"});
+    expect_error("[thermostat]\nnoise = 10\n", {"thermostat.noise", "thermostat.kind", "white_noise"});
+    expect_error("[thermostat]\nkind = \"brownian\"\n", {"thermostat.kind", "brownian", "white_noise"});
+    expect_error("[contact]\nfriction = 0.1\n[thermostat]\nkind = \"white_noise\"\n",
+                 {"thermostat.kind", "contact.friction", "0.1"});
+    expect_error(wn + "[run]\nenergy_ratio = 0.5\n", {"run.energy_ratio", "thermostat"});
+    expect_error("[contact]\nfriction = 0\nrestitution = 1\n[thermostat]\nkind = \"white_noise\"\n",
+                 {"restitution = 1", "thermostat.noise"});
+    expect_error("[contact]\nfriction = 0\nmodel = \"viscoelastic\"\n[thermostat]\nkind = \"white_noise\"\n",
+                 {"thermostat.kind", "viscoelastic"});
+    // The default noise holds the initial temperature; a given noise gives its steady temperature.
+    const auto a = gg::parse_scene(wn, "t", {});
+    EXPECT_NEAR(a.derived.thermostat_temperature, a.derived.temperature0, 1e-12 * a.derived.temperature0);
+    const auto b = gg::parse_scene(wn + fmt::format("noise = {:.17g}\n", 8.0 * a.derived.thermostat_noise), "t", {});
+    EXPECT_NEAR(b.derived.thermostat_temperature, 4.0 * a.derived.temperature0, 1e-9 * a.derived.temperature0)
+        << "T ~ D^(2/3)";
+}
 TEST(SceneValidation, NegativeFriction) { expect_error("[contact]\nfriction = -0.1\n", {"contact.friction", "-0.1", "[0.0, 10.0]"}); }
 TEST(SceneValidation, TangentialRestitution) {
     expect_error("[contact]\ntangential_restitution = 1.2\n", {"contact.tangential_restitution", "1.2"});

@@ -163,3 +163,29 @@ TEST(Theory, ViscoelasticWaltonCoolingLimits) {
     EXPECT_GT(coulomb.a(0.5, 1.0), elastic.a(0.5) + 0.5 * normal_loss(beta_ve));
     EXPECT_GT(coulomb.a(0.5, 1.0), coulomb.a(0.5, 1e-6)); // e -> 1 as the gas cools
 }
+
+// ---- the white-noise driven gas (docs/theory.md 10) ----
+TEST(Theory, DrivenSteadyState) {
+    // van Noije & Ernst 1998, 3D white noise: a2(e) (values of the formula; a2 > 0 below e = 1/sqrt(2)).
+    EXPECT_NEAR(th::sonine_a2_driven(1.0), 0.0, 1e-15);
+    EXPECT_NEAR(th::sonine_a2_driven(0.5), 16 * 0.5 * 0.5 / (241 - 88.5 + 30 * 0.25 * 0.5), 1e-15);
+    EXPECT_NEAR(th::sonine_a2_driven(0.8), 16 * 0.2 * (1 - 1.28) / (241 - 141.6 + 30 * 0.64 * 0.2), 1e-15);
+    EXPECT_LT(th::sonine_a2_driven(0.8), 0.0);
+    EXPECT_NEAR(th::sonine_a2_driven(std::sqrt(0.5)), 0.0, 1e-15);
+    // Balance: 2 m D = zeta(T) T with zeta = (w_E/3)(1 - e^2)(1 + 3 a2/16).
+    const double nu = 0.1, e = 0.8, m = 2.0, sigma = 0.5, T = 3.0;
+    const double d = th::driven_noise(nu, e, sigma, m, T);
+    const double zeta = th::enskog_rate(nu, sigma, m, T) / 3 * (1 - e * e) * (1 + 3 * th::sonine_a2_driven(e) / 16);
+    EXPECT_NEAR(2 * m * d, zeta * T, 1e-12 * zeta * T);
+    EXPECT_NEAR(th::driven_temperature(nu, e, sigma, m, d), T, 1e-12 * T);
+    EXPECT_TRUE(std::isinf(th::driven_temperature(nu, 1.0, sigma, m, d)));
+    // T(t) relaxes to T_s from either side; at e = 1 it grows as T0 + 2 m D t.
+    const auto up = th::driven_temperatures(nu, e, sigma, m, d, 0.1 * T, {0.0, 1e3});
+    const auto down = th::driven_temperatures(nu, e, sigma, m, d, 10 * T, {1e3});
+    EXPECT_NEAR(up[0], 0.1 * T, 1e-15);
+    EXPECT_NEAR(up[1], T, 1e-6 * T);
+    EXPECT_NEAR(down[0], T, 1e-6 * T);
+    const auto elastic = th::driven_temperatures(nu, 1.0, sigma, m, d, T, {2.0});
+    EXPECT_NEAR(elastic[0], T + 2 * m * d * 2.0, 1e-9 * T);
+}
+
