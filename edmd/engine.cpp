@@ -14,6 +14,7 @@ struct LoopEntry {
     bool rough, tc, elastic_below;
     std::unique_ptr<Simulation> (*make)(const Scene&, ParticleState, Options);
     bool viscoelastic = false;
+    bool driven = false; // thermostat.kind = "white_noise"
 };
 
 using namespace loops;
@@ -38,15 +39,20 @@ const LoopEntry kLoops[] = {
     {"smooth+viscoelastic+tc+elastic-below", false, true, true, smooth_tc_ve_eb, true},
     {"rough-walton+viscoelastic+elastic-below", true, false, true, rough_ve_eb, true},
     {"rough-walton+viscoelastic+tc+elastic-below", true, true, true, rough_tc_ve_eb, true},
+    {"smooth+white-noise", false, false, false, smooth_wn, false, true},
+    {"smooth+tc+white-noise", false, true, false, smooth_tc_wn, false, true},
+    {"smooth+elastic-below+white-noise", false, false, true, smooth_eb_wn, false, true},
+    {"smooth+tc+elastic-below+white-noise", false, true, true, smooth_tc_eb_wn, false, true},
 };
 #undef GG_LOOP
 
 const LoopEntry& pick(const Scene& s) {
     for (const auto& e : kLoops)
         if (e.rough == s.rough() && e.tc == (s.edmd.tc > 0.0) && e.elastic_below == (s.edmd.elastic_below > 0.0) &&
-            e.viscoelastic == s.is_viscoelastic())
+            e.viscoelastic == s.is_viscoelastic() && e.driven == s.is_driven())
             return e;
-    return kLoops[0];
+    throw ConfigError(fmt::format("edmd: no collision loop for this scene (contact.friction = {}, contact.model = {}, "
+                                  "thermostat.kind = {})", s.contact.friction, s.contact.model, s.thermostat.kind));
 }
 
 } // namespace
@@ -72,7 +78,13 @@ void validate(const Scene&) {
 std::string describe(const Scene& scene) {
     const double side = scene.derived.box_side / scene.particles.diameter;
     const int cells = side >= 3.0 ? static_cast<int>(side) : 1;
-    return fmt::format("edmd loop                      : {} ({} cells per side)\n", loop_name(scene), cells);
+    std::string r = fmt::format("edmd loop                      : {} ({} cells per side)\n", loop_name(scene), cells);
+    if (scene.is_driven())
+        r += fmt::format("white-noise kicks              : a random pair every {:.4g} s (+d, -d; each sphere {:.4g} "
+                         "times per second)\n",
+                         2.0 / (static_cast<double>(scene.particles.count) * scene.derived.thermostat_kick_rate),
+                         scene.derived.thermostat_kick_rate);
+    return r;
 }
 
 void run(RunSetup& setup) {

@@ -35,6 +35,8 @@ public:
     /// The state streamed to time(), velocities in physical scale.
     virtual ParticleState state() const = 0;
     virtual const Stats& stats() const = 0;
+    /// Energy the thermostat has given the gas (reduced units; 0 without one).
+    virtual double injected_energy() const { return 0.0; }
     /// Records every collision (time, i, j) into `log` (nullptr: stop recording).
     virtual void record_collisions(std::vector<CollisionRecord>* log) = 0;
     /// The full run with sampling, stop conditions, collapse detection and progress.

@@ -24,6 +24,7 @@
 #include "contact_time.hpp"
 #include "engine.hpp"
 #include "error.hpp"
+#include "forcing.hpp"
 #include "calendar_queue.hpp"
 #include "huge_pages.hpp"
 #include "pair_scan.hpp"
@@ -32,11 +33,13 @@
 
 namespace gg::edmd {
 
-template <class Rule> class Loop final : public Simulation {
+template <class Rule, class Forcing = NoForcing> class Loop final : public Simulation {
 public:
-    Loop(const Scene& scene, ParticleState st, Rule rule, Options opt)
-        : rule_(rule), opt_(opt), n_(st.size()), box_{st.box_side}, L_(st.box_side),
+    Loop(const Scene& scene, ParticleState st, Rule rule, Options opt, Forcing forcing = {})
+        : rule_(rule), opt_(opt), forcing_(forcing), n_(st.size()), box_{st.box_side}, L_(st.box_side),
           nu_(scene.box.solid_fraction), t_unit_(scene.units().time()) {
+        // A driven gas keeps its energy scale: no velocity rescaling (its kicks are in physical units).
+        if constexpr (Forcing::kActive) opt_.rescale_threshold = 0.0;
         body_.resize(n_);
         for (std::size_t i = 0; i < n_; ++i) body_[i] = {st.position[i], 0.0, st.velocity[i], 0};
         image_ = std::move(st.image);
@@ -84,7 +87,7 @@ public:
     // ------------------------------------------------------------------ Simulation interface
     void advance_to(double t) override {
         // to_internal() is re-evaluated: a rescaling inside the loop restarts the internal clock.
-        while (queue_.top_time() <= to_internal(t)) process_one();
+        while (next_time() <= to_internal(t)) process_one();
         if (t > phys(now_)) now_ = to_internal(t);
     }
     void advance_collisions(std::uint64_t k) override {
@@ -99,6 +102,10 @@ public:
         return s;
     }
     const Stats& stats() const override { return stats_; }
+    double injected_energy() const override {
+        if constexpr (Forcing::kActive) return forcing_.injected;
+        else return 0.0;
+    }
     void record_collisions(std::vector<CollisionRecord>* log) override { log_ = log; }
 
     void run(RunSetup& setup) override {
@@ -132,7 +139,7 @@ public:
             while (true) {
                 const double t_sample = to_internal(setup.sampler.next_time());
                 const double t_end = to_internal(t_stop);
-                const double t_event = queue_.top_time();
+                const double t_event = next_time();
                 if (t_sample <= t_event && t_sample <= t_end) {
                     sample(setup, setup.sampler.next_time(), false);
                     publish();
@@ -221,6 +228,12 @@ public:
         w.put("edmd.stats", stats_);
         w.put("edmd.window_start", window_start_);
         w.put_vector("edmd.window_counts", window_counts_);
+        if constexpr (Forcing::kActive) {
+            const double f[] = {forcing_.interval, forcing_.sigma, forcing_.next, forcing_.injected};
+            w.put("edmd.forcing", f);
+            w.put("edmd.forcing_rng", forcing_.rng.save());
+            w.put("edmd.forcing_kicks", forcing_.kicks);
+        }
     }
     void load(const CheckpointReader& r) override {
         const auto body = r.get_vector<SavedBody>("edmd.body", n_);
@@ -257,6 +270,17 @@ public:
                       std::isfinite(window_sqrt_t_),
                   "edmd clock out of range (non-finite time or non-positive energy or scale)");
         r.require(window_start_ <= stats_.collisions, "edmd collapse window starts after the last collision");
+        if constexpr (Forcing::kActive) {
+            const auto f = r.get<std::array<double, 4>>("edmd.forcing");
+            r.require(f[0] == forcing_.interval && f[1] == forcing_.sigma,
+                      "edmd.forcing: the checkpoint's kicks differ from the scene's thermostat (thermostat.noise, "
+                      "thermostat.velocity_std and thermostat.kicks_per_collision may not change on resume)");
+            r.require(std::isfinite(f[2]) && f[2] >= now_ && std::isfinite(f[3]), "edmd.forcing: next kick out of range");
+            forcing_.next = f[2];
+            forcing_.injected = f[3];
+            forcing_.rng.restore(r.get<std::array<std::uint64_t, 6>>("edmd.forcing_rng"));
+            forcing_.kicks = r.get<std::uint64_t>("edmd.forcing_kicks");
+        }
         validate_loaded(r, cell, events);
         // The order within a cell is not part of the state: ties between candidates are broken
         // by particle id (scan_block), so the cells are refilled in index order.
@@ -618,7 +642,18 @@ private:
     }
 
     // ---------------------------------------------------------------------------------- events
+    /// The time of the next event: the queue's, or an earlier kick of the forcing.
+    double next_time() const {
+        if constexpr (Forcing::kActive) return std::min(queue_.top_time(), forcing_.next);
+        else return queue_.top_time();
+    }
     void process_one() {
+        if constexpr (Forcing::kActive) {
+            if (forcing_.next < queue_.top_time()) {
+                kick();
+                return;
+            }
+        }
         if (!prefetch_) {
             process_event();
             return;
@@ -745,6 +780,34 @@ private:
         if (prefetch_) prefetch_neighbours(j, false);
         predict_full(j);
         after_collision();
+    }
+
+    /// One pair kick of the white-noise thermostat (forcing.hpp): like a collision, it changes two
+    /// velocities, so only their predictions are renewed (others that named them go stale).
+    void kick() {
+        now_ = forcing_.next;
+        forcing_.next += forcing_.interval;
+        ++stats_.events;
+        ++forcing_.kicks;
+        auto& rng = forcing_.rng;
+        const auto i = static_cast<int>(rng.below(n_));
+        auto j = static_cast<int>(rng.below(n_ - 1));
+        if (j >= i) ++j;
+        stream(i);
+        stream(j);
+        const double s = forcing_.sigma;
+        const double x = s * rng.normal(), y = s * rng.normal(), z = s * rng.normal();
+        const Vec3 d{x, y, z};
+        const double before = 0.5 * (norm2(body_[i].v) + norm2(body_[j].v));
+        body_[i].v += d;
+        body_[j].v -= d;
+        const double gain = 0.5 * (norm2(body_[i].v) + norm2(body_[j].v)) - before;
+        energy_ += gain;
+        forcing_.injected += gain;
+        ++body_[i].count;
+        ++body_[j].count;
+        predict_full(i);
+        predict_full(j);
     }
 
     void cross(int i) {
@@ -931,6 +994,7 @@ private:
         c.events = stats_.events;
         c.collisions = stats_.collisions;
         c.dissipated_energy = stats_.dissipated;
+        if constexpr (Forcing::kActive) c.injected_energy = forcing_.injected;
         c.virial = virial_interval_;
         setup.sampler.take(t_phys, pos_s_, vel_s_, ang_s_, img_s_, L_, c, final_sample);
         virial_interval_ = 0.0;
@@ -941,6 +1005,7 @@ private:
     static constexpr int kMaxCellsPerSide = 1290; // cell indices fit an int, coordinates an int16
     Rule rule_;
     Options opt_;
+    [[no_unique_address]] Forcing forcing_;
     std::size_t n_;
     PeriodicBox box_;
     double L_, nu_, t_unit_; // t_unit_: s per reduced time unit d/v0 (messages)

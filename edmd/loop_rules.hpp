@@ -42,4 +42,11 @@ std::unique_ptr<Simulation> smooth_tc_ve_eb(const Scene&, ParticleState, Options
 std::unique_ptr<Simulation> rough_ve_eb(const Scene&, ParticleState, Options);
 std::unique_ptr<Simulation> rough_tc_ve_eb(const Scene&, ParticleState, Options);
 
+// The loops driven by the white-noise thermostat (forcing.hpp), in loops_driven.cpp: smooth spheres
+// with constant e (the scene refuses the rest), under TC and the guard.
+std::unique_ptr<Simulation> smooth_wn(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> smooth_tc_wn(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> smooth_eb_wn(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> smooth_tc_eb_wn(const Scene&, ParticleState, Options);
+
 } // namespace gg::edmd::loops

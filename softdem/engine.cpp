@@ -28,6 +28,22 @@ ViscoelasticModel viscoelastic_model_of(const Scene& s) {
     return m;
 }
 
+// The thermostat's kicks in reduced units (sigma = m = v0 = 1): every M steps, M dt the scene's
+// interval between a sphere's kicks (at least one step), each of variance 2 D M dt / (1 - 1/N) per
+// component before the step's mean kick is removed (forcing.hpp, docs/theory.md 10).
+WhiteNoise white_noise(const Scene& s, double dt) {
+    const Units u = s.units();
+    const double v0 = s.initial.velocity_std;
+    const double noise = s.derived.thermostat_noise * u.time() / (v0 * v0);
+    const double rate = s.derived.thermostat_kick_rate * u.time();
+    WhiteNoise w;
+    w.every = static_cast<std::uint64_t>(std::max(1.0, std::round(1.0 / (rate * dt))));
+    const double n = static_cast<double>(s.particles.count);
+    w.sigma = std::sqrt(2.0 * noise * static_cast<double>(w.every) * dt / (1.0 - 1.0 / n));
+    w.rng = Rng(s.initial.seed, 2); // streams 0 and 1 draw the initial state
+    return w;
+}
+
 ContactModel model_of(const Scene& s) {
     const Units u = s.units();
     const double k1 = s.derived.loading_stiffness / u.stiffness();
@@ -236,9 +252,15 @@ std::string describe(const Scene& s) {
                      : fmt::format("{:.3g} steps per contact: error below 1e-6, not integrated", c.steps_per_contact);
     const char* loop = s.is_viscoelastic() ? (s.rough() ? "viscoelastic hertz + mindlin, rotation" : "viscoelastic hertz, no rotation")
                        : s.rough()          ? "walton-braun + cundall-strack, rotation"
+                       : s.is_driven()      ? "walton-braun, no rotation, white-noise kicks"
                                             : "walton-braun, no rotation";
     std::string r = fmt::format("softdem loop                   : {} ({})\nbinary collision at this dt    : {}\n", loop, skin,
                                 binary);
+    if (s.is_driven()) {
+        const WhiteNoise w = white_noise(s, s.derived.time_step / s.units().time());
+        r += fmt::format("white-noise kicks              : every {} steps ({:.4g} s), each sphere at once, the step's "
+                         "mean kick removed\n", w.every, static_cast<double>(w.every) * s.derived.time_step);
+    }
     if (s.is_viscoelastic() && s.rough()) {
         // The sticking limit of the Mindlin spring, for matching Walton's beta0 (edmd and the theory).
         Scene stick = s;
@@ -273,6 +295,10 @@ std::unique_ptr<Simulation> make_simulation(const Scene& s, ParticleState initia
             o.threads);
     }
     const ContactModel model = model_of(s);
+    if (s.is_driven()) // smooth constant-e spheres only (scene validation)
+        return std::make_unique<Loop<false, WaltonBraun, CundallStrack, WhiteNoise>>(
+            s, std::move(initial), model, dt, skin, max_ov, s.derived.contact_duration, dt_si, o.threads,
+            white_noise(s, dt));
     if (s.rough())
         return std::make_unique<Loop<true>>(s, std::move(initial), model, dt, skin, max_ov,
                                             s.derived.contact_duration, dt_si, o.threads);

@@ -37,6 +37,8 @@ public:
     virtual double time() const = 0;                 // reduced
     virtual ParticleState state() const = 0;
     virtual const Stats& stats() const = 0;
+    /// Energy the thermostat has given the gas (reduced units; 0 without one).
+    virtual double injected_energy() const { return 0.0; }
     virtual double time_step() const = 0;            // reduced
     virtual void run(RunSetup& setup) = 0;
     /// The complete dynamic state: load() after save() continues bit for bit.

@@ -21,6 +21,7 @@
 #include "contact_model.hpp"
 #include "engine.hpp"
 #include "error.hpp"
+#include "forcing.hpp"
 #include "io/checkpoint.hpp"
 #include "renumbering.hpp"
 #include "neighbor_list.hpp"
@@ -29,7 +30,8 @@ namespace gg::softdem {
 
 struct NoHistory {};
 
-template <bool kFriction, class Normal = WaltonBraun, class Tangential = CundallStrack> class Loop final : public Simulation {
+template <bool kFriction, class Normal = WaltonBraun, class Tangential = CundallStrack, class Forcing = NoForcing>
+class Loop final : public Simulation {
     struct History {
         NormalHistory normal;
         [[no_unique_address]] std::conditional_t<kFriction, typename Tangential::History, NoHistory> tangential;
@@ -37,8 +39,8 @@ template <bool kFriction, class Normal = WaltonBraun, class Tangential = Cundall
 
 public:
     Loop(const Scene& sc, ParticleState st, const ContactModelOf<Normal, Tangential>& model, double dt, double skin, double max_overlap,
-         double tc_si, double dt_si, int threads = 1)
-        : model_(model), dt_(dt), skin_(std::abs(skin)), max_overlap_(max_overlap), tc_si_(tc_si), dt_si_(dt_si),
+         double tc_si, double dt_si, int threads = 1, Forcing forcing = {})
+        : model_(model), forcing_(std::move(forcing)), dt_(dt), skin_(std::abs(skin)), max_overlap_(max_overlap), tc_si_(tc_si), dt_si_(dt_si),
           n_(st.size()), box_{st.box_side}, list_(st.box_side, 1.0 + std::abs(skin), st.size()),
           adaptive_(skin < 0), max_skin_(std::abs(skin)), threads_(std::max(1, threads)) {
         (void)sc;
@@ -72,6 +74,10 @@ public:
     double time() const override { return static_cast<double>(stats_.steps) * dt_; }
     double time_step() const override { return dt_; }
     const Stats& stats() const override { return stats_; }
+    double injected_energy() const override {
+        if constexpr (Forcing::kActive) return forcing_.injected;
+        else return 0.0;
+    }
     ParticleState state() const override {
         ParticleState s;
         s.box_side = box_.side;
@@ -171,6 +177,11 @@ public:
                                   skin_, step_drift_, pair_density_};
         w.put("softdem.scalars", scalars);
         w.put("softdem.stats", stats_);
+        if constexpr (Forcing::kActive) {
+            const double f[] = {static_cast<double>(forcing_.every), forcing_.sigma, forcing_.injected};
+            w.put("softdem.forcing", f);
+            w.put("softdem.forcing_rng", forcing_.rng.save());
+        }
     }
     void load(const CheckpointReader& r) override {
         x_ = r.get_vector<Vec3>("softdem.x", n_);
@@ -218,6 +229,15 @@ public:
                   "softdem scalars out of range (non-finite, non-positive energy or skin outside (0, 2])");
         list_.set_cutoff(1.0 + skin_);
         stats_ = r.get<Stats>("softdem.stats");
+        if constexpr (Forcing::kActive) {
+            const auto f = r.get<std::array<double, 3>>("softdem.forcing");
+            r.require(f[0] == static_cast<double>(forcing_.every) && f[1] == forcing_.sigma,
+                      "softdem.forcing: the checkpoint's kicks differ from the scene's thermostat (thermostat.noise, "
+                      "thermostat.velocity_std and thermostat.kicks_per_collision may not change on resume)");
+            r.require(std::isfinite(f[2]), "softdem.forcing: injected energy out of range");
+            forcing_.injected = f[2];
+            forcing_.rng.restore(r.get<std::array<std::uint64_t, 6>>("softdem.forcing_rng"));
+        }
         find_forced();
     }
 
@@ -248,6 +268,8 @@ private:
             if (drift_bound_ > 0.5 * skin_) rebuild(n_ >= kReorderThreshold && stats_.rebuilds % kReorderEvery == 0);
             compute_forces();
             ++stats_.steps;
+            if constexpr (Forcing::kActive)
+                if (stats_.steps % forcing_.every == 0) forcing_.apply(v_); // kicks at the step's end
             if (step_max_overlap_ > max_overlap_) {
                 finish_kick();
                 fail_overlap();
@@ -547,12 +569,13 @@ private:
 
     void check_energy() const {
         const double e = kinetic() + stats_.contact_energy;
-        if (!(e <= 1.01 * energy0_))
+        if (!(e <= 1.01 * (energy0_ + injected_energy())))
             throw PhysicsError(fmt::format(
-                "unstable time step: the energy grew to {:.4g} times its initial value at t = {:.6g} (reduced), "
+                "unstable time step: the energy grew to {:.4g} times its initial value{} at t = {:.6g} (reduced), "
                 "which no contact model allows; t_c = {:.4g} s, dt = {:.4g} s ({:.3g} steps per contact); use dt <= "
                 "t_c/50 = {:.4g} s",
-                e / energy0_, time(), tc_si_, dt_si_, tc_si_ / dt_si_, tc_si_ / 50));
+                e / (energy0_ + injected_energy()), Forcing::kActive ? " plus the energy the thermostat injected" : "",
+                time(), tc_si_, dt_si_, tc_si_ / dt_si_, tc_si_ / 50));
     }
 
     void interpolate_sample(RunSetup& setup, double t0, double ts, bool final_sample = false) {
@@ -607,6 +630,7 @@ private:
         c.events = stats_.steps;
         c.collisions = stats_.contacts;
         c.dissipated_energy = stats_.dissipated;
+        if constexpr (Forcing::kActive) c.injected_energy = forcing_.injected;
         c.contact_energy = stats_.contact_energy;
         c.virial = virial_interval_;
         setup.sampler.take(t, out_x_, out_v_, out_w_, out_img_, box_.side, c, final_sample);
@@ -617,6 +641,7 @@ private:
     static constexpr std::size_t kReorderThreshold = 20000; // below, everything is in cache
     static constexpr std::uint64_t kReorderEvery = 10;       // every 10th list rebuild
     ContactModelOf<Normal, Tangential> model_;
+    [[no_unique_address]] Forcing forcing_;
     double dt_, skin_, max_overlap_, tc_si_, dt_si_;
     std::size_t n_;
     PeriodicBox box_;

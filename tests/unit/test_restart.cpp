@@ -54,7 +54,10 @@ TEST_P(EdmdRestart, SplitRunsEqualContinuous) {
         split->load(CheckpointReader(path));
     }
     std::filesystem::remove(path);
-    EXPECT_GT(continuous->stats().rescalings, 0u);
+    if (!sc.is_driven()) {
+        EXPECT_GT(continuous->stats().rescalings, 0u); // a driven gas is never rescaled
+    }
+    EXPECT_EQ(continuous->injected_energy(), split->injected_energy());
     EXPECT_EQ(continuous->stats().events, split->stats().events);
     EXPECT_EQ(continuous->stats().dissipated, split->stats().dissipated);
     expect_identical(continuous->state(), split->state());
@@ -73,7 +76,10 @@ INSTANTIATE_TEST_SUITE_P(
                       "restitution = 0.5\n[edmd]\nelastic_below = 0.05\n",
                       // Viscoelastic spheres: the restitution's speed scale follows them too.
                       "[particles]\ncount = 500\n[box]\nsolid_fraction = 0.3\n[contact]\nfriction = 0.2\n"
-                      "restitution = 0.5\nmodel = \"viscoelastic\"\n"));
+                      "restitution = 0.5\nmodel = \"viscoelastic\"\n",
+                      // The thermostat's kicks: the next kick's time and the generator carry over.
+                      "[particles]\ncount = 500\n[contact]\nfriction = 0\nrestitution = 0.7\n[thermostat]\n"
+                      "kind = \"white_noise\"\n"));
 
 class SoftdemRestart : public ::testing::TestWithParam<double> {};
 
@@ -96,6 +102,10 @@ void expect_split_equals_continuous(const Scene& sc, const std::string& name, st
     std::filesystem::remove(path);
     EXPECT_GT(continuous->stats().contacts, min_contacts);
     EXPECT_EQ(continuous->stats().dissipated, split->stats().dissipated);
+    EXPECT_EQ(continuous->injected_energy(), split->injected_energy());
+    if (sc.is_driven()) {
+        EXPECT_GT(continuous->injected_energy(), 0.0);
+    }
     expect_identical(continuous->state(), split->state());
 }
 } // namespace
@@ -105,6 +115,14 @@ TEST_P(SoftdemRestart, SplitRunsEqualContinuous) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Friction, SoftdemRestart, ::testing::Values(0.0, 0.3));
+
+TEST(SoftdemRestart, DrivenSplitRunsEqualContinuous) {
+    // The thermostat's generator and injected energy carry over (kicks every few steps here).
+    expect_split_equals_continuous(test::scene("[particles]\ncount = 300\n[box]\nsolid_fraction = 0.3\n[contact]\n"
+                                               "friction = 0\nrestitution = 0.7\n[thermostat]\nkind = \"white_noise\"\n"
+                                               "kicks_per_collision = 1000\n"),
+                                   "gg_softdem_wn_restart.ckpt", 100);
+}
 
 TEST(SoftdemRestart, ViscoelasticSplitRunsEqualContinuous) {
     // The viscoelastic contact keeps its previous force as history: a restart must carry it.
