@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "analysis/cooling_theory.hpp"
+#include "analysis/steady.hpp"
 #include "analysis/fits.hpp"
 #include "error.hpp"
 #include "initial_conditions.hpp"
@@ -266,6 +267,50 @@ TheoryCurves theory_curves(const analysis::CoolingTheory& th, const std::vector<
 // HCS at L < L_c fits Haff's law with ~0.02 over many tau; a 10 % wiggle is ~0.1).
 constexpr double kPoorFit = 0.1;
 
+// Driven scenes: the steady-state means of the summary, each beside its theory (docs/theory.md 10).
+void steady_state(RunSummary& s, const Scene& scene, const ObserverSet& obs, const analysis::CoolingTheory& theory) {
+    const auto& t = obs.times();
+    const auto* temp = obs.steady_series("temperature_translational");
+    if (t.empty() || !temp) return;
+    s.steady = true;
+    if (scene.thermostat.average_from) {
+        s.steady_from = *scene.thermostat.average_from;
+    } else {
+        s.steady_from = t[analysis::mser_start(*temp)];
+        s.steady_from_detected = true;
+    }
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    auto fill = [&](RunSummary::SteadyValue& v, std::string_view name, double th) {
+        v.theory = th;
+        v.mean = v.error = nan;
+        if (const auto* y = obs.steady_series(name)) {
+            // The collision rate of the first sample is a placeholder (no interval before it).
+            const double from = name == "collision_rate" && t.size() > 1 ? std::max(s.steady_from, t[1]) : s.steady_from;
+            const auto m = analysis::steady_mean(t, *y, from);
+            v.mean = m.mean;
+            v.error = m.error;
+            if (name == "temperature_translational") s.steady_samples = m.samples;
+        }
+    };
+    const double nu = scene.box.solid_fraction, e = scene.contact.restitution, ts = theory.temperature_steady;
+    const double a2 = theory::sonine_a2_driven(e);
+    fill(s.steady_temperature, "temperature_translational", ts);
+    fill(s.steady_a2, "sonine_a2", a2);
+    fill(s.steady_a3, "sonine_a3", nan); // no theory value in this toolkit
+    // Enskog collision frequency with the Sonine correction, w_E (1 - a2/16) (van Noije & Ernst 1998),
+    // and the Enskog pressure of inelastic hard spheres, n T (1 + 2 (1 + e) nu chi).
+    fill(s.steady_collision_rate, "collision_rate",
+         theory::enskog_rate(nu, scene.particles.diameter, scene.particles.mass, ts) * (1.0 - a2 / 16.0));
+    fill(s.steady_pressure, "pressure", scene.derived.number_density * ts * (1.0 + 2.0 * (1.0 + e) * nu * scene.derived.chi));
+    if (scene.output.sampling == "log")
+        s.warnings.push_back("the steady-state means weight samples equally, and output.sampling = \"log\" crowds "
+                             "them early in the window: use output.sampling = \"linear\" for time averages");
+    if (s.steady_samples < 64)
+        s.warnings.push_back(fmt::format("the steady-state window holds {} samples (from t = {:.4g} s): too few for "
+                                         "block-averaged error bars; run longer or sample more (output.energy_samples)",
+                                         s.steady_samples, s.steady_from));
+}
+
 RunSummary summarize(const Scene& scene, std::string_view engine, const EngineResult& r,
                      const ObserverSet& obs, double wall, const std::string& output,
                      const analysis::CoolingTheory& theory, const TheoryCurves& th) {
@@ -317,6 +362,10 @@ RunSummary summarize(const Scene& scene, std::string_view engine, const EngineRe
         const auto th_n = analysis::fit_power_law(t, th_total, t_lo, t.back());
         if (th_n.ok()) s.cooling_exponent_theory = th_n.exponent;
         const auto& n = s.cooling_exponent;
+        if (scene.is_driven()) {
+            steady_state(s, scene, obs, theory);
+            return s;
+        }
         if (n.ok() && n.rms_log_residual > kPoorFit)
             s.warnings.push_back(fmt::format(
                 "E_total(t) is not one power law over the fit window (rms log residual {:.2g} > {}): {} "
@@ -354,7 +403,9 @@ void write_summary(const RunSummary& s, const std::string& where) {
 std::string theory_report(const Scene& scene, const analysis::CoolingTheory& th) {
     const double sigma = scene.particles.diameter;
     std::string r = fmt::format("theory                         : {}\n", th.name);
-    r += fmt::format("Haff time of T_tr (this theory) tau   = {:.6g} s at the start", th.tau);
+    r += fmt::format("{} = {:.6g} s at the start",
+                     th.driven ? "Haff time of T_tr without the thermostat" : "Haff time of T_tr (this theory) tau  ",
+                     th.tau);
     if (th.rough && th.viscoelastic)
         r += fmt::format("; mean loss per collision a = {:.5g} T_tr at T0. Late times (e -> 1): the e = 1 Walton-rule "
                          "theory, Haff's t^-2 from the tangential loss, with tau = {:.6g} s at T0 and T_rot/T_tr -> "
@@ -366,6 +417,15 @@ std::string theory_report(const Scene& scene, const analysis::CoolingTheory& th)
                  : fmt::format("; T_rot/T_tr grows without bound (rotation freezes), tau -> {:.6g} s",
                                th.tau_asymptotic);
     r += "\n";
+    if (th.driven)
+        r += std::isfinite(th.temperature_steady)
+                 ? fmt::format("driven steady state (this theory)     : T = {:.6g} J (velocity std {:.6g} m/s), driven "
+                               "a2 = {:.4g}; from T0 the gas relaxes on the time scale T_s/(3 m D) = {:.4g} s (theory.md 10)\n",
+                               th.temperature_steady, std::sqrt(th.temperature_steady / scene.particles.mass),
+                               theory::sonine_a2_driven(scene.contact.restitution),
+                               2.0 * th.temperature_steady / (3.0 * 2.0 * scene.particles.mass * th.noise))
+                 : fmt::format("driven, no steady state (e = 1)       : T grows as T0 + 2 m D t, 2 m D = {:.6g} J/s "
+                               "(theory.md 10)\n", 2.0 * scene.particles.mass * th.noise);
     if (th.viscoelastic && !th.rough)
         r += fmt::format("viscoelastic cooling (this theory)    : collision-averaged 1 - e^2 = {:.5g} at T0; late times "
                          "T = T0 (1 + t/tau_ve)^(-5/3) with tau_ve = {:.6g} s (first order in q, theory.md 9)\n",

@@ -35,6 +35,7 @@ struct EngineCounters {
     double contact_energy = 0;    // recoverable elastic energy stored in contacts (softdem)
     double virial = 0;            // sum of r_ij . impulse_ij (edmd) or dt r_ij . F_ij (softdem)
                                   // since the previous sample; reset by the engine after sampling
+    double injected_energy = 0;   // cumulative energy given by the thermostat (0 without one)
 };
 
 struct SampleContext {
@@ -84,6 +85,11 @@ public:
     const std::vector<double>& translational() const { return e_tr_; }
     const std::vector<double>& rotational() const { return e_rot_; }
     const std::vector<double>& collisions_per_particle() const { return coll_; }
+    /// Driven scenes (thermostat): the series of one of kSteadySeries, kept for the summary's
+    /// steady-state averages (nullptr otherwise, or if its observer is off).
+    const std::vector<double>* steady_series(std::string_view name) const;
+    static constexpr std::string_view kSteadySeries[] = {"temperature_translational", "sonine_a2", "sonine_a3",
+                                                         "pressure", "collision_rate"};
     std::size_t size() const { return observers_.size(); }
     void save(CheckpointWriter& w) const;
     void load(const CheckpointReader& r);
@@ -94,6 +100,9 @@ private:
     Units units_;
     double n_ = 1.0;
     std::vector<double> times_, e_tr_, e_rot_, coll_;
+    bool driven_ = false;
+    std::vector<std::vector<double>> steady_; // one per kSteadySeries (driven scenes)
+    std::vector<char> steady_seen_;
 };
 
 } // namespace gg

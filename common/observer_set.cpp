@@ -1,5 +1,8 @@
 #include "observer.hpp"
 
+#include <iterator>
+#include <string>
+
 #include "observers/observers.hpp"
 
 namespace gg {
@@ -25,8 +28,38 @@ constexpr Entry kObservers[] = {
 };
 } // namespace
 
+// Forwards to the run's sink and keeps the steady-state series (driven scenes).
+class RecordingSink final : public ObservableSink {
+public:
+    RecordingSink(ObservableSink& out, std::vector<std::vector<double>>& keep, std::vector<char>& seen)
+        : out_(out), keep_(keep), seen_(seen) {}
+    void scalar(std::string_view name, std::int64_t step, double time, double value, std::string_view unit) override {
+        for (std::size_t k = 0; k < std::size(ObserverSet::kSteadySeries); ++k)
+            if (name == ObserverSet::kSteadySeries[k]) {
+                keep_[k].push_back(value);
+                seen_[k] = 1;
+            }
+        out_.scalar(name, step, time, value, unit);
+    }
+    void vector(std::string_view name, std::int64_t step, double time, std::span<const double> value,
+                std::string_view unit) override {
+        out_.vector(name, step, time, value, unit);
+    }
+    void fixed(std::string_view name, std::span<const double> value, std::string_view unit) override {
+        out_.fixed(name, value, unit);
+    }
+    void flush() override { out_.flush(); }
+
+private:
+    ObservableSink& out_;
+    std::vector<std::vector<double>>& keep_;
+    std::vector<char>& seen_;
+};
+
 ObserverSet::ObserverSet(const Scene& scene)
-    : units_(scene.units()), n_(static_cast<double>(scene.particles.count)) {
+    : units_(scene.units()), n_(static_cast<double>(scene.particles.count)), driven_(scene.is_driven()) {
+    steady_.resize(driven_ ? std::size(kSteadySeries) : 0);
+    steady_seen_.assign(steady_.size(), 0);
     for (const auto& e : kObservers) {
         if (!e.enabled(scene)) continue;
         observers_.push_back(e.make(scene));
@@ -34,8 +67,19 @@ ObserverSet::ObserverSet(const Scene& scene)
     }
 }
 
+const std::vector<double>* ObserverSet::steady_series(std::string_view name) const {
+    for (std::size_t k = 0; k < steady_.size(); ++k)
+        if (name == kSteadySeries[k] && steady_seen_[k]) return &steady_[k];
+    return nullptr;
+}
+
 void ObserverSet::sample(const SampleContext& ctx, ObservableSink& sink) {
-    for (auto& o : observers_) o->sample(ctx, sink);
+    if (driven_) {
+        RecordingSink rec(sink, steady_, steady_seen_);
+        for (auto& o : observers_) o->sample(ctx, rec);
+    } else {
+        for (auto& o : observers_) o->sample(ctx, sink);
+    }
     double tr = 0.0, rot = 0.0;
     for (const auto& v : ctx.velocity) tr += norm2(v);
     for (const auto& w : ctx.angular_velocity) rot += norm2(w);
@@ -55,6 +99,8 @@ void ObserverSet::save(CheckpointWriter& w) const {
     w.put_vector("observers.e_tr", e_tr_);
     w.put_vector("observers.e_rot", e_rot_);
     w.put_vector("observers.collisions", coll_);
+    for (std::size_t k = 0; k < steady_.size(); ++k)
+        if (steady_seen_[k]) w.put_vector("observers.steady." + std::string(kSteadySeries[k]), steady_[k]);
     for (const auto& o : observers_) o->save(w);
 }
 
@@ -65,6 +111,13 @@ void ObserverSet::load(const CheckpointReader& r) {
     coll_ = r.get_vector<double>("observers.collisions");
     r.require(e_tr_.size() == times_.size() && e_rot_.size() == times_.size() && coll_.size() == times_.size(),
               "the observers' energy and time series have different lengths");
+    for (std::size_t k = 0; k < steady_.size(); ++k) {
+        const std::string key = "observers.steady." + std::string(kSteadySeries[k]);
+        if (!r.has(key)) continue; // its observer is off
+        steady_[k] = r.get_vector<double>(key);
+        steady_seen_[k] = 1;
+        r.require(steady_[k].size() == times_.size(), "the observers' steady-state series have the wrong length");
+    }
     for (auto& o : observers_) o->load(r);
 }
 

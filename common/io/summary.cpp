@@ -68,6 +68,17 @@ std::string RunSummary::to_json() const {
     std::string w = "[";
     for (std::size_t k = 0; k < warnings.size(); ++k) w += (k ? ", " : "") + quote(warnings[k]);
     field("warnings", w + "]");
+    if (steady) {
+        auto value = [&](const SteadyValue& v) {
+            return fmt::format("{{\"mean\": {}, \"error\": {}, \"theory\": {}}}", num(v.mean), num(v.error),
+                               num(v.theory));
+        };
+        field("steady", fmt::format("{{\"from\": {}, \"from_detected\": {}, \"samples\": {}, \"temperature\": {}, "
+                                    "\"sonine_a2\": {}, \"sonine_a3\": {}, \"collision_rate\": {}, \"pressure\": {}}}",
+                                    num(steady_from), steady_from_detected ? "true" : "false", steady_samples,
+                                    value(steady_temperature), value(steady_a2), value(steady_a3),
+                                    value(steady_collision_rate), value(steady_pressure)));
+    }
     field("output", quote(output), true);
     return j + "}";
 }

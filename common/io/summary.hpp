@@ -28,6 +28,16 @@ struct RunSummary {
     analysis::HaffFit haff_fit;
     analysis::PowerLawFit cooling_exponent, cooling_exponent_translational;
     std::vector<std::string> warnings; // what the numbers above should be read with
+    // Driven scenes (thermostat): steady-state means over [steady_from, t_end] with block-averaging
+    // errors (analysis/steady.hpp), each beside its theory value (docs/theory.md 10).
+    struct SteadyValue {
+        double mean = 0, error = 0, theory = 0;
+    };
+    bool steady = false;
+    double steady_from = 0;       // s
+    bool steady_from_detected = false; // MSER (else thermostat.average_from)
+    std::size_t steady_samples = 0;
+    SteadyValue steady_temperature, steady_a2, steady_a3, steady_collision_rate, steady_pressure;
 
     std::string to_json() const;
 };

@@ -10,17 +10,19 @@ namespace {
 
 class Energy final : public Observer {
 public:
-    explicit Energy(const Scene& s) : units_(s.units()), n_(static_cast<double>(s.particles.count)) {}
+    explicit Energy(const Scene& s)
+        : units_(s.units()), n_(static_cast<double>(s.particles.count)), driven_(s.is_driven()) {}
     std::string_view name() const override { return "energy"; }
     void sample(const SampleContext& c, ObservableSink& sink) override {
         Vec3 mean{};
         for (const auto& v : c.velocity) mean += v;
         mean *= 1.0 / n_;
-        double sum2 = 0.0, sum4 = 0.0, raw2 = 0.0;
+        double sum2 = 0.0, sum4 = 0.0, sum6 = 0.0, raw2 = 0.0;
         for (const auto& v : c.velocity) {
             const double u2 = norm2(v - mean);
             sum2 += u2;
             sum4 += u2 * u2;
+            if (driven_) sum6 += u2 * u2 * u2;
             raw2 += norm2(v);
         }
         double rot2 = 0.0;
@@ -41,13 +43,22 @@ public:
         sink.scalar("dissipated_energy", c.step, t, diss, "J");
         const double stored = c.counters.contact_energy * e_unit;
         sink.scalar("contact_energy", c.step, t, stored, "J");
-        sink.scalar("energy_balance", c.step, t, e_tr + e_rot + stored + diss, "J");
+        const double injected = c.counters.injected_energy * e_unit; // 0 without a thermostat
+        sink.scalar("energy_balance", c.step, t, e_tr + e_rot + stored + diss - injected, "J");
         sink.scalar("sonine_a2", c.step, t, a2, "");
+        if (driven_) {
+            // <v^6>/<v^2>^3 = (35/9)(1 + 3 a2 - a3) (Sonine expansion, docs/theory.md 10).
+            const double m2 = sum2 / n_;
+            const double a3 = sum2 > 0.0 ? 1.0 + 3.0 * a2 - (9.0 / 35.0) * (sum6 / n_) / (m2 * m2 * m2) : 0.0;
+            sink.scalar("sonine_a3", c.step, t, a3, "");
+            sink.scalar("injected_energy", c.step, t, injected, "J");
+        }
     }
 
 private:
     Units units_;
     double n_;
+    bool driven_;
 };
 
 class Collisions final : public Observer {

@@ -2,8 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "analysis/fits.hpp"
+#include "analysis/steady.hpp"
 #include "analysis/theory.hpp"
 #include "rng.hpp"
 
@@ -76,4 +78,56 @@ TEST(SampleSchedule, StrictlyIncreasingEvenForVeryShortRuns) {
         }
         EXPECT_DOUBLE_EQ(s.time(49), 1.0);
     }
+}
+
+// ---- steady-state averages (analysis/steady.hpp) ----
+TEST(Steady, BlockAveragingRecoversTheErrorOfCorrelatedSamples) {
+    // AR(1) samples x_k = rho x_{k-1} + sqrt(1 - rho^2) g_k (unit variance, correlation rho^k): the
+    // standard error of the mean of n of them is sqrt((1 + rho)/(1 - rho) / n) for n >> 1/(1 - rho).
+    // Over 200 independent series the blocked error must match the spread of the means to within
+    // the scatter of a standard deviation estimated from 200 values (5 %) plus the blocking's own
+    // bias for blocks of n/64 = 16 correlation times (< 10 %): 15 %; the naive error is 4.4x too small.
+    const double rho = 0.9;
+    const int n = 8192, runs = 200;
+    gg::Rng rng(11);
+    std::vector<double> t(n);
+    for (int k = 0; k < n; ++k) t[k] = k;
+    double sum_err = 0, sum_m = 0, sum_m2 = 0;
+    for (int r = 0; r < runs; ++r) {
+        std::vector<double> x(n);
+        double v = rng.normal();
+        for (int k = 0; k < n; ++k) {
+            v = rho * v + std::sqrt(1 - rho * rho) * rng.normal();
+            x[k] = v;
+        }
+        const auto m = gg::analysis::steady_mean(t, x, 0.0);
+        ASSERT_EQ(m.samples, static_cast<std::size_t>(n));
+        sum_err += m.error;
+        sum_m += m.mean;
+        sum_m2 += m.mean * m.mean;
+    }
+    const double spread = std::sqrt(sum_m2 / runs - (sum_m / runs) * (sum_m / runs));
+    const double exact = std::sqrt((1 + rho) / (1 - rho) / n);
+    EXPECT_NEAR(spread, exact, 0.15 * exact);
+    EXPECT_NEAR(sum_err / runs, exact, 0.15 * exact);
+}
+
+TEST(Steady, MserFindsTheEndOfATransient) {
+    // A decaying transient 5 exp(-k/50) on unit noise, 2000 samples: after MSER-5's cut the
+    // transient's bias on the remaining mean must be below the mean's standard error
+    // (1/sqrt(n - d)), without throwing away most of the run; measured with numpy over five seeds:
+    // cuts at 105-130, bias 0.45-0.73 of the standard error.
+    gg::Rng rng(3);
+    std::vector<double> y(2000);
+    for (std::size_t k = 0; k < y.size(); ++k) y[k] = 5 * std::exp(-static_cast<double>(k) / 50) + rng.normal();
+    const auto d = gg::analysis::mser_start(y);
+    double bias = 0;
+    for (std::size_t k = d; k < y.size(); ++k) bias += 5 * std::exp(-static_cast<double>(k) / 50);
+    bias /= static_cast<double>(y.size() - d);
+    std::printf("MSER-5 cut at %zu: bias %.4f, standard error %.4f\n", d, bias, 1 / std::sqrt(double(y.size() - d)));
+    EXPECT_LT(bias, 1 / std::sqrt(static_cast<double>(y.size() - d)));
+    EXPECT_LT(d, 500u);
+    // No transient: no cut to speak of.
+    for (auto& v : y) v = rng.normal();
+    EXPECT_LT(gg::analysis::mser_start(y), 200u);
 }

@@ -6,8 +6,11 @@
 #include <cstdio>
 #include <numbers>
 
+#include <fmt/format.h>
+
 #include "analysis/cooling_theory.hpp"
 #include "analysis/fits.hpp"
+#include "analysis/steady.hpp"
 #include "analysis/theory.hpp"
 #include "edmd/engine.hpp"
 #include "error.hpp"
@@ -259,6 +262,53 @@ TEST(ViscoelasticCooling, RoughSpheresFollowTheWaltonRuleTheory) {
     // fluctuations of ln E (~0.05 over the last decade's 6 samples).
     EXPECT_NEAR(late_th, 2.0, 0.1);
     EXPECT_NEAR(late, late_th, 0.1);
+}
+
+// The white-noise driven steady state (docs/theory.md 10): edmd's pair kicks, N = 1000, phi = 0.1,
+// e = 0.9, 0.3 s (~530 collision times; the temperature relaxes in 1/(3 m D / T) = 4 ms), two
+// seeds, sampled every 0.5 ms. Means after the MSER-5 cut, errors from block averaging
+// (analysis/steady.hpp). Tolerances: 4 standard errors plus the theory's neglect of velocity
+// correlations, which grow with dissipation (theory.md 10.4, runs of this scene at other e: T/T_Enskog
+// = 1.008 at e = 0.95, 1.047 at 0.5, 1.08 at 0.3; a2 above the formula by 0.001, 0.010, 0.018):
+// 2 % for T and the collision rate, 0.005 for a2.
+TEST(DrivenSteadyState, TemperatureAndA2FollowEnskogWithTheDrivenSonineCorrection) {
+    for (int seed = 1; seed <= 2; ++seed) {
+        const auto sc = test::scene(fmt::format("[particles]\ncount = 1000\n[box]\nsolid_fraction = 0.1\n[contact]\n"
+                                                "friction = 0\nrestitution = 0.9\n[thermostat]\nkind = \"white_noise\"\n"
+                                                "[initial]\nseed = {}\n", seed));
+        const double unit_t = sc.units().time(), n = 1000;
+        auto sim = edmd::make_simulation(sc, make_initial_state(sc));
+        std::vector<double> t, temp, a2, rate;
+        double last_c = 0, last_t = 0;
+        for (int k = 1; k <= 600; ++k) {
+            const double tk = 0.3 * k / 600;
+            sim->advance_to(tk / unit_t);
+            const auto st = sim->state();
+            double s2 = 0, s4 = 0;
+            for (const auto& v : st.velocity) {
+                s2 += norm2(v);
+                s4 += norm2(v) * norm2(v);
+            }
+            const double c = 2.0 * static_cast<double>(sim->stats().collisions) / n;
+            t.push_back(tk);
+            temp.push_back(s2 / (3 * n) * sc.derived.temperature0); // T = m <v_x^2>, reduced to J
+            a2.push_back(0.6 * (s4 / n) / ((s2 / n) * (s2 / n)) - 1);
+            rate.push_back((c - last_c) / (tk - last_t));
+            last_c = c, last_t = tk;
+        }
+        const double from = t[analysis::mser_start(temp)];
+        const auto T = analysis::steady_mean(t, temp, from), A2 = analysis::steady_mean(t, a2, from),
+                   W = analysis::steady_mean(t, rate, from);
+        const double ts = sc.derived.thermostat_temperature, a2_th = theory::sonine_a2_driven(0.9);
+        const double w_th = theory::enskog_rate(0.1, sc.particles.diameter, sc.particles.mass, ts) * (1 - a2_th / 16);
+        std::printf("seed %d (from %.3g s, %zu samples): T/T_theory = %.4f +- %.4f, a2 = %.4f +- %.4f (theory %.4f), "
+                    "rate/theory = %.4f +- %.4f\n", seed, from, T.samples, T.mean / ts, T.error / ts, A2.mean, A2.error,
+                    a2_th, W.mean / w_th, W.error / w_th);
+        EXPECT_NEAR(T.mean / ts, 1.0, 4 * T.error / ts + 0.02);
+        EXPECT_NEAR(A2.mean, a2_th, 4 * A2.error + 0.005);
+        EXPECT_NEAR(W.mean / w_th, 1.0, 4 * W.error / w_th + 0.02);
+        EXPECT_EQ(sim->stats().rescalings, 0u);
+    }
 }
 
 // Inelastic collapse (docs/theory.md 4.3): e = 0.3 at phi = 0.4 collapses without the TC model

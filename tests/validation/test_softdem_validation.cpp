@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "analysis/cooling_theory.hpp"
+#include "analysis/steady.hpp"
 #include "edmd/engine.hpp"
 #include "initial_conditions.hpp"
 #include "softdem/engine.hpp"
@@ -177,3 +178,37 @@ TEST(ViscoelasticEngines, SameSceneCoolsOnTheSameTimeScale) {
     std::printf("s_softdem / s_edmd = %.4f +- %.4f\n", mean, se);
     EXPECT_NEAR(mean, 1.0, 4 * se + 0.006);
 }
+
+// The white-noise driven steady state in both engines (docs/theory.md 10): the same scene (N = 1000,
+// phi = 0.1, e = 0.9, 0.2 s, from the steady temperature) reaches the same steady temperature.
+// edmd kicks random pairs, softdem every sphere at once (the step's mean removed); both inject
+// 2 m D per sphere. Means over 0.02-0.2 s with block-averaging errors. Tolerance: 4 combined
+// standard errors plus 2 % for the soft contacts (softdem's steady T measured 0.8-1.7 % above
+// edmd's at t_c w_E = 0.0055 for e = 0.8-0.85; theory.md 10.4).
+TEST(DrivenEngines, SameSteadyTemperature) {
+    const auto sc = test::scene("[particles]\ncount = 1000\n[box]\nsolid_fraction = 0.1\n[contact]\nfriction = 0\n"
+                                "restitution = 0.9\n[thermostat]\nkind = \"white_noise\"\n[initial]\nseed = 3\n");
+    const double unit_t = sc.units().time();
+    const auto init = make_initial_state(sc);
+    std::vector<double> t, th, ts;
+    auto hard = edmd::make_simulation(sc, init);
+    auto soft = softdem::make_simulation(sc, init);
+    const double dt = soft->time_step();
+    for (int k = 1; k <= 400; ++k) {
+        const double tk = 0.2 * k / 400;
+        hard->advance_to(tk / unit_t);
+        const auto steps = static_cast<std::uint64_t>(std::max(0.0, std::round((tk / unit_t - soft->time()) / dt)));
+        if (steps > 0) soft->advance_steps(steps);
+        t.push_back(tk);
+        th.push_back(hard->state().translational_energy());
+        ts.push_back(soft->state().translational_energy());
+    }
+    const auto a = analysis::steady_mean(t, th, 0.02), b = analysis::steady_mean(t, ts, 0.02);
+    const double ratio = b.mean / a.mean;
+    const double err = ratio * std::hypot(a.error / a.mean, b.error / b.mean);
+    std::printf("steady E_tr: softdem/edmd = %.4f +- %.4f (edmd/theory %.4f)\n", ratio, err,
+                a.mean / (1.5 * 1000 * sc.derived.thermostat_temperature / sc.derived.temperature0));
+    EXPECT_NEAR(ratio, 1.0, 4 * err + 0.02);
+    EXPECT_GT(soft->injected_energy(), 0.0);
+}
+
