@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -31,6 +32,21 @@ Moments moments(const std::vector<double>& x) {
     for (double v : x) s2 += (v - m.mean) * (v - m.mean);
     m.se = std::sqrt(s2 / static_cast<double>(x.size() - 1) / static_cast<double>(x.size()));
     return m;
+}
+// The means of a run's and its theory's local exponents over the samples k where late(k) holds
+// (the last sample has no exponent); and how many there were.
+template <class Late>
+std::tuple<double, double, int> late_exponents(const std::vector<double>& neff, const std::vector<double>& neff_th,
+                                               Late late) {
+    double sum = 0, sum_th = 0;
+    int count = 0;
+    for (std::size_t k = 0; k + 1 < neff.size(); ++k)
+        if (late(k)) {
+            sum += neff[k];
+            sum_th += neff_th[k];
+            ++count;
+        }
+    return {count ? sum / count : 0.0, count ? sum_th / count : 0.0, count};
 }
 } // namespace
 
@@ -157,18 +173,10 @@ TEST(ViscoelasticCooling, SixteenDecadesFollowTheTheoryAndApproachFiveThirds) {
     }
     std::vector<double> et(t.size());
     for (std::size_t k = 0; k < t.size(); ++k) et[k] = pred[k].first;
-    const auto neff = analysis::local_exponent(t, e), neff_th = analysis::local_exponent(t_si, et);
-    double late = 0, late_th = 0;
-    int count = 0;
-    for (std::size_t k = 0; k + 1 < t.size(); ++k)
-        if (e[k] < 1e-10) {
-            late += neff[k];
-            late_th += neff_th[k];
-            ++count;
-        }
+    const auto [late, late_th, count] =
+        late_exponents(analysis::local_exponent(t, e), analysis::local_exponent(t_si, et),
+                       [&](std::size_t k) { return e[k] < 1e-10; });
     ASSERT_GT(count, 5);
-    late /= count;
-    late_th /= count;
     std::printf("viscoelastic: worst |E/E_theory - 1| = %.3f; late n_eff = %.4f, theory %.4f (5/3 = 1.6667)\n",
                 worst, late, late_th);
     // The theory's late exponent is 5/3 plus corrections of order q at the thermal speed
@@ -244,18 +252,10 @@ TEST(ViscoelasticCooling, RoughSpheresFollowTheWaltonRuleTheory) {
     // The local exponent of E_tr over the last decade: theory and run both near 2.
     std::vector<double> et(pred.size());
     for (std::size_t k = 0; k < pred.size(); ++k) et[k] = pred[k].first;
-    const auto neff = analysis::local_exponent(t_si, tr), neff_th = analysis::local_exponent(t_si, et);
-    double late = 0, late_th = 0;
-    int count = 0;
-    for (std::size_t k = 0; k + 1 < t_si.size(); ++k)
-        if (t_si[k] > 1e3 * th.tau) {
-            late += neff[k];
-            late_th += neff_th[k];
-            ++count;
-        }
+    const auto [late, late_th, count] =
+        late_exponents(analysis::local_exponent(t_si, tr), analysis::local_exponent(t_si, et),
+                       [&](std::size_t k) { return t_si[k] > 1e3 * th.tau; });
     ASSERT_GT(count, 3);
-    late /= count;
-    late_th /= count;
     std::printf("rough viscoelastic: late n_eff = %.4f, theory %.4f (Haff: 2)\n", late, late_th);
     // The theory's late exponent is 2 less the fading normal loss (order q ~ 0.06 (T/T0)^{1/10},
     // a few % of a at the end): within 0.1 of 2; the run's tracks it to the sample-to-sample
