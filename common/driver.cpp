@@ -305,6 +305,14 @@ void steady_state(RunSummary& s, const Scene& scene, const ObserverSet& obs, con
     if (scene.output.sampling == "log")
         s.warnings.push_back("the steady-state means weight samples equally, and output.sampling = \"log\" crowds "
                              "them early in the window: use output.sampling = \"linear\" for time averages");
+    // Block errors need blocks long against the temperature's correlation time, T_s/(3 m D) by the
+    // linearised balance (theory.md 10.2): 8 blocks of at least 6 of them.
+    const double tau_t = ts / (3.0 * scene.particles.mass * theory.noise);
+    if (std::isfinite(tau_t) && t.back() - s.steady_from < 50.0 * tau_t)
+        s.warnings.push_back(fmt::format(
+            "the steady-state window ({:.4g} s) spans {:.3g} correlation times of the temperature (T_s/(3 m D) = "
+            "{:.3g} s); below 50 the block-averaged error bars come out too small: run longer",
+            t.back() - s.steady_from, (t.back() - s.steady_from) / tau_t, tau_t));
     if (s.steady_samples < 64)
         s.warnings.push_back(fmt::format("the steady-state window holds {} samples (from t = {:.4g} s): too few for "
                                          "block-averaged error bars; run longer or sample more (output.energy_samples)",

@@ -183,8 +183,8 @@ TEST(ViscoelasticEngines, SameSceneCoolsOnTheSameTimeScale) {
 // phi = 0.1, e = 0.9, 0.2 s, from the steady temperature) reaches the same steady temperature.
 // edmd kicks random pairs, softdem every sphere at once (the step's mean removed); both inject
 // 2 m D per sphere. Means over 0.02-0.2 s with block-averaging errors. Tolerance: 4 combined
-// standard errors plus 2 % for the soft contacts (softdem's steady T measured 0.8-1.7 % above
-// edmd's at t_c w_E = 0.0055 for e = 0.8-0.85; theory.md 10.4).
+// standard errors plus 2 % for the soft contacts and the two kick schemes (studies/driven: softdem
+// over edmd 0.994-1.006 from e = 0.3 to 0.95 at t_c w_E = 0.0055; theory.md 10.4).
 TEST(DrivenEngines, SameSteadyTemperature) {
     const auto sc = test::scene("[particles]\ncount = 1000\n[box]\nsolid_fraction = 0.1\n[contact]\nfriction = 0\n"
                                 "restitution = 0.9\n[thermostat]\nkind = \"white_noise\"\n[initial]\nseed = 3\n");
