@@ -292,22 +292,17 @@ void steady_state(RunSummary& s, const Scene& scene, const ObserverSet& obs, con
             if (name == "temperature_translational") s.steady_samples = m.samples;
         }
     };
-    const double nu = scene.box.solid_fraction, e = scene.contact.restitution, ts = theory.temperature_steady;
-    const double a2 = theory::sonine_a2_driven(e);
-    fill(s.steady_temperature, "temperature_translational", ts);
-    fill(s.steady_a2, "sonine_a2", a2);
+    fill(s.steady_temperature, "temperature_translational", theory.temperature_steady);
+    fill(s.steady_a2, "sonine_a2", theory.a2_steady);
     fill(s.steady_a3, "sonine_a3", nan); // no theory value in this toolkit
-    // Enskog collision frequency with the Sonine correction, w_E (1 - a2/16) (van Noije & Ernst 1998),
-    // and the Enskog pressure of inelastic hard spheres, n T (1 + 2 (1 + e) nu chi).
-    fill(s.steady_collision_rate, "collision_rate",
-         theory::enskog_rate(nu, scene.particles.diameter, scene.particles.mass, ts) * (1.0 - a2 / 16.0));
-    fill(s.steady_pressure, "pressure", scene.derived.number_density * ts * (1.0 + 2.0 * (1.0 + e) * nu * scene.derived.chi));
+    fill(s.steady_collision_rate, "collision_rate", theory.collision_rate_steady);
+    fill(s.steady_pressure, "pressure", theory.pressure_steady);
     if (scene.output.sampling == "log")
         s.warnings.push_back("the steady-state means weight samples equally, and output.sampling = \"log\" crowds "
                              "them early in the window: use output.sampling = \"linear\" for time averages");
-    // Block errors need blocks long against the temperature's correlation time, T_s/(3 m D) by the
-    // linearised balance (theory.md 10.2): 8 blocks of at least 6 of them.
-    const double tau_t = ts / (3.0 * scene.particles.mass * theory.noise);
+    // Block errors need blocks long against the temperature's correlation time: 8 blocks of at
+    // least 6 of them.
+    const double tau_t = theory.correlation_time;
     if (std::isfinite(tau_t) && t.back() - s.steady_from < 50.0 * tau_t)
         s.warnings.push_back(fmt::format(
             "the steady-state window ({:.4g} s) spans {:.3g} correlation times of the temperature (T_s/(3 m D) = "
@@ -430,8 +425,7 @@ std::string theory_report(const Scene& scene, const analysis::CoolingTheory& th)
                  ? fmt::format("driven steady state (this theory)     : T = {:.6g} J (velocity std {:.6g} m/s), driven "
                                "a2 = {:.4g}; from T0 the gas relaxes on the time scale T_s/(3 m D) = {:.4g} s (theory.md 10)\n",
                                th.temperature_steady, std::sqrt(th.temperature_steady / scene.particles.mass),
-                               theory::sonine_a2_driven(scene.contact.restitution),
-                               2.0 * th.temperature_steady / (3.0 * 2.0 * scene.particles.mass * th.noise))
+                               th.a2_steady, th.correlation_time)
                  : fmt::format("driven, no steady state (e = 1)       : T grows as T0 + 2 m D t, 2 m D = {:.6g} J/s "
                                "(theory.md 10)\n", 2.0 * scene.particles.mass * th.noise);
     if (th.viscoelastic && !th.rough)

@@ -232,7 +232,6 @@ public:
             const double f[] = {forcing_.interval, forcing_.sigma, forcing_.next, forcing_.injected};
             w.put("edmd.forcing", f);
             w.put("edmd.forcing_rng", forcing_.rng.save());
-            w.put("edmd.forcing_kicks", forcing_.kicks);
         }
     }
     void load(const CheckpointReader& r) override {
@@ -279,7 +278,6 @@ public:
             forcing_.next = f[2];
             forcing_.injected = f[3];
             forcing_.rng.restore(r.get<std::array<std::uint64_t, 6>>("edmd.forcing_rng"));
-            forcing_.kicks = r.get<std::uint64_t>("edmd.forcing_kicks");
         }
         validate_loaded(r, cell, events);
         // The order within a cell is not part of the state: ties between candidates are broken
@@ -788,7 +786,6 @@ private:
         now_ = forcing_.next;
         forcing_.next += forcing_.interval;
         ++stats_.events;
-        ++forcing_.kicks;
         auto& rng = forcing_.rng;
         const auto i = static_cast<int>(rng.below(n_));
         auto j = static_cast<int>(rng.below(n_ - 1));

@@ -27,7 +27,6 @@ struct PairKicks {
     double sigma = 0;    // reduced velocity: std of each component of a kick
     Rng rng{0};
     double next = 0;     // reduced time of the next kick
-    std::uint64_t kicks = 0;
     double injected = 0; // reduced energy given to the gas (m = 1)
 };
 

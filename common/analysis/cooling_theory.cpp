@@ -28,6 +28,11 @@ CoolingTheory cooling_theory(const Scene& s) {
         c.driven = true;
         c.noise = s.derived.thermostat_noise;
         c.temperature_steady = s.derived.thermostat_temperature;
+        const double ts = c.temperature_steady;
+        c.a2_steady = theory::sonine_a2_driven(c.restitution);
+        c.collision_rate_steady = theory::enskog_rate(c.nu, c.sigma, c.mass, ts) * (1.0 - c.a2_steady / 16.0);
+        c.pressure_steady = s.derived.number_density * ts * (1.0 + 2.0 * (1.0 + c.restitution) * c.nu * s.derived.chi);
+        c.correlation_time = ts / (3.0 * c.mass * c.noise);
         c.name = "smooth spheres driven by white noise: dT/dt = 2 m D - zeta(T) T, Enskog cooling rate with the driven "
                  "Sonine a2 (van Noije & Ernst 1998)";
         c.tau = c.tau_asymptotic = s.derived.haff_tau;

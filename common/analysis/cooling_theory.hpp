@@ -29,6 +29,10 @@ struct CoolingTheory {
     bool driven = false;           // white-noise thermostat (docs/theory.md 10)
     double noise = 0;              // m^2/s^3, D
     double temperature_steady = 0; // J, the steady T (inf for e = 1)
+    // Driven: the steady state's driven Sonine a2 (van Noije & Ernst), collision rate
+    // w_E(T_s)(1 - a2/16) (1/s), Enskog pressure n T_s (1 + 2 (1 + e) nu chi) (Pa), and the
+    // temperature's correlation time T_s/(3 m D) (s, the linearised balance) (docs/theory.md 10.2).
+    double a2_steady = 0, collision_rate_steady = 0, pressure_steady = 0, correlation_time = 0;
     double tau = 0;            // s, Haff time of T_tr at the start (initial T_rot/T_tr)
     double tau_asymptotic = 0; // s, at the asymptotic ratio (smooth: = tau; inf if none)
     double ratio_initial = 0, ratio_asymptotic = 0; // T_rot/T_tr (asymptotic: inf if it grows)

@@ -290,24 +290,37 @@ double WaltonCooling::b(double ratio) const {
     return (1.0 + ratio) * interpolate(b_, step_, ratio / (1.0 + ratio));
 }
 
-double WaltonCooling::haff_tau(double nu, double sigma, double m, double t_tr0, double ratio) const {
-    const double rate = a(ratio);
+namespace {
+// Walton-rule cooling from the mean changes per collision a(R, T_tr) and b(R, T_tr) (docs/theory.md
+// 3.5): the Haff time 6 / (w_E a) and the two equations dT_tr/dt = -(w/3) a T_tr,
+// dT_rot/dt = (w/3) b T_tr, w = enskog_rate(T_tr), integrated by integrate_temperatures.
+double walton_haff_tau(double nu, double sigma, double m, double t_tr, double rate) {
     if (!(rate > 0.0)) return std::numeric_limits<double>::infinity();
-    return 6.0 / (enskog_rate(nu, sigma, m, t_tr0) * rate);
+    return 6.0 / (enskog_rate(nu, sigma, m, t_tr) * rate);
 }
-
-std::vector<std::pair<double, double>> WaltonCooling::temperatures(double nu, double sigma, double m, double tt0,
-                                                                   double tr0, const std::vector<double>& times) const {
-    // dT_tr/dt = -(w/3) a T_tr, dT_rot/dt = (w/3) b T_tr, w = enskog_rate(T_tr).
+template <class A, class B>
+std::vector<std::pair<double, double>> walton_temperatures(double nu, double sigma, double m, double tt0, double tr0,
+                                                           const std::vector<double>& times, A a, B b) {
     auto rhs = [&](double tt, double tr, double& dtt, double& dtr) {
         const double t = std::max(tt, 0.0);
         const double w = enskog_rate(nu, sigma, m, t) / 3.0;
         const double ratio = t > 0.0 ? tr / t : 0.0;
-        dtt = -w * a(ratio) * t;
-        dtr = w * b(ratio) * t;
+        dtt = -w * a(ratio, t) * t;
+        dtr = w * b(ratio, t) * t;
     };
     auto rate = [&](double tt) { return enskog_rate(nu, sigma, m, std::max(tt, 1e-300)) + 1e-300; };
     return integrate_temperatures(rhs, rate, tt0, tr0, times);
+}
+} // namespace
+
+double WaltonCooling::haff_tau(double nu, double sigma, double m, double t_tr0, double ratio) const {
+    return walton_haff_tau(nu, sigma, m, t_tr0, a(ratio));
+}
+
+std::vector<std::pair<double, double>> WaltonCooling::temperatures(double nu, double sigma, double m, double tt0,
+                                                                   double tr0, const std::vector<double>& times) const {
+    return walton_temperatures(nu, sigma, m, tt0, tr0, times, [this](double r, double) { return a(r); },
+                               [this](double r, double) { return b(r); });
 }
 
 ViscoelasticWaltonCooling::ViscoelasticWaltonCooling(double beta_ve, double mass, double t_tr0, double mu,
@@ -358,23 +371,14 @@ double ViscoelasticWaltonCooling::a(double ratio, double t_tr) const { return at
 double ViscoelasticWaltonCooling::b(double ratio, double t_tr) const { return (1.0 + ratio) * at(b_, ratio, t_tr); }
 
 double ViscoelasticWaltonCooling::haff_tau(double nu, double sigma, double t_tr, double ratio) const {
-    const double rate = a(ratio, t_tr);
-    if (!(rate > 0.0)) return std::numeric_limits<double>::infinity();
-    return 6.0 / (enskog_rate(nu, sigma, mass_, t_tr) * rate);
+    return walton_haff_tau(nu, sigma, mass_, t_tr, a(ratio, t_tr));
 }
 
 std::vector<std::pair<double, double>> ViscoelasticWaltonCooling::temperatures(double nu, double sigma, double tt0,
                                                                                double tr0,
                                                                                const std::vector<double>& times) const {
-    auto rhs = [&](double tt, double tr, double& dtt, double& dtr) {
-        const double t = std::max(tt, 0.0);
-        const double w = enskog_rate(nu, sigma, mass_, t) / 3.0;
-        const double ratio = t > 0.0 ? tr / t : 0.0;
-        dtt = -w * a(ratio, t) * t;
-        dtr = w * b(ratio, t) * t;
-    };
-    auto rate = [&](double tt) { return enskog_rate(nu, sigma, mass_, std::max(tt, 1e-300)) + 1e-300; };
-    return integrate_temperatures(rhs, rate, tt0, tr0, times);
+    return walton_temperatures(nu, sigma, mass_, tt0, tr0, times, [this](double r, double t) { return a(r, t); },
+                               [this](double r, double t) { return b(r, t); });
 }
 
 } // namespace gg::theory
