@@ -82,10 +82,11 @@ Sampler::Sampler(const Scene& scene, ObserverSet& observers, H5mdWriter& writer)
     : scene_(scene), observers_(observers), writer_(writer), schedule_(scene), units_(scene.units()) {
     const auto snaps = static_cast<std::size_t>(scene.output.snapshots);
     snapshot_every_ = snaps >= 2 ? std::max<std::size_t>(1, (schedule_.count() - 1) / (snaps - 1)) : 0;
-    next_ = units_.to_reduced_time(schedule_.time(0));
+    tallies_ = static_cast<std::size_t>(scene.observers.tallies_per_sample);
+    next_ = next_sample_ = units_.to_reduced_time(schedule_.time(0));
 }
 
-void Sampler::take(double time, std::span<const Vec3> position, std::span<const Vec3> velocity,
+bool Sampler::take(double time, std::span<const Vec3> position, std::span<const Vec3> velocity,
                    std::span<const Vec3> angular_velocity, std::span<const std::array<std::int32_t, 3>> image,
                    double box_side, const EngineCounters& counters, bool final_sample) {
     SampleContext ctx;
@@ -98,7 +99,15 @@ void Sampler::take(double time, std::span<const Vec3> position, std::span<const 
     ctx.counters = counters;
     ctx.index = index_;
     ctx.interval = index_ == 0 ? 0.0 : ctx.time - last_;
+    // The engine's own last sample, or the schedule's last planned one (a run.duration run ends there).
+    ctx.final_sample = final_sample || index_ + 1 >= schedule_.count();
     const Timer timing(*this); // engines that time their whole sample make this a no-op
+    if (!final_sample && time < next_sample_) { // a tally between two samples
+        observers_.tally(ctx);
+        ++tally_;
+        next_ = tally_time();
+        return false;
+    }
     if (!took_) {
         took_ = true;
         first_taken_ = std::chrono::steady_clock::now();
@@ -113,6 +122,7 @@ void Sampler::take(double time, std::span<const Vec3> position, std::span<const 
     last_ = ctx.time;
     ++index_;
     advance_past_last();
+    return true;
 }
 
 void Sampler::advance_past_last() {
@@ -121,11 +131,21 @@ void Sampler::advance_past_last() {
     next_ = units_.to_reduced_time(schedule_.time(index_));
     for (int guard = 0; next_ <= last_ && guard < 1000000; ++guard) next_ = units_.to_reduced_time(schedule_.time(++index_));
     if (!std::isfinite(next_) || next_ <= last_) next_ = std::numeric_limits<double>::infinity();
+    next_sample_ = next_;
+    tally_ = 1;
+    // The first tally of the interval; none before the sample at t = 0 or past the schedule.
+    if (tallies_ > 1 && index_ > 0 && std::isfinite(next_sample_)) next_ = tally_time();
+}
+
+double Sampler::tally_time() const {
+    return tally_ < tallies_ ? last_ + (next_sample_ - last_) * static_cast<double>(tally_) / static_cast<double>(tallies_)
+                             : next_sample_;
 }
 
 void Sampler::save(CheckpointWriter& w) const {
     w.put("sampler.index", static_cast<std::uint64_t>(index_));
     w.put("sampler.last", last_);
+    if (tallies_ > 1) w.put("sampler.tally", static_cast<std::uint64_t>(tally_));
 }
 
 void Sampler::load(const CheckpointReader& r) {
@@ -143,10 +163,16 @@ void Sampler::load(const CheckpointReader& r) {
                           ? std::max<std::size_t>(1, (saved.count() - 1) / static_cast<std::size_t>(scene_.output.snapshots - 1))
                           : 0;
     if (index_ == 0) {
-        next_ = units_.to_reduced_time(schedule_.time(0));
+        next_ = next_sample_ = units_.to_reduced_time(schedule_.time(0));
         return;
     }
     advance_past_last();
+    if (tallies_ > 1 && r.has("sampler.tally")) {
+        const auto tally = r.get<std::uint64_t>("sampler.tally");
+        r.require(tally >= 1 && tally <= tallies_, fmt::format("sampler tally {} out of range (1..{})", tally, tallies_));
+        tally_ = static_cast<std::size_t>(tally);
+        if (std::isfinite(next_sample_)) next_ = tally_time();
+    }
 }
 
 // ------------------------------------------------------------------------------ Checkpointer
@@ -334,6 +360,9 @@ RunSummary summarize(const Scene& scene, std::string_view engine, const EngineRe
     s.haff_tau_theory = s.haff_tau_theory_initial = theory.tau;
     s.haff_tau_sonine = theory.rough ? std::numeric_limits<double>::quiet_NaN() : scene.derived.haff_tau_sonine;
     s.cooling_exponent_theory = std::numeric_limits<double>::quiet_NaN();
+    s.tails = scene.observers.velocity_tails;
+    s.tail_power = theory.tail_power;
+    s.tail_coefficient = theory.tail_coefficient;
     s.collisions_per_particle_theory = r.t_end > 0 ? theory.collisions_per_particle({r.t_end}).front() : 0.0;
     s.output = output;
     const auto& t = obs.times();
@@ -428,6 +457,12 @@ std::string theory_report(const Scene& scene, const analysis::CoolingTheory& th)
                                th.a2_steady, th.correlation_time)
                  : fmt::format("driven, no steady state (e = 1)       : T grows as T0 + 2 m D t, 2 m D = {:.6g} J/s "
                                "(theory.md 10)\n", 2.0 * scene.particles.mass * th.noise);
+    if (scene.observers.velocity_tails)
+        r += th.tail_power > 0
+                 ? fmt::format("tails of f(c), c = |v - u|/sqrt(2T/m)   : exp(-A c^{}) with A = {:.4g} at large c (van "
+                               "Noije & Ernst 1998, first Sonine order; theory.md 10.5)\n",
+                               th.tail_power == 1.0 ? "1" : "3/2", th.tail_coefficient)
+                 : std::string("tails of f(c)                         : no theory for rough or viscoelastic spheres\n");
     if (th.viscoelastic && !th.rough)
         r += fmt::format("viscoelastic cooling (this theory)    : collision-averaged 1 - e^2 = {:.5g} at T0; late times "
                          "T = T0 (1 + t/tau_ve)^(-5/3) with tau_ve = {:.6g} s (first order in q, theory.md 9)\n",

@@ -61,12 +61,14 @@ private:
 class Sampler {
 public:
     Sampler(const Scene& scene, ObserverSet& observers, H5mdWriter& writer);
-    /// Reduced time of the next sample.
+    /// Reduced time of the next sample, or of the next tally between samples
+    /// (observers.tallies_per_sample > 1).
     double next_time() const { return next_; }
     /// Runs the observers on a state brought to exactly next_time() (reduced units, positions
-    /// wrapped, in the user's particle order) and advances the schedule. The engine resets its
-    /// interval accumulators (virial) afterwards.
-    void take(double time, std::span<const Vec3> position, std::span<const Vec3> velocity,
+    /// wrapped, in the user's particle order) and advances the schedule. Returns false when that
+    /// time was a tally, which only the accumulating observers see; after a true sample (only)
+    /// the engine resets its interval accumulators (virial).
+    [[nodiscard]] bool take(double time, std::span<const Vec3> position, std::span<const Vec3> velocity,
               std::span<const Vec3> angular_velocity, std::span<const std::array<std::int32_t, 3>> image,
               double box_side, const EngineCounters& counters, bool final_sample = false);
     std::size_t taken() const { return index_; }
@@ -104,6 +106,7 @@ public:
 
 private:
     void advance_past_last();
+    double tally_time() const; // of tally number tally_ in the current interval
     const Scene& scene_;
     ObserverSet& observers_;
     H5mdWriter& writer_;
@@ -111,6 +114,8 @@ private:
     Units units_;
     std::size_t index_ = 0, snapshot_every_ = 1;
     double next_ = 0.0, last_ = 0.0, wall_ = 0.0;
+    std::size_t tallies_ = 1, tally_ = 0; // tallies per sample interval; the next one's number
+    double next_sample_ = 0.0;
     std::chrono::steady_clock::time_point first_taken_{};
     bool took_ = false, timing_ = false;
 };

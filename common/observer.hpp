@@ -48,6 +48,7 @@ struct SampleContext {
     std::span<const Vec3> angular_velocity; // empty without rotation
     double box_side = 0.0;
     EngineCounters counters;
+    bool final_sample = false; // the run's last sample (accumulating observers write there too)
 };
 
 /// Destination of observables (the H5MD writer, or an in-memory sink in tests).
@@ -69,6 +70,11 @@ public:
     virtual std::string_view name() const = 0;
     virtual Needs needs() const { return {}; }
     virtual void sample(const SampleContext& ctx, ObservableSink& sink) = 0;
+    /// Observers that also accumulate between samples (observers.tallies_per_sample): tally() gets
+    /// the state at each extra time, writes nothing, and must not depend on ctx.interval or the
+    /// engine's interval counters (they are not reset there).
+    virtual bool tallies() const { return false; }
+    virtual void tally(const SampleContext&) {}
     /// Accumulators that a resumed run needs (prefix: "observer.<name>.").
     virtual void save(CheckpointWriter&) const {}
     virtual void load(const CheckpointReader&) {}
@@ -80,6 +86,8 @@ public:
     ObserverSet(const Scene& scene);
     Needs needs() const { return needs_; }
     void sample(const SampleContext& ctx, ObservableSink& sink);
+    /// The state at a tally time between samples, for the observers that accumulate there.
+    void tally(const SampleContext& ctx);
     /// The energy series kept for the end-of-run fits (time s, E_tr J, E_rot J).
     const std::vector<double>& times() const { return times_; }
     const std::vector<double>& translational() const { return e_tr_; }

@@ -25,6 +25,7 @@ constexpr Entry kObservers[] = {
      observers::make_pair_correlation},
     {"structure", [](const Scene& s) { return s.observers.structure; }, observers::make_structure},
     {"correlations", [](const Scene& s) { return s.observers.correlations; }, observers::make_correlations},
+    {"velocity_tails", [](const Scene& s) { return s.observers.velocity_tails; }, observers::make_velocity_tails},
 };
 } // namespace
 
@@ -65,6 +66,11 @@ ObserverSet::ObserverSet(const Scene& scene)
         observers_.push_back(e.make(scene));
         needs_ |= observers_.back()->needs();
     }
+}
+
+void ObserverSet::tally(const SampleContext& ctx) {
+    for (auto& o : observers_)
+        if (o->tallies()) o->tally(ctx);
 }
 
 const std::vector<double>* ObserverSet::steady_series(std::string_view name) const {

@@ -201,6 +201,19 @@ const std::vector<KeySpec>& key_table() {
          "bins of g(r)", GG_I(observers.pair_bins)},
         {"observers.pair_range", Type::Float, Value{5.0}, 1, kInf, true, true, {}, "diameters",
          "largest r of g(r) (capped at half the box)", GG_F(observers.pair_range)},
+        {"observers.velocity_tails", Type::Boolean, Value{false}, -kInf, kInf, false, false, {}, "",
+         "the speed distribution f(c) of c = peculiar speed/sqrt(2T/m), accumulated from observers.tails_from to the end "
+         "of the run, for its high-speed tails (theory.md 10.5)", GG_B(observers.velocity_tails)},
+        {"observers.tail_range", Type::Float, Value{5.0}, 1, 50, false, false, {}, "",
+         "largest c of the tails histogram", GG_F(observers.tail_range)},
+        {"observers.tail_bins", Type::Integer, Value{std::int64_t{100}}, 4, 1e5, false, false, {}, "",
+         "bins of the tails histogram", GG_I(observers.tail_bins)},
+        {"observers.tails_from", Type::Float, Value{0.0}, 0, kInf, false, true, {}, "s",
+         "start of the tails accumulation (after the transient of a driven gas)", GG_F(observers.tails_from)},
+        {"observers.tallies_per_sample", Type::Integer, Value{std::int64_t{1}}, 1, 1e6, false, false, {}, "",
+         "velocity tallies into the tails histogram per sample interval: k - 1 more at evenly spaced times "
+         "between two samples, which write nothing else (needs observers.velocity_tails)",
+         GG_I(observers.tallies_per_sample)},
     };
     return table;
 }
@@ -536,6 +549,19 @@ void validate_cross(const Scene& s) {
             throw ConfigError("scene: a thermostat with contact.restitution = 1 has no steady state (the elastic gas "
                               "heats at the injected rate for ever), so thermostat.velocity_std cannot set the noise; "
                               "give thermostat.noise (m^2/s^3)");
+    }
+    const auto& ob = s.observers;
+    if (!ob.velocity_tails) {
+        for (const auto& [key, set] : {std::pair{"observers.tallies_per_sample", ob.tallies_per_sample != 1},
+                                       std::pair{"observers.tails_from", ob.tails_from != 0.0}})
+            if (set)
+                throw ConfigError(fmt::format("scene: {} is set but observers.velocity_tails = false; it applies only "
+                                              "to the tails histogram (set observers.velocity_tails = true)", key));
+    } else if (ob.tails_from >= s.run.duration && s.run.duration > 0.0 && s.run.collisions_per_particle <= 0 &&
+               s.run.energy_ratio <= 0) {
+        throw ConfigError(fmt::format("scene: observers.tails_from = {} s is not before the end of the run "
+                                      "(run.duration = {} s): the tails histogram would stay empty",
+                                      format_double(ob.tails_from), format_double(s.run.duration)));
     }
     const auto mesh = s.observers.correlation_mesh;
     if (mesh != 0 && (mesh < 4 || (mesh & (mesh - 1)) != 0))

@@ -110,6 +110,11 @@ struct Scene {
         std::int64_t correlation_mesh; // cells per side of the correlations mesh; 0 = derived
         std::int64_t velocity_bins, pair_bins;
         double pair_range;             // diameters
+        bool velocity_tails;           // the accumulated f(c) of the tails (theory.md 10.5)
+        double tail_range;             // largest c = |v - u|/sqrt(2T/m)
+        std::int64_t tail_bins;
+        double tails_from;             // s
+        std::int64_t tallies_per_sample;
     } observers;
 
     DerivedQuantities derived;

@@ -993,8 +993,8 @@ private:
         c.dissipated_energy = stats_.dissipated;
         if constexpr (Forcing::kActive) c.injected_energy = forcing_.injected;
         c.virial = virial_interval_;
-        setup.sampler.take(t_phys, pos_s_, vel_s_, ang_s_, img_s_, L_, c, final_sample);
-        virial_interval_ = 0.0;
+        if (setup.sampler.take(t_phys, pos_s_, vel_s_, ang_s_, img_s_, L_, c, final_sample))
+            virial_interval_ = 0.0; // a tally between samples leaves the interval running
     }
 
     static constexpr std::size_t kReorderThreshold = 20000; // below, everything is in cache

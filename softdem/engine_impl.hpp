@@ -633,8 +633,8 @@ private:
         if constexpr (Forcing::kActive) c.injected_energy = forcing_.injected;
         c.contact_energy = stats_.contact_energy;
         c.virial = virial_interval_;
-        setup.sampler.take(t, out_x_, out_v_, out_w_, out_img_, box_.side, c, final_sample);
-        virial_interval_ = 0.0;
+        if (setup.sampler.take(t, out_x_, out_v_, out_w_, out_img_, box_.side, c, final_sample))
+            virial_interval_ = 0.0; // a tally between samples leaves the interval running
     }
 
     static constexpr double kMinSkin = 0.01, kBuildFixed = 20.0; // see choose_skin()

@@ -24,6 +24,9 @@ add_executable(softdem_validation_tests validation/test_softdem_validation.cpp)
 target_link_libraries(softdem_validation_tests PRIVATE gg_softdem gg_edmd gg_test_support)
 # Label "long" only (a list of labels does not pass through gtest_discover_tests).
 gtest_discover_tests(softdem_validation_tests PROPERTIES LABELS long DISCOVERY_TIMEOUT 60)
+add_executable(tails_validation_tests validation/test_tails_validation.cpp)
+target_link_libraries(tails_validation_tests PRIVATE gg_edmd gg_test_support)
+gtest_discover_tests(tails_validation_tests PROPERTIES LABELS long DISCOVERY_TIMEOUT 60)
 
 # Command-line contract tests (exit codes, messages, files): label "cli".
 foreach(engine edmd softdem)

@@ -24,6 +24,11 @@ CoolingTheory cooling_theory(const Scene& s) {
     c.ratio_initial = c.t_tr0 > 0 ? c.t_rot0 / c.t_tr0 : 0.0;
     c.rough = s.rough();
     c.restitution = s.contact.restitution;
+    if (!c.rough && !s.is_viscoelastic()) {
+        c.tail_power = s.is_driven() ? 1.5 : 1.0;
+        c.tail_coefficient = s.is_driven() ? theory::tail_coefficient_driven(c.restitution)
+                                           : theory::tail_coefficient_cooling(c.restitution);
+    }
     if (s.is_driven()) { // smooth constant-e spheres only (scene validation)
         c.driven = true;
         c.noise = s.derived.thermostat_noise;

@@ -33,6 +33,9 @@ struct CoolingTheory {
     // w_E(T_s)(1 - a2/16) (1/s), Enskog pressure n T_s (1 + 2 (1 + e) nu chi) (Pa), and the
     // temperature's correlation time T_s/(3 m D) (s, the linearised balance) (docs/theory.md 10.2).
     double a2_steady = 0, collision_rate_steady = 0, pressure_steady = 0, correlation_time = 0;
+    /// Smooth constant-e spheres: the tail f(c) ~ exp(-A c^p) of the scaled speed distribution,
+    /// c = |v|/sqrt(2T/m) (docs/theory.md 10.5): p = 1 cooling, 3/2 driven (0 where no theory).
+    double tail_power = 0, tail_coefficient = 0;
     double tau = 0;            // s, Haff time of T_tr at the start (initial T_rot/T_tr)
     double tau_asymptotic = 0; // s, at the asymptotic ratio (smooth: = tau; inf if none)
     double ratio_initial = 0, ratio_asymptotic = 0; // T_rot/T_tr (asymptotic: inf if it grows)

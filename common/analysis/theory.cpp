@@ -38,6 +38,18 @@ double sonine_a2_driven(double e) {
 }
 
 namespace {
+// The dimensionless cooling rate of the scaled Boltzmann equation, first Sonine order.
+double mu2(double e, double a2) { return std::sqrt(2.0 * std::numbers::pi) * (1.0 - e * e) * (1.0 + 3.0 * a2 / 16.0); }
+double or_inf(double a) { return std::isfinite(a) && a > 0.0 ? a : std::numeric_limits<double>::infinity(); }
+} // namespace
+
+double tail_coefficient_cooling(double e) { return or_inf(3.0 * std::numbers::pi / mu2(e, sonine_a2(e))); }
+
+double tail_coefficient_driven(double e) {
+    return or_inf(2.0 / 3.0 * std::sqrt(6.0 * std::numbers::pi / mu2(e, sonine_a2_driven(e))));
+}
+
+namespace {
 // zeta(T) T = k T^{3/2} for the driven gas: k = 8 nu chi (1 - e^2)(1 + 3 a2/16) / (sqrt(pi m) sigma).
 double driven_loss_coefficient(double nu, double e, double sigma, double m) {
     return 8.0 * nu * chi_cs(nu) * (1.0 - e * e) * (1.0 + 3.0 * sonine_a2_driven(e) / 16.0) /

@@ -36,6 +36,15 @@ double driven_noise(double solid_fraction, double restitution, double diameter, 
 /// relative change), at the requested times (ascending).
 std::vector<double> driven_temperatures(double solid_fraction, double restitution, double diameter, double mass,
                                         double noise, double t0, const std::vector<double>& times);
+/// High-speed tails of the scaled distribution f(c), c = |v|/sqrt(2T/m) (theory.md 10.5; van Noije &
+/// Ernst, Granular Matter 1, 57 (1998)). At large c the Boltzmann-Enskog loss term, -pi c f per
+/// unit of the cooling rate's scale, dominates the collision integral; mu2 = sqrt(2 pi)(1 - e^2)
+/// (1 + 3 a2/16) is the cooling rate in the same units. Cooling state: the loss balances the
+/// drift of the scaled variable, f ~ exp(-A c) with A = 3 pi / mu2 (HCS a2). White-noise driving:
+/// it balances velocity diffusion, f ~ exp(-A c^{3/2}) with A = (2/3) sqrt(6 pi / mu2) (driven
+/// a2). Both are +inf at e = 1 (no tail: the gas is Maxwellian).
+double tail_coefficient_cooling(double restitution);
+double tail_coefficient_driven(double restitution);
 /// Haff's law E/E0 = (1 + t/tau)^-2.
 double haff_energy_ratio(double t, double tau);
 /// Collisions per particle up to t in Haff cooling, C = 6/(1 - e^2) ln(1 + t/tau) (1.4).

@@ -79,6 +79,12 @@ std::string RunSummary::to_json() const {
                                     value(steady_temperature), value(steady_a2), value(steady_a3),
                                     value(steady_collision_rate), value(steady_pressure)));
     }
+    if (tails)
+        field("tails", tail_power > 0 ? fmt::format("{{\"form\": \"exp(-A c^{})\", \"A_theory\": {}, \"theory\": "
+                                                    "\"van Noije & Ernst 1998, c = |v - u|/sqrt(2T/m) (docs/theory.md 10.5)\"}}",
+                                                    tail_power == 1.0 ? "1" : "3/2", num(tail_coefficient))
+                                      : std::string("{\"form\": null, \"A_theory\": null, \"theory\": \"none for rough or "
+                                                    "viscoelastic spheres\"}"));
     field("output", quote(output), true);
     return j + "}";
 }

@@ -38,6 +38,9 @@ struct RunSummary {
     bool steady_from_detected = false; // MSER (else thermostat.average_from)
     std::size_t steady_samples = 0;
     SteadyValue steady_temperature, steady_a2, steady_a3, steady_collision_rate, steady_pressure;
+    // observers.velocity_tails: the predicted tail f(c) ~ exp(-A c^p) (p = 0: no theory for this scene).
+    bool tails = false;
+    double tail_power = 0, tail_coefficient = 0;
 
     std::string to_json() const;
 };

@@ -207,6 +207,77 @@ private:
     Units units_;
 };
 
+// The tails need ~1e9 speeds, so this histogram is accumulated over the whole run (and over the
+// tallies between samples) instead of being averaged in blocks like velocity_distribution.
+class VelocityTails final : public Observer {
+public:
+    explicit VelocityTails(const Scene& s)
+        : units_(s.units()), every_(static_cast<std::size_t>(s.observers.every)),
+          bins_(static_cast<std::size_t>(s.observers.tail_bins)), range_(s.observers.tail_range),
+          from_(s.units().to_reduced_time(s.observers.tails_from)), counts_(bins_, 0.0) {}
+    std::string_view name() const override { return "velocity_tails"; }
+    bool tallies() const override { return true; }
+    void tally(const SampleContext& c) override {
+        if (c.time < from_ || c.velocity.empty()) return;
+        const double n = static_cast<double>(c.velocity.size());
+        Vec3 u{};
+        for (const auto& v : c.velocity) u += v;
+        u *= 1.0 / n;
+        double sum2 = 0.0;
+        for (const auto& v : c.velocity) sum2 += norm2(v - u);
+        if (!(sum2 > 0.0)) return;
+        const double inv_vt = 1.0 / std::sqrt(2.0 * sum2 / (3.0 * n)); // 1/sqrt(2T/m)
+        const double per_bin = static_cast<double>(bins_) / range_;
+        for (const auto& v : c.velocity) {
+            const double b = norm(v - u) * inv_vt * per_bin;
+            if (b < static_cast<double>(bins_)) counts_[static_cast<std::size_t>(b)] += 1.0;
+        }
+        speeds_ += c.velocity.size();
+        ++tallies_;
+    }
+    void sample(const SampleContext& c, ObservableSink& sink) override {
+        tally(c);
+        if (!edges_written_) {
+            std::vector<double> edges(bins_ + 1);
+            for (std::size_t b = 0; b <= bins_; ++b) edges[b] = range_ * static_cast<double>(b) / static_cast<double>(bins_);
+            sink.fixed("tail_edges", edges, "");
+            edges_written_ = true;
+        }
+        if (c.index % every_ != 0 && !c.final_sample) return;
+        std::vector<double> f(bins_, 0.0);
+        const double w = range_ / static_cast<double>(bins_);
+        if (speeds_ > 0)
+            for (std::size_t b = 0; b < bins_; ++b) {
+                const double lo = w * static_cast<double>(b), hi = lo + w;
+                const double shell = 4.0 * std::numbers::pi / 3.0 * (hi * hi * hi - lo * lo * lo);
+                f[b] = counts_[b] / (static_cast<double>(speeds_) * shell);
+            }
+        const double t = c.time * units_.time();
+        sink.vector("tail_counts", c.step, t, counts_, "");
+        sink.vector("tail_distribution", c.step, t, f, "");
+        sink.scalar("tail_tallies", c.step, t, static_cast<double>(tallies_), "");
+    }
+    void save(CheckpointWriter& w) const override {
+        w.put_vector("observer.tails.counts", counts_);
+        w.put("observer.tails.speeds", speeds_);
+        w.put("observer.tails.tallies", tallies_);
+    }
+    void load(const CheckpointReader& r) override {
+        counts_ = r.get_vector<double>("observer.tails.counts");
+        r.require(counts_.size() == bins_, "the tails histogram does not have observers.tail_bins bins");
+        speeds_ = r.get<std::uint64_t>("observer.tails.speeds");
+        tallies_ = r.get<std::uint64_t>("observer.tails.tallies");
+    }
+
+private:
+    Units units_;
+    std::size_t every_, bins_;
+    double range_, from_;
+    std::vector<double> counts_;
+    std::uint64_t speeds_ = 0, tallies_ = 0;
+    bool edges_written_ = false;
+};
+
 } // namespace
 
 std::unique_ptr<Observer> make_pressure(const Scene& s) { return std::make_unique<Pressure>(s); }
@@ -217,5 +288,6 @@ std::unique_ptr<Observer> make_pair_correlation(const Scene& s) {
     return std::make_unique<PairCorrelation>(s);
 }
 std::unique_ptr<Observer> make_structure(const Scene& s) { return std::make_unique<Structure>(s); }
+std::unique_ptr<Observer> make_velocity_tails(const Scene& s) { return std::make_unique<VelocityTails>(s); }
 
 } // namespace gg::observers

@@ -35,5 +35,12 @@ std::unique_ptr<Observer> make_structure(const Scene& scene);
 /// lengths: where h(r) first falls through 0 and where C_v(r) falls to half its same-cell value
 /// (theory.md 6.4). Cost: O(N + M^3 log M) per sample, 72 M^3 bytes.
 std::unique_ptr<Observer> make_correlations(const Scene& scene);
+/// The high-speed tails of the speed distribution (theory.md 10.5): every sample, and each of
+/// the observers.tallies_per_sample - 1 tallies between two samples, from observers.tails_from on,
+/// adds each sphere's c = |v - u|/v_T, v_T = sqrt(2T/m) at that instant, to one histogram over
+/// [0, observers.tail_range]. Every observers.every-th sample and the last one write its running
+/// totals (tail_counts), the density f(c) = counts/(tallied speeds x shell volume), normalised to
+/// 1 over all of velocity space (so a Maxwellian is pi^{-3/2} exp(-c^2)), and tail_tallies.
+std::unique_ptr<Observer> make_velocity_tails(const Scene& scene);
 
 } // namespace gg::observers

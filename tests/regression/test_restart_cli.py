@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Long runs that survive (docs/cli.md): SIGKILL leaves a readable H5MD file; --resume from the
-last checkpoint gives observables and final state bit-identical to an uninterrupted run; SIGTERM
+last checkpoint gives observables and final state bit-identical to an uninterrupted run (with
+the tails histogram's tallies between samples, which change no other observable); SIGTERM
 writes a checkpoint and exits 1; bad checkpoints and changed physics are refused with exit 2.
 
 Usage: test_restart_cli.py ENGINE SOURCE_DIR. Prints 'N passed, N failed'.
@@ -49,9 +50,9 @@ def content(path):
     return out
 
 
-def start_and_stop(out, ckpt, sig):
+def start_and_stop(out, ckpt, sig, extra=()):
     """Starts a run, waits for its first checkpoint, then sends `sig`."""
-    p = subprocess.Popen([engine, "run", scene, *sets, "--output", out, "--checkpoint", ckpt,
+    p = subprocess.Popen([engine, "run", scene, *sets, *extra, "--output", out, "--checkpoint", ckpt,
                           "--checkpoint-every", every, "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                          text=True)
     deadline = time.time() + 300
@@ -77,9 +78,26 @@ b = content(ref_ck)
 check("checkpoints change nothing", all(np.array_equal(a[k][0], b[k][0]) and np.array_equal(a[k][1], b[k][1])
                                          if isinstance(a[k], tuple) else np.array_equal(a[k], b[k]) for k in a))
 
-# SIGKILL: readable file up to the last sample; resume gives the same result bit for bit.
+# The tails histogram's tallies between samples (observers.tallies_per_sample) see the state and
+# leave the trajectory and the sample intervals (the virial of the pressure) alone: every other
+# observable stays bit-identical. Samples at t = 0 and at each of the S - 1 later sample times
+# tally once, and each interval 2 more times.
+tails = ["--set", "observers.velocity_tails=true", "--set", "observers.tallies_per_sample=3"]
+tallied = os.path.join(tmp, "tallied.h5")
+r = run(scene, *sets, *tails, "--output", tallied, "--quiet")
+check("tallied run", r.returncode == 0, r.stderr)
+a_tails = content(tallied)
+check("tallies change no other observable",
+      all(np.array_equal(a[k][0], a_tails[k][0]) and np.array_equal(a[k][1], a_tails[k][1])
+          if isinstance(a[k], tuple) else np.array_equal(a[k], a_tails[k]) for k in a))
+samples = len(a["kinetic_energy_translational"][0])
+check("tallies between samples", a_tails["tail_tallies"][1][-1] == 3 * (samples - 1) + 1,
+      f"{a_tails['tail_tallies'][1][-1]} tallies over {samples} samples")
+
+# SIGKILL: readable file up to the last sample; resume gives the same result bit for bit, tallies
+# and the tails histogram included.
 out, ckpt = os.path.join(tmp, "killed.h5"), os.path.join(tmp, "killed.ckpt")
-code, err, early = start_and_stop(out, ckpt, signal.SIGKILL)
+code, err, early = start_and_stop(out, ckpt, signal.SIGKILL, tails)
 check("killed run was killed", early or code == -signal.SIGKILL, f"rc={code} {err}")
 with h5py.File(out, "r") as f:
     t = f["observables/kinetic_energy_translational/time"][:]
@@ -89,9 +107,9 @@ check("no torn checkpoint", not os.path.exists(ckpt + ".tmp") or os.path.exists(
 r = run("--resume", ckpt, "--quiet")
 check("resume after SIGKILL", r.returncode == 0, r.stderr)
 c = content(out)
-for k in a:
-    same = (np.array_equal(a[k][0], c[k][0]) and np.array_equal(a[k][1], c[k][1])) if isinstance(a[k], tuple) \
-        else np.array_equal(a[k], c[k])
+for k in a_tails:
+    same = (np.array_equal(a_tails[k][0], c[k][0]) and np.array_equal(a_tails[k][1], c[k][1])) \
+        if isinstance(a_tails[k], tuple) else np.array_equal(a_tails[k], c[k])
     check(f"resumed {k} identical", same)
 
 # SIGTERM: a checkpoint, status 'interrupted', exit 1; resuming finishes identically.

@@ -152,6 +152,57 @@ TEST(Observers, VelocityDistributionIsNormalised) {
     EXPECT_NEAR(integral, 1.0, 1e-3);
 }
 
+TEST(Observers, VelocityTailsOfAMaxwellian) {
+    // 2e5 Maxwellian speeds in 20 tallies (4 of them before tails_from, which must not count): f(c)
+    // against pi^{-3/2} exp(-c^2) bin by bin, chi^2 per populated bin below 1.5 (its expectation is
+    // ~1; the temperature each tally measures from its own 10^4 speeds shifts c by ~0.4 %, which
+    // adds ~0.1), and integral 4 pi c^2 f dc = the fraction of speeds below the range, 1 - 5e-5.
+    const std::size_t n = 10000;
+    const auto sc = test::scene("[particles]\ncount = 10000\n[observers]\nvelocity_tails = true\ntail_range = 4\n"
+                                "tail_bins = 40\nevery = 1000\ntails_from = 1\ntallies_per_sample = 20\n");
+    auto obs = observers::make_velocity_tails(sc);
+    ASSERT_TRUE(obs->tallies());
+    Rng rng(11);
+    std::vector<Vec3> r(n), v(n);
+    MemorySink sink;
+    const double tau = sc.units().time();
+    for (int k = 0; k < 20; ++k) {
+        for (auto& x : v) x = {3.0 + 2.0 * rng.normal(), 2.0 * rng.normal(), 2.0 * rng.normal()}; // drift u removed
+        SampleContext c;
+        c.position = r;
+        c.velocity = v;
+        c.box_side = 50;
+        c.time = (0.81 + 0.05 * k) / tau; // tails_from = 1 s: tallies 0..3 are before it
+        c.index = 1;
+        if (k < 19) obs->tally(c);
+        else {
+            c.final_sample = true;
+            obs->sample(c, sink);
+        }
+    }
+    EXPECT_EQ(sink.scalars["tail_tallies"].back(), 16.0);
+    const auto& f = sink.vectors["tail_distribution"];
+    const auto& counts = sink.vectors["tail_counts"];
+    const auto& edges = sink.fixeds["tail_edges"];
+    ASSERT_EQ(f.size(), 40u);
+    double chi2 = 0, integral = 0;
+    int populated = 0;
+    for (std::size_t b = 0; b < f.size(); ++b) {
+        const double lo = edges[b], hi = edges[b + 1];
+        integral += f[b] * 4 * M_PI / 3 * (hi * hi * hi - lo * lo * lo);
+        // Expected counts: the Maxwellian speed distribution integrated over the bin.
+        auto cdf = [](double c) { return std::erf(c) - 2 * c * std::exp(-c * c) / std::sqrt(M_PI); };
+        const double expected = 16.0 * n * (cdf(hi) - cdf(lo));
+        if (expected < 5) continue;
+        chi2 += (counts[b] - expected) * (counts[b] - expected) / expected;
+        ++populated;
+    }
+    EXPECT_GT(populated, 25);
+    EXPECT_LT(chi2 / populated, 1.5) << chi2 << " over " << populated << " bins";
+    std::printf("tails of a Maxwellian: chi2 = %.1f over %d bins\n", chi2, populated);
+    EXPECT_NEAR(integral, 1.0 - 4.9e-5, 1e-3);
+}
+
 // ---- correlations: S(k), h(r), C_v(r) and their lengths (theory.md 6.4) ----
 
 TEST(Fft3, MatchesTheDirectSum) {

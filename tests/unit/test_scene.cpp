@@ -120,6 +120,16 @@ TEST(SceneValidation, ThermostatKeys) {
     EXPECT_NEAR(b.derived.thermostat_temperature, 4.0 * a.derived.temperature0, 1e-9 * a.derived.temperature0)
         << "T ~ D^(2/3)";
 }
+TEST(SceneValidation, TailsKeys) {
+    expect_error("[observers]\ntallies_per_sample = 5\n", {"observers.tallies_per_sample", "observers.velocity_tails"});
+    expect_error("[observers]\ntails_from = 0.1\n", {"observers.tails_from", "observers.velocity_tails"});
+    const std::string on = "[observers]\nvelocity_tails = true\n";
+    expect_error(on + "tallies_per_sample = 0\n", {"observers.tallies_per_sample", "0", "[1, 1000000]"});
+    expect_error(on + "tail_range = 0.5\n", {"observers.tail_range", "0.5", "[1.0, 50.0]"});
+    expect_error(on + "tails_from = 2\n[run]\nduration = 1\n", {"observers.tails_from", "run.duration", "empty"});
+    expect_error(on + "tails_from = -1\n", {"observers.tails_from", "-1"});
+    EXPECT_NO_THROW(gg::parse_scene(on + "tallies_per_sample = 10\ntails_from = 0.1\n[run]\nduration = 1\n", "t", {}));
+}
 TEST(SceneValidation, NegativeFriction) { expect_error("[contact]\nfriction = -0.1\n", {"contact.friction", "-0.1", "[0.0, 10.0]"}); }
 TEST(SceneValidation, TangentialRestitution) {
     expect_error("[contact]\ntangential_restitution = 1.2\n", {"contact.tangential_restitution", "1.2"});

@@ -189,3 +189,26 @@ TEST(Theory, DrivenSteadyState) {
     EXPECT_NEAR(elastic[0], T + 2 * m * d * 2.0, 1e-9 * T);
 }
 
+// ---- the high-speed tails (docs/theory.md 10.5) ----
+TEST(Theory, TailCoefficientsFollowFromTheEnskogRates) {
+    // The derivation's two balances, written with the toolkit's own Enskog rates instead of the
+    // reduced mu2: a sphere at speed c v_T (v_T = sqrt(2T/m)) far above thermal collides at
+    // n pi sigma^2 chi c v_T. Cooling: the scaled variable drifts at zeta/2 c, so
+    // A = 2 n pi sigma^2 chi v_T / zeta with zeta = 2/tau (Haff with the Sonine a2). Driven: the
+    // diffusion D/v_T^2 in c balances the loss, A = (2/3) sqrt(n pi sigma^2 chi v_T^3 / D).
+    const double nu = 0.2, sigma = 0.7, m = 1.9, T = 0.6;
+    const double n = 6 * nu / (M_PI * sigma * sigma * sigma), vt = std::sqrt(2 * T / m);
+    const double loss = n * M_PI * sigma * sigma * th::chi_cs(nu) * vt; // per unit c
+    for (const double e : {0.1, 0.3, 0.6, 0.9, 0.99}) {
+        const double zeta = 2.0 / th::haff_tau_sonine(nu, e, sigma, m, T);
+        EXPECT_NEAR(th::tail_coefficient_cooling(e), 2 * loss / zeta, 1e-12 * (2 * loss / zeta)) << e;
+        const double d = th::driven_noise(nu, e, sigma, m, T);
+        const double a = 2.0 / 3.0 * std::sqrt(loss * vt * vt / d);
+        EXPECT_NEAR(th::tail_coefficient_driven(e), a, 1e-12 * a) << e;
+    }
+    // e = 0.3 (studies/tails): A = 4.042 cooling, 1.908 driven; no tail in an elastic gas.
+    EXPECT_NEAR(th::tail_coefficient_cooling(0.3), 4.042, 5e-4);
+    EXPECT_NEAR(th::tail_coefficient_driven(0.3), 1.908, 5e-4);
+    EXPECT_TRUE(std::isinf(th::tail_coefficient_cooling(1.0)));
+    EXPECT_TRUE(std::isinf(th::tail_coefficient_driven(1.0)));
+}
