@@ -138,8 +138,7 @@ def analyse(rows, outdir=HERE):
                 "neglects. Toward e = 1 the temperature's correlation time T_s/(3 m D) grows as 1/(1 - e^2) (57 ms "
                 "at e = 0.99), so those runs are longer; at 0.3 s the e = 0.99 seeds scattered beyond their error "
                 "bars (T/T_s = 0.976 and 0.990; the summary warns below 50 correlation times). The velocity "
-                "distribution's tails "
-                "(issue 19's f(c) figure) are not in this study yet.\n")
+                "distribution's high-speed tails, driven and cooling, are in studies/tails.\n")
     print(json.dumps({"rows": len(table)}))
 
 
