@@ -299,10 +299,17 @@ void steady_state(RunSummary& s, const Scene& scene, const ObserverSet& obs, con
     const auto* temp = obs.steady_series("temperature_translational");
     if (t.empty() || !temp) return;
     s.steady = true;
+    // Rough spheres: the ratio T_rot/T_tr, whose transient (from the initial spins) may outlast T_tr's.
+    const auto* rot = scene.rough() ? obs.steady_series("temperature_rotational") : nullptr;
+    std::vector<double> ratio;
+    if (rot)
+        for (std::size_t k = 0; k < temp->size(); ++k) ratio.push_back((*temp)[k] > 0 ? (*rot)[k] / (*temp)[k] : 0.0);
     if (scene.thermostat.average_from) {
         s.steady_from = *scene.thermostat.average_from;
     } else {
-        s.steady_from = t[analysis::mser_start(*temp)];
+        std::size_t start = analysis::mser_start(*temp);
+        if (rot) start = std::max(start, analysis::mser_start(ratio));
+        s.steady_from = t[start];
         s.steady_from_detected = true;
     }
     const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -323,6 +330,11 @@ void steady_state(RunSummary& s, const Scene& scene, const ObserverSet& obs, con
     fill(s.steady_a3, "sonine_a3", nan); // no theory value in this toolkit
     fill(s.steady_collision_rate, "collision_rate", theory.collision_rate_steady);
     fill(s.steady_pressure, "pressure", theory.pressure_steady);
+    if (rot) {
+        s.steady_rough = true;
+        const auto m = analysis::steady_mean(t, ratio, s.steady_from);
+        s.steady_ratio = {m.mean, m.error, theory.ratio_asymptotic};
+    }
     if (scene.output.sampling == "log")
         s.warnings.push_back("the steady-state means weight samples equally, and output.sampling = \"log\" crowds "
                              "them early in the window: use output.sampling = \"linear\" for time averages");
@@ -451,10 +463,12 @@ std::string theory_report(const Scene& scene, const analysis::CoolingTheory& th)
     r += "\n";
     if (th.driven)
         r += std::isfinite(th.temperature_steady)
-                 ? fmt::format("driven steady state (this theory)     : T = {:.6g} J (velocity std {:.6g} m/s), driven "
-                               "a2 = {:.4g}; from T0 the gas relaxes on the time scale T_s/(3 m D) = {:.4g} s (theory.md 10)\n",
+                 ? fmt::format("driven steady state (this theory)     : T = {:.6g} J (velocity std {:.6g} m/s), {}; "
+                               "from T0 the gas relaxes on the time scale T_s/(3 m D) = {:.4g} s (theory.md 10)\n",
                                th.temperature_steady, std::sqrt(th.temperature_steady / scene.particles.mass),
-                               th.a2_steady, th.correlation_time)
+                               th.rough ? fmt::format("T_rot/T_tr = {:.4g} (b(R) = 0, theory.md 10.6)", th.ratio_asymptotic)
+                                        : fmt::format("driven a2 = {:.4g}", th.a2_steady),
+                               th.correlation_time)
                  : fmt::format("driven, no steady state (e = 1)       : T grows as T0 + 2 m D t, 2 m D = {:.6g} J/s "
                                "(theory.md 10)\n", 2.0 * scene.particles.mass * th.noise);
     if (scene.observers.velocity_tails)

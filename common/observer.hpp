@@ -97,7 +97,7 @@ public:
     /// steady-state averages (nullptr otherwise, or if its observer is off).
     const std::vector<double>* steady_series(std::string_view name) const;
     static constexpr std::string_view kSteadySeries[] = {"temperature_translational", "sonine_a2", "sonine_a3",
-                                                         "pressure", "collision_rate"};
+                                                         "pressure", "collision_rate", "temperature_rotational"};
     std::size_t size() const { return observers_.size(); }
     void save(CheckpointWriter& w) const;
     void load(const CheckpointReader& r);

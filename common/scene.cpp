@@ -112,13 +112,13 @@ const std::vector<KeySpec>& key_table() {
         {"thermostat.kind", Type::String, Value{std::string("none")}, -kInf, kInf, false, false,
          {"none", "white_noise"}, "",
          "none (free cooling) or white_noise: random, momentum-conserving velocity kicks that drive a steady "
-         "state (docs/theory.md 10; smooth spheres with constant e)", GG_S(thermostat.kind)},
+         "state (docs/theory.md 10; constant e, smooth or rough spheres)", GG_S(thermostat.kind)},
         {"thermostat.noise", Type::Float, std::nullopt, 0, kInf, true, true, {}, "m^2/s^3",
          "noise strength D: each velocity component gains variance 2 D per second; absent = from "
          "thermostat.velocity_std", GG_OPT_F(thermostat.noise)},
         {"thermostat.velocity_std", Type::Float, std::nullopt, 0, kInf, true, true, {}, "m/s",
-         "the steady velocity std that D is chosen for (Enskog theory with the driven a2); absent = "
-         "initial.velocity_std", GG_OPT_F(thermostat.velocity_std)},
+         "the steady velocity std that D is chosen for (the driven theory: Enskog with the driven a2, or "
+         "Walton's rule for rough spheres); absent = initial.velocity_std", GG_OPT_F(thermostat.velocity_std)},
         {"thermostat.kicks_per_collision", Type::Float, std::nullopt, 0, 1e4, true, false, {}, "",
          "kicks per particle per collision time at the steady temperature (edmd: pair kicks; softdem: every "
          "particle at once, at most once a step); absent = 10", GG_OPT_F(thermostat.kicks_per_collision)},
@@ -465,8 +465,28 @@ void derive(Scene& s) {
         // theory.md 10: dT/dt = 2 m D - zeta(T) T; D from the steady velocity std unless given.
         const auto& th = s.thermostat;
         const double vs = th.velocity_std ? *th.velocity_std : s.initial.velocity_std;
-        d.thermostat_noise = th.noise ? *th.noise : theory::driven_noise(nu, e, sigma, m, m * vs * vs);
-        d.thermostat_temperature = theory::driven_temperature(nu, e, sigma, m, d.thermostat_noise);
+        if (s.rough()) {
+            // Walton's rule, kicks on the translations only (theory.md 10.6): T_rot is steady at the
+            // driven ratio R (b(R) = 0), and T_tr where the noise balances the loss a(R).
+            const theory::WaltonCooling walton(e, s.contact.friction, s.contact.tangential_restitution);
+            d.thermostat_ratio = walton.driven_ratio();
+            if (!std::isfinite(d.thermostat_ratio))
+                throw ConfigError(fmt::format(
+                    "scene: thermostat.kind = \"white_noise\" with contact.friction = {} and "
+                    "contact.tangential_restitution = {}: the collisions feed rotation at every T_rot/T_tr, so the "
+                    "driven gas has no steady state (theory.md 10.6)",
+                    format_double(s.contact.friction), format_double(s.contact.tangential_restitution)));
+            const double loss = walton.a(d.thermostat_ratio);
+            if (!(loss > 0.0) && !th.noise)
+                throw ConfigError("scene: these rough spheres lose no translational energy at their driven T_rot/T_tr, "
+                                  "so the driven gas heats for ever and thermostat.velocity_std cannot set the noise; "
+                                  "give thermostat.noise (m^2/s^3)");
+            d.thermostat_noise = th.noise ? *th.noise : theory::driven_noise_for_loss(nu, loss, sigma, m, m * vs * vs);
+            d.thermostat_temperature = theory::driven_temperature_for_loss(nu, loss, sigma, m, d.thermostat_noise);
+        } else {
+            d.thermostat_noise = th.noise ? *th.noise : theory::driven_noise(nu, e, sigma, m, m * vs * vs);
+            d.thermostat_temperature = theory::driven_temperature(nu, e, sigma, m, d.thermostat_noise);
+        }
         const double t_kick = std::isfinite(d.thermostat_temperature) ? d.thermostat_temperature : d.temperature0;
         d.thermostat_kick_rate = (th.kicks_per_collision ? *th.kicks_per_collision : 10.0) *
                                  theory::enskog_rate(nu, sigma, m, t_kick);
@@ -528,11 +548,6 @@ void validate_cross(const Scene& s) {
         if (th.noise && th.velocity_std)
             throw ConfigError("scene: thermostat.noise and thermostat.velocity_std both given; give one (D directly, or "
                               "the steady velocity std from which D follows)");
-        if (s.rough())
-            throw ConfigError(fmt::format(
-                "scene: thermostat.kind = \"white_noise\" with contact.friction = {} is not available: the driven "
-                "theory and the kicks are for smooth spheres; use contact.friction = 0",
-                format_double(s.contact.friction)));
         if (s.is_viscoelastic())
             throw ConfigError("scene: thermostat.kind = \"white_noise\" with contact.model = \"viscoelastic\" is not "
                               "available (the driven theory assumes a constant restitution); use contact.model = "
@@ -545,7 +560,7 @@ void validate_cross(const Scene& s) {
             throw ConfigError(fmt::format("scene: thermostat.average_from = {} s is not before the end of the run "
                                           "(run.duration = {} s): nothing would be averaged",
                                           format_double(*th.average_from), format_double(s.run.duration)));
-        if (s.contact.restitution >= 1.0 && !th.noise)
+        if (s.contact.restitution >= 1.0 && !s.rough() && !th.noise)
             throw ConfigError("scene: a thermostat with contact.restitution = 1 has no steady state (the elastic gas "
                               "heats at the injected rate for ever), so thermostat.velocity_std cannot set the noise; "
                               "give thermostat.noise (m^2/s^3)");
@@ -815,7 +830,12 @@ std::string Scene::derived_report() const {
                          d.thermostat_kick_rate,
                          std::isfinite(ts) ? d.thermostat_kick_rate / theory::enskog_rate(box.solid_fraction, sigma, m, ts)
                                            : d.thermostat_kick_rate / d.enskog_rate);
-        if (std::isfinite(ts))
+        if (std::isfinite(ts) && rough())
+            r += fmt::format("steady state (Walton-rule theory, Maxwellian, theory.md 10.6): T_tr = {:.6g} J, velocity "
+                             "std = {:.6g} m/s, T_rot/T_tr = {:.4g}, collision rate {:.6g} 1/s per particle\n",
+                             ts, std::sqrt(ts / m), d.thermostat_ratio,
+                             theory::enskog_rate(box.solid_fraction, sigma, m, ts));
+        else if (std::isfinite(ts))
             r += fmt::format("steady state (Enskog, driven a2 = {:.4g}, theory.md 10): T = {:.6g} J, velocity std = "
                              "{:.6g} m/s, collision rate {:.6g} 1/s per particle\n",
                              theory::sonine_a2_driven(contact.restitution), ts, std::sqrt(ts / m),

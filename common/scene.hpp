@@ -44,6 +44,7 @@ struct DerivedQuantities {
     double thermostat_noise = 0;       // m^2/s^3, D: each velocity component gains variance 2 D per second
     double thermostat_temperature = 0; // J, the theory's steady T = m <v_x^2> (inf for e = 1)
     double thermostat_kick_rate = 0;   // 1/s, kicks per particle per second
+    double thermostat_ratio = 0;       // rough spheres: the theory's steady T_rot/T_tr (theory.md 10.6)
 };
 
 struct Scene {

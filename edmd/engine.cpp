@@ -43,6 +43,10 @@ const LoopEntry kLoops[] = {
     {"smooth+tc+white-noise", false, true, false, smooth_tc_wn, false, true},
     {"smooth+elastic-below+white-noise", false, false, true, smooth_eb_wn, false, true},
     {"smooth+tc+elastic-below+white-noise", false, true, true, smooth_tc_eb_wn, false, true},
+    {"rough-walton+white-noise", true, false, false, rough_wn, false, true},
+    {"rough-walton+tc+white-noise", true, true, false, rough_tc_wn, false, true},
+    {"rough-walton+elastic-below+white-noise", true, false, true, rough_eb_wn, false, true},
+    {"rough-walton+tc+elastic-below+white-noise", true, true, true, rough_tc_eb_wn, false, true},
 };
 #undef GG_LOOP
 

@@ -42,11 +42,16 @@ std::unique_ptr<Simulation> smooth_tc_ve_eb(const Scene&, ParticleState, Options
 std::unique_ptr<Simulation> rough_ve_eb(const Scene&, ParticleState, Options);
 std::unique_ptr<Simulation> rough_tc_ve_eb(const Scene&, ParticleState, Options);
 
-// The loops driven by the white-noise thermostat (forcing.hpp), in loops_driven.cpp: smooth spheres
-// with constant e (the scene refuses the rest), under TC and the guard.
+// The loops driven by the white-noise thermostat (forcing.hpp), in loops_driven.cpp: smooth and rough
+// spheres with constant e (the scene refuses viscoelastic ones), under TC and the guard; the kicks
+// act on the translations only.
 std::unique_ptr<Simulation> smooth_wn(const Scene&, ParticleState, Options);
 std::unique_ptr<Simulation> smooth_tc_wn(const Scene&, ParticleState, Options);
 std::unique_ptr<Simulation> smooth_eb_wn(const Scene&, ParticleState, Options);
 std::unique_ptr<Simulation> smooth_tc_eb_wn(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> rough_wn(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> rough_tc_wn(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> rough_eb_wn(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> rough_tc_eb_wn(const Scene&, ParticleState, Options);
 
 } // namespace gg::edmd::loops

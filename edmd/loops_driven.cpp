@@ -39,4 +39,17 @@ std::unique_ptr<Simulation> smooth_tc_eb_wn(const Scene& s, ParticleState st, Op
     return driven(s, std::move(st), o, guarded(s, tc(smooth(s))));
 }
 
+std::unique_ptr<Simulation> rough_wn(const Scene& s, ParticleState st, Options o) {
+    return driven(s, std::move(st), o, rough(s));
+}
+std::unique_ptr<Simulation> rough_tc_wn(const Scene& s, ParticleState st, Options o) {
+    return driven(s, std::move(st), o, tc(rough(s)));
+}
+std::unique_ptr<Simulation> rough_eb_wn(const Scene& s, ParticleState st, Options o) {
+    return driven(s, std::move(st), o, guarded(s, rough(s)));
+}
+std::unique_ptr<Simulation> rough_tc_eb_wn(const Scene& s, ParticleState st, Options o) {
+    return driven(s, std::move(st), o, guarded(s, tc(rough(s))));
+}
+
 } // namespace gg::edmd::loops

@@ -251,6 +251,7 @@ std::string describe(const Scene& s) {
                                    c.mean_restitution, binary_collision_target(s), c.worst_error, c.steps_per_contact)
                      : fmt::format("{:.3g} steps per contact: error below 1e-6, not integrated", c.steps_per_contact);
     const char* loop = s.is_viscoelastic() ? (s.rough() ? "viscoelastic hertz + mindlin, rotation" : "viscoelastic hertz, no rotation")
+                       : s.rough() && s.is_driven() ? "walton-braun + cundall-strack, rotation, white-noise kicks"
                        : s.rough()          ? "walton-braun + cundall-strack, rotation"
                        : s.is_driven()      ? "walton-braun, no rotation, white-noise kicks"
                                             : "walton-braun, no rotation";
@@ -295,7 +296,11 @@ std::unique_ptr<Simulation> make_simulation(const Scene& s, ParticleState initia
             o.threads);
     }
     const ContactModel model = model_of(s);
-    if (s.is_driven()) // smooth constant-e spheres only (scene validation)
+    if (s.is_driven() && s.rough()) // constant-e spheres only (scene validation); kicks on the translations
+        return std::make_unique<Loop<true, WaltonBraun, CundallStrack, WhiteNoise>>(
+            s, std::move(initial), model, dt, skin, max_ov, s.derived.contact_duration, dt_si, o.threads,
+            white_noise(s, dt));
+    if (s.is_driven())
         return std::make_unique<Loop<false, WaltonBraun, CundallStrack, WhiteNoise>>(
             s, std::move(initial), model, dt, skin, max_ov, s.derived.contact_duration, dt_si, o.threads,
             white_noise(s, dt));

@@ -34,10 +34,25 @@ CoolingTheory cooling_theory(const Scene& s) {
         c.noise = s.derived.thermostat_noise;
         c.temperature_steady = s.derived.thermostat_temperature;
         const double ts = c.temperature_steady;
-        c.a2_steady = theory::sonine_a2_driven(c.restitution);
-        c.collision_rate_steady = theory::enskog_rate(c.nu, c.sigma, c.mass, ts) * (1.0 - c.a2_steady / 16.0);
         c.pressure_steady = s.derived.number_density * ts * (1.0 + 2.0 * (1.0 + c.restitution) * c.nu * s.derived.chi);
         c.correlation_time = ts / (3.0 * c.mass * c.noise);
+        if (c.rough) { // theory.md 10.6: Walton's rule, Maxwellian, the heating on T_tr
+            c.walton = std::make_shared<const theory::WaltonCooling>(c.restitution, s.contact.friction,
+                                                                     s.contact.tangential_restitution);
+            c.a2_steady = std::numeric_limits<double>::quiet_NaN();
+            c.collision_rate_steady = theory::enskog_rate(c.nu, c.sigma, c.mass, ts);
+            c.ratio_asymptotic = s.derived.thermostat_ratio;
+            c.name = fmt::format("rough spheres driven by white noise on the translations: Walton-rule kinetic theory "
+                                 "of T_tr and T_rot (mu = {}, beta0 = {}) with the heating 2 m D, Maxwellian",
+                                 s.contact.friction, s.contact.tangential_restitution);
+            c.tau = c.walton->haff_tau(c.nu, c.sigma, c.mass, c.t_tr0, c.ratio_initial);
+            c.tau_asymptotic = c.walton->haff_tau(c.nu, c.sigma, c.mass, c.t_tr0, c.ratio_asymptotic);
+            c.critical_box_size = theory::critical_box_size_for_rate(c.nu, c.restitution, c.walton->a(c.ratio_asymptotic)) *
+                                  c.sigma;
+            return c;
+        }
+        c.a2_steady = theory::sonine_a2_driven(c.restitution);
+        c.collision_rate_steady = theory::enskog_rate(c.nu, c.sigma, c.mass, ts) * (1.0 - c.a2_steady / 16.0);
         c.name = "smooth spheres driven by white noise: dT/dt = 2 m D - zeta(T) T, Enskog cooling rate with the driven "
                  "Sonine a2 (van Noije & Ernst 1998)";
         c.tau = c.tau_asymptotic = s.derived.haff_tau;
@@ -168,6 +183,11 @@ std::vector<std::pair<double, double>> CoolingTheory::energies(const std::vector
     std::vector<std::pair<double, double>> out;
     out.reserve(times.size());
     const double to_e = 1.5 * count; // E = (3/2) N T for each of translation and rotation
+    if (driven && rough) {
+        for (const auto& [tt, tr] : walton->temperatures(nu, sigma, mass, t_tr0, t_rot0, times, 2.0 * mass * noise))
+            out.emplace_back(to_e * tt, to_e * tr);
+        return out;
+    }
     if (driven) {
         const auto T = theory::driven_temperatures(nu, restitution, sigma, mass, noise, t_tr0, times);
         for (double x : T) out.emplace_back(to_e * x, to_e * t_rot0);

@@ -67,6 +67,22 @@ double driven_noise(double nu, double e, double sigma, double m, double temperat
     return driven_loss_coefficient(nu, e, sigma, m) * std::pow(temperature, 1.5) / (2.0 * m);
 }
 
+namespace {
+double loss_coefficient(double nu, double loss, double sigma, double m) {
+    return 8.0 * nu * chi_cs(nu) * loss / (std::sqrt(std::numbers::pi * m) * sigma);
+}
+} // namespace
+
+double driven_temperature_for_loss(double nu, double loss, double sigma, double m, double noise) {
+    const double k = loss_coefficient(nu, loss, sigma, m);
+    if (!(k > 0.0)) return std::numeric_limits<double>::infinity();
+    return std::pow(2.0 * m * noise / k, 2.0 / 3.0);
+}
+
+double driven_noise_for_loss(double nu, double loss, double sigma, double m, double temperature) {
+    return loss_coefficient(nu, loss, sigma, m) * std::pow(temperature, 1.5) / (2.0 * m);
+}
+
 std::vector<double> driven_temperatures(double nu, double e, double sigma, double m, double noise, double t0,
                                         const std::vector<double>& times) {
     const double k = driven_loss_coefficient(nu, e, sigma, m), gain = 2.0 * m * noise;
@@ -312,15 +328,21 @@ double walton_haff_tau(double nu, double sigma, double m, double t_tr, double ra
 }
 template <class A, class B>
 std::vector<std::pair<double, double>> walton_temperatures(double nu, double sigma, double m, double tt0, double tr0,
-                                                           const std::vector<double>& times, A a, B b) {
+                                                           const std::vector<double>& times, A a, B b,
+                                                           double heating = 0.0) {
     auto rhs = [&](double tt, double tr, double& dtt, double& dtr) {
         const double t = std::max(tt, 0.0);
         const double w = enskog_rate(nu, sigma, m, t) / 3.0;
         const double ratio = t > 0.0 ? tr / t : 0.0;
         dtt = -w * a(ratio, t) * t;
+        if (heating > 0.0) dtt += heating;
         dtr = w * b(ratio, t) * t;
     };
-    auto rate = [&](double tt) { return enskog_rate(nu, sigma, m, std::max(tt, 1e-300)) + 1e-300; };
+    // Steps of a hundredth of a collision time, and of the heating's relative rate 2 m D / T.
+    auto rate = [&](double tt) {
+        const double r = enskog_rate(nu, sigma, m, std::max(tt, 1e-300)) + 1e-300;
+        return heating > 0.0 ? std::max(r, heating / std::max(tt, 1e-300)) : r;
+    };
     return integrate_temperatures(rhs, rate, tt0, tr0, times);
 }
 } // namespace
@@ -330,9 +352,27 @@ double WaltonCooling::haff_tau(double nu, double sigma, double m, double t_tr0, 
 }
 
 std::vector<std::pair<double, double>> WaltonCooling::temperatures(double nu, double sigma, double m, double tt0,
-                                                                   double tr0, const std::vector<double>& times) const {
+                                                                   double tr0, const std::vector<double>& times,
+                                                                   double heating) const {
     return walton_temperatures(nu, sigma, m, tt0, tr0, times, [this](double r, double) { return a(r); },
-                               [this](double r, double) { return b(r); });
+                               [this](double r, double) { return b(r); }, heating);
+}
+
+double WaltonCooling::driven_ratio() const {
+    // b/(1 + R) is tabulated on u = R/(1 + R): its first zero, refined by bisection.
+    auto f = [&](double uu) { return interpolate(b_, step_, uu); };
+    if (f(0.0) <= 0.0) return 0.0;
+    for (std::size_t k = 1; k < b_.size(); ++k) {
+        if (f(step_ * static_cast<double>(k)) > 0.0) continue;
+        double lo = step_ * static_cast<double>(k - 1), hi = step_ * static_cast<double>(k);
+        for (int it = 0; it < 100; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            (f(mid) > 0.0 ? lo : hi) = mid;
+        }
+        const double u = 0.5 * (lo + hi);
+        return u / (1.0 - u);
+    }
+    return std::numeric_limits<double>::infinity();
 }
 
 ViscoelasticWaltonCooling::ViscoelasticWaltonCooling(double beta_ve, double mass, double t_tr0, double mu,

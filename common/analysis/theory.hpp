@@ -32,6 +32,11 @@ double sonine_a2_driven(double restitution);
 double driven_temperature(double solid_fraction, double restitution, double diameter, double mass, double noise);
 /// The noise D whose steady temperature is T (the inverse of driven_temperature).
 double driven_noise(double solid_fraction, double restitution, double diameter, double mass, double temperature);
+/// The same balance for any mean loss of translational energy per collision, `loss` in units of T
+/// (zeta = w_E loss / 3; smooth spheres: (1 - e^2)(1 + 3 a2/16); rough ones: WaltonCooling::a at
+/// the driven ratio, docs/theory.md 10.6): T_s and the noise for a given T_s.
+double driven_temperature_for_loss(double solid_fraction, double loss, double diameter, double mass, double noise);
+double driven_noise_for_loss(double solid_fraction, double loss, double diameter, double mass, double temperature);
 /// T(t) of the driven gas from T0: dT/dt = 2 m D - zeta(T) T (RK4, steps of 1 % of the fastest
 /// relative change), at the requested times (ascending).
 std::vector<double> driven_temperatures(double solid_fraction, double restitution, double diameter, double mass,
@@ -92,13 +97,17 @@ public:
     /// The ratio R* = T_rot/T_tr that the cooling approaches: b(R*) + R* a(R*) = 0; infinity
     /// where T_rot/T_tr grows without bound (small Coulomb friction: rotation freezes).
     double asymptotic_ratio() const { return ratio_star_; }
+    /// The ratio of a gas driven by white noise on the translations only (docs/theory.md 10.6): T_rot
+    /// is steady where the collisions neither feed nor drain it, b(R) = 0; infinity if b > 0 at every R.
+    double driven_ratio() const;
     /// Haff time of T_tr, T_tr = T0 / (1 + t/tau)^2 at fixed R: tau = 6 / (w_E(T0) a(R)).
     double haff_tau(double solid_fraction, double diameter, double mass, double t_tr0, double ratio) const;
     /// Integrates the two equations (RK4, steps a hundredth of a collision time); returns
     /// (T_tr, T_rot) at the requested times (ascending), in the units of the arguments.
+    /// `heating`: a source 2 m D added to dT_tr/dt (white noise on the translations; 0 = cooling).
     std::vector<std::pair<double, double>> temperatures(double solid_fraction, double diameter, double mass,
                                                         double t_tr0, double t_rot0,
-                                                        const std::vector<double>& times) const;
+                                                        const std::vector<double>& times, double heating = 0.0) const;
 
 private:
     double step_ = 0.0, ratio_star_ = 0.0;

@@ -74,10 +74,11 @@ std::string RunSummary::to_json() const {
                                num(v.theory));
         };
         field("steady", fmt::format("{{\"from\": {}, \"from_detected\": {}, \"samples\": {}, \"temperature\": {}, "
-                                    "\"sonine_a2\": {}, \"sonine_a3\": {}, \"collision_rate\": {}, \"pressure\": {}}}",
+                                    "\"sonine_a2\": {}, \"sonine_a3\": {}, \"collision_rate\": {}, \"pressure\": {}{}}}",
                                     num(steady_from), steady_from_detected ? "true" : "false", steady_samples,
                                     value(steady_temperature), value(steady_a2), value(steady_a3),
-                                    value(steady_collision_rate), value(steady_pressure)));
+                                    value(steady_collision_rate), value(steady_pressure),
+                                    steady_rough ? ", \"temperature_ratio\": " + value(steady_ratio) : std::string()));
     }
     if (tails)
         field("tails", tail_power > 0 ? fmt::format("{{\"form\": \"exp(-A c^{})\", \"A_theory\": {}, \"theory\": "

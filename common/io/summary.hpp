@@ -38,6 +38,8 @@ struct RunSummary {
     bool steady_from_detected = false; // MSER (else thermostat.average_from)
     std::size_t steady_samples = 0;
     SteadyValue steady_temperature, steady_a2, steady_a3, steady_collision_rate, steady_pressure;
+    bool steady_rough = false; // rough spheres: T_rot/T_tr too (its theory: the driven ratio, theory.md 10.6)
+    SteadyValue steady_ratio;
     // observers.velocity_tails: the predicted tail f(c) ~ exp(-A c^p) (p = 0: no theory for this scene).
     bool tails = false;
     double tail_power = 0, tail_coefficient = 0;

@@ -79,6 +79,8 @@ INSTANTIATE_TEST_SUITE_P(
                       "restitution = 0.5\nmodel = \"viscoelastic\"\n",
                       // The thermostat's kicks: the next kick's time and the generator carry over.
                       "[particles]\ncount = 500\n[contact]\nfriction = 0\nrestitution = 0.7\n[thermostat]\n"
+                      "kind = \"white_noise\"\n",
+                      "[particles]\ncount = 500\n[contact]\nfriction = 0.2\nrestitution = 0.7\n[thermostat]\n"
                       "kind = \"white_noise\"\n"));
 
 class SoftdemRestart : public ::testing::TestWithParam<double> {};
@@ -122,6 +124,11 @@ TEST(SoftdemRestart, DrivenSplitRunsEqualContinuous) {
                                                "friction = 0\nrestitution = 0.7\n[thermostat]\nkind = \"white_noise\"\n"
                                                "kicks_per_collision = 1000\n"),
                                    "gg_softdem_wn_restart.ckpt", 100);
+    // Rough: the contacts' tangential springs and the spins carry over too.
+    expect_split_equals_continuous(test::scene("[particles]\ncount = 300\n[box]\nsolid_fraction = 0.3\n[contact]\n"
+                                               "friction = 0.3\nrestitution = 0.7\n[thermostat]\nkind = \"white_noise\"\n"
+                                               "kicks_per_collision = 1000\n"),
+                                   "gg_softdem_wn_rough_restart.ckpt", 100);
 }
 
 TEST(SoftdemRestart, ViscoelasticSplitRunsEqualContinuous) {

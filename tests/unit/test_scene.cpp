@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <fstream>
 
+#include "analysis/theory.hpp"
 #include "error.hpp"
 #include "test_support.hpp"
 
@@ -106,8 +107,17 @@ TEST(SceneValidation, ThermostatKeys) {
     expect_error(wn + "average_from = 2\n", {"thermostat.average_from", "run.duration"});
     expect_error("[thermostat]\nnoise = 10\n", {"thermostat.noise", "thermostat.kind", "white_noise"});
     expect_error("[thermostat]\nkind = \"brownian\"\n", {"thermostat.kind", "brownian", "white_noise"});
-    expect_error("[contact]\nfriction = 0.1\n[thermostat]\nkind = \"white_noise\"\n",
-                 {"thermostat.kind", "contact.friction", "0.1"});
+    // Rough spheres are driven on their translations; the theory's steady T_rot/T_tr is b(R) = 0 of
+    // Walton's rule (theory.md 10.6). Always sticking (mu = 10) it is Huthmann-Zippelius's constant-
+    // beta balance B T_tr = C T_rot, R = B/C (theory.md 3.3; Walton's table to its 2^16-draw accuracy).
+    const auto rough = gg::parse_scene("[contact]\nfriction = 0.1\nrestitution = 0.9\ntangential_restitution = 0.33\n"
+                                       "[thermostat]\nkind = \"white_noise\"\n", "t", {});
+    const gg::theory::WaltonCooling walton(0.9, 0.1, 0.33);
+    EXPECT_GT(rough.derived.thermostat_ratio, 0.0);
+    EXPECT_NEAR(walton.b(rough.derived.thermostat_ratio), 0.0, 1e-9);
+    EXPECT_NEAR(rough.derived.thermostat_temperature, rough.derived.temperature0, 1e-12 * rough.derived.temperature0);
+    const auto sticking = gg::theory::rough_cooling(0.1, 0.9, 0.33);
+    EXPECT_NEAR(gg::theory::WaltonCooling(0.9, 10.0, 0.33).driven_ratio() / (sticking.B / sticking.C), 1.0, 5e-3);
     expect_error(wn + "[run]\nenergy_ratio = 0.5\n", {"run.energy_ratio", "thermostat"});
     expect_error("[contact]\nfriction = 0\nrestitution = 1\n[thermostat]\nkind = \"white_noise\"\n",
                  {"restitution = 1", "thermostat.noise"});

@@ -311,6 +311,41 @@ TEST(DrivenSteadyState, TemperatureAndA2FollowEnskogWithTheDrivenSonineCorrectio
     }
 }
 
+// Rough spheres driven on their translations (docs/theory.md 10.6): Walton's rule with the heating
+// 2 m D, Maxwellian. T_rot is steady where b(R) = 0: R = 0.119 at e = 0.9, mu = 0.1, beta0 = 0.33
+// (the cooling state has no such ratio here: its T_rot/T_tr grows without bound). Tolerances: 4 block errors plus
+// the theory's accuracy, 2 % in T_tr as for smooth spheres at e = 0.9 (the Enskog rate, §10.4) and
+// 4 % in R: the Maxwellian product misses the correlations of v and w that inelastic rough
+// collisions build (Brilliantov et al., PRL 98, 128001 (2007)); edmd gives 0.97 of the theory's R
+// at 3, 10 and 30 kicks per collision time, so the gap is the theory's, not the kicks'.
+TEST(DrivenSteadyState, RoughSpheresReachTheDrivenWaltonRatio) {
+    const auto sc = test::scene("[particles]\ncount = 1000\n[box]\nsolid_fraction = 0.1\n[contact]\nfriction = 0.1\n"
+                                "restitution = 0.9\ntangential_restitution = 0.33\n[thermostat]\nkind = \"white_noise\"\n"
+                                "[initial]\nseed = 3\n");
+    const double unit_t = sc.units().time(), n = 1000;
+    auto sim = edmd::make_simulation(sc, make_initial_state(sc));
+    std::vector<double> t, temp, ratio;
+    for (int k = 1; k <= 1000; ++k) {
+        const double tk = 0.5 * k / 1000;
+        sim->advance_to(tk / unit_t);
+        const auto st = sim->state();
+        double s2 = 0, w2 = 0;
+        for (const auto& v : st.velocity) s2 += norm2(v);
+        for (const auto& w : st.angular_velocity) w2 += norm2(w);
+        t.push_back(tk);
+        temp.push_back(s2 / (3 * n) * sc.derived.temperature0);
+        ratio.push_back(ParticleState::kInertia * w2 / s2); // T_rot/T_tr = I<w^2>/(m<v^2>), reduced m = sigma = 1
+    }
+    const double from = t[std::max(analysis::mser_start(temp), analysis::mser_start(ratio))];
+    const auto T = analysis::steady_mean(t, temp, from), R = analysis::steady_mean(t, ratio, from);
+    const double ts = sc.derived.thermostat_temperature, r_th = sc.derived.thermostat_ratio;
+    std::printf("rough driven (from %.3g s): T/T_theory = %.4f +- %.4f, T_rot/T_tr = %.4f +- %.4f (theory %.4f)\n", from,
+                T.mean / ts, T.error / ts, R.mean, R.error, r_th);
+    EXPECT_NEAR(T.mean / ts, 1.0, 4 * T.error / ts + 0.02);
+    EXPECT_NEAR(R.mean / r_th, 1.0, 4 * R.error / r_th + 0.04);
+    EXPECT_EQ(sim->stats().rescalings, 0u);
+}
+
 // Inelastic collapse (docs/theory.md 4.3): e = 0.3 at phi = 0.4 collapses without the TC model
 // (the engine must stop with a diagnosis, never hang) and runs through with it.
 TEST(InelasticCollapse, DetectedWithoutTcAndPreventedWithTc) {
