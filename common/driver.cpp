@@ -466,8 +466,9 @@ std::string theory_report(const Scene& scene, const analysis::CoolingTheory& th)
                  ? fmt::format("driven steady state (this theory)     : T = {:.6g} J (velocity std {:.6g} m/s), {}; "
                                "from T0 the gas relaxes on the time scale T_s/(3 m D) = {:.4g} s (theory.md 10)\n",
                                th.temperature_steady, std::sqrt(th.temperature_steady / scene.particles.mass),
-                               th.rough ? fmt::format("T_rot/T_tr = {:.4g} (b(R) = 0, theory.md 10.6)", th.ratio_asymptotic)
-                                        : fmt::format("driven a2 = {:.4g}", th.a2_steady),
+                               th.rough          ? fmt::format("T_rot/T_tr = {:.4g} (b(R) = 0, theory.md 10.6)", th.ratio_asymptotic)
+                               : th.viscoelastic ? std::string("Maxwellian (theory.md 10.7)")
+                                                 : fmt::format("driven a2 = {:.4g}", th.a2_steady),
                                th.correlation_time)
                  : fmt::format("driven, no steady state (e = 1)       : T grows as T0 + 2 m D t, 2 m D = {:.6g} J/s "
                                "(theory.md 10)\n", 2.0 * scene.particles.mass * th.noise);
@@ -477,7 +478,7 @@ std::string theory_report(const Scene& scene, const analysis::CoolingTheory& th)
                                "Noije & Ernst 1998, first Sonine order; theory.md 10.5)\n",
                                th.tail_power == 1.0 ? "1" : "3/2", th.tail_coefficient)
                  : std::string("tails of f(c)                         : no theory for rough or viscoelastic spheres\n");
-    if (th.viscoelastic && !th.rough)
+    if (th.viscoelastic && !th.rough && !th.driven)
         r += fmt::format("viscoelastic cooling (this theory)    : collision-averaged 1 - e^2 = {:.5g} at T0; late times "
                          "T = T0 (1 + t/tau_ve)^(-5/3) with tau_ve = {:.6g} s (first order in q, theory.md 9)\n",
                          th.loss_initial, th.tau_viscoelastic);

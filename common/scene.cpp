@@ -112,7 +112,8 @@ const std::vector<KeySpec>& key_table() {
         {"thermostat.kind", Type::String, Value{std::string("none")}, -kInf, kInf, false, false,
          {"none", "white_noise"}, "",
          "none (free cooling) or white_noise: random, momentum-conserving velocity kicks that drive a steady "
-         "state (docs/theory.md 10; constant e, smooth or rough spheres)", GG_S(thermostat.kind)},
+         "state (docs/theory.md 10; smooth or rough constant-e spheres, smooth viscoelastic ones)",
+         GG_S(thermostat.kind)},
         {"thermostat.noise", Type::Float, std::nullopt, 0, kInf, true, true, {}, "m^2/s^3",
          "noise strength D: each velocity component gains variance 2 D per second; absent = from "
          "thermostat.velocity_std", GG_OPT_F(thermostat.noise)},
@@ -465,7 +466,12 @@ void derive(Scene& s) {
         // theory.md 10: dT/dt = 2 m D - zeta(T) T; D from the steady velocity std unless given.
         const auto& th = s.thermostat;
         const double vs = th.velocity_std ? *th.velocity_std : s.initial.velocity_std;
-        if (s.rough()) {
+        if (s.is_viscoelastic()) {
+            // theory.md 10.7: 2 m D = zeta(T) T with the collision-averaged loss <1 - e^2>(T).
+            const double beta = d.viscoelastic_beta;
+            d.thermostat_noise = th.noise ? *th.noise : analysis::viscoelastic_driven_noise(nu, sigma, m, beta, m * vs * vs);
+            d.thermostat_temperature = analysis::viscoelastic_driven_temperature(nu, sigma, m, beta, d.thermostat_noise);
+        } else if (s.rough()) {
             // Walton's rule, kicks on the translations only (theory.md 10.6): T_rot is steady at the
             // driven ratio R (b(R) = 0), and T_tr where the noise balances the loss a(R).
             const theory::WaltonCooling walton(e, s.contact.friction, s.contact.tangential_restitution);
@@ -548,10 +554,11 @@ void validate_cross(const Scene& s) {
         if (th.noise && th.velocity_std)
             throw ConfigError("scene: thermostat.noise and thermostat.velocity_std both given; give one (D directly, or "
                               "the steady velocity std from which D follows)");
-        if (s.is_viscoelastic())
-            throw ConfigError("scene: thermostat.kind = \"white_noise\" with contact.model = \"viscoelastic\" is not "
-                              "available (the driven theory assumes a constant restitution); use contact.model = "
-                              "\"constant\"");
+        if (s.is_viscoelastic() && s.rough())
+            throw ConfigError(fmt::format(
+                "scene: thermostat.kind = \"white_noise\" with contact.model = \"viscoelastic\" and contact.friction "
+                "= {} is not available (no driven theory of rough viscoelastic spheres here); use contact.friction = 0 "
+                "or contact.model = \"constant\"", format_double(s.contact.friction)));
         if (s.run.energy_ratio > 0.0)
             throw ConfigError(fmt::format(
                 "scene: run.energy_ratio = {} with a thermostat: a driven gas does not cool down to a ratio; use "
@@ -830,7 +837,11 @@ std::string Scene::derived_report() const {
                          d.thermostat_kick_rate,
                          std::isfinite(ts) ? d.thermostat_kick_rate / theory::enskog_rate(box.solid_fraction, sigma, m, ts)
                                            : d.thermostat_kick_rate / d.enskog_rate);
-        if (std::isfinite(ts) && rough())
+        if (std::isfinite(ts) && is_viscoelastic())
+            r += fmt::format("steady state (Enskog rate, e(g) averaged over a Maxwellian, theory.md 10.7): T = {:.6g} "
+                             "J, velocity std = {:.6g} m/s, collision rate {:.6g} 1/s per particle\n",
+                             ts, std::sqrt(ts / m), theory::enskog_rate(box.solid_fraction, sigma, m, ts));
+        else if (std::isfinite(ts) && rough())
             r += fmt::format("steady state (Walton-rule theory, Maxwellian, theory.md 10.6): T_tr = {:.6g} J, velocity "
                              "std = {:.6g} m/s, T_rot/T_tr = {:.4g}, collision rate {:.6g} 1/s per particle\n",
                              ts, std::sqrt(ts / m), d.thermostat_ratio,

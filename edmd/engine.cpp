@@ -47,6 +47,10 @@ const LoopEntry kLoops[] = {
     {"rough-walton+tc+white-noise", true, true, false, rough_tc_wn, false, true},
     {"rough-walton+elastic-below+white-noise", true, false, true, rough_eb_wn, false, true},
     {"rough-walton+tc+elastic-below+white-noise", true, true, true, rough_tc_eb_wn, false, true},
+    {"smooth+viscoelastic+white-noise", false, false, false, smooth_ve_wn, true, true},
+    {"smooth+viscoelastic+tc+white-noise", false, true, false, smooth_tc_ve_wn, true, true},
+    {"smooth+viscoelastic+elastic-below+white-noise", false, false, true, smooth_ve_eb_wn, true, true},
+    {"smooth+viscoelastic+tc+elastic-below+white-noise", false, true, true, smooth_tc_ve_eb_wn, true, true},
 };
 #undef GG_LOOP
 

@@ -23,6 +23,26 @@ template <class Rule> ElasticBelow<Rule> guarded(const Scene& s, Rule r) {
 template <class Rule> std::unique_ptr<Simulation> make(const Scene& s, ParticleState st, Options o, Rule r) {
     return std::make_unique<Loop<Rule>>(s, std::move(st), r, o);
 }
+/// The thermostat's pair kicks in reduced units (sigma = m = v0 = 1, time d/v0): each sphere is
+/// kicked at the scene's rate K, so a pair kick comes every 2/(N K); each kick component has variance
+/// 2 D / K, so that every velocity component diffuses with D (forcing.hpp, docs/theory.md 10).
+inline PairKicks pair_kicks(const Scene& s) {
+    const Units u = s.units();
+    const double v0 = s.initial.velocity_std;
+    const double noise = s.derived.thermostat_noise * u.time() / (v0 * v0);
+    const double rate = s.derived.thermostat_kick_rate * u.time();
+    PairKicks k;
+    k.interval = 2.0 / (static_cast<double>(s.particles.count) * rate);
+    k.sigma = std::sqrt(2.0 * noise / rate);
+    k.rng = Rng(s.initial.seed, 2); // streams 0 and 1 draw the initial state
+    k.next = k.interval;
+    return k;
+}
+/// The loop of a rule driven by the pair kicks (instantiated in loops_driven.cpp and
+/// loops_viscoelastic.cpp only).
+template <class Rule> std::unique_ptr<Simulation> make_driven(const Scene& s, ParticleState st, Options o, Rule r) {
+    return std::make_unique<Loop<Rule, PairKicks>>(s, std::move(st), r, o, pair_kicks(s));
+}
 
 // The four loops with the elastic-below-threshold guard, compiled in their own translation unit
 // (loops_elastic_below.cpp) so that adding them leaves the inlining of the others as it was.
@@ -43,8 +63,7 @@ std::unique_ptr<Simulation> rough_ve_eb(const Scene&, ParticleState, Options);
 std::unique_ptr<Simulation> rough_tc_ve_eb(const Scene&, ParticleState, Options);
 
 // The loops driven by the white-noise thermostat (forcing.hpp), in loops_driven.cpp: smooth and rough
-// spheres with constant e (the scene refuses viscoelastic ones), under TC and the guard; the kicks
-// act on the translations only.
+// spheres with constant e, under TC and the guard; the kicks act on the translations only.
 std::unique_ptr<Simulation> smooth_wn(const Scene&, ParticleState, Options);
 std::unique_ptr<Simulation> smooth_tc_wn(const Scene&, ParticleState, Options);
 std::unique_ptr<Simulation> smooth_eb_wn(const Scene&, ParticleState, Options);
@@ -53,5 +72,10 @@ std::unique_ptr<Simulation> rough_wn(const Scene&, ParticleState, Options);
 std::unique_ptr<Simulation> rough_tc_wn(const Scene&, ParticleState, Options);
 std::unique_ptr<Simulation> rough_eb_wn(const Scene&, ParticleState, Options);
 std::unique_ptr<Simulation> rough_tc_eb_wn(const Scene&, ParticleState, Options);
+// Smooth viscoelastic spheres driven by the thermostat (loops_viscoelastic.cpp).
+std::unique_ptr<Simulation> smooth_ve_wn(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> smooth_tc_ve_wn(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> smooth_ve_eb_wn(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> smooth_tc_ve_eb_wn(const Scene&, ParticleState, Options);
 
 } // namespace gg::edmd::loops

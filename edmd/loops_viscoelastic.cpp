@@ -41,4 +41,18 @@ std::unique_ptr<Simulation> rough_tc_ve_eb(const Scene& s, ParticleState st, Opt
     return make(s, std::move(st), o, guarded(s, tc(ve(s, rough(s)))));
 }
 
+// Driven by the white-noise thermostat (forcing.hpp), smooth spheres only (scene validation).
+std::unique_ptr<Simulation> smooth_ve_wn(const Scene& s, ParticleState st, Options o) {
+    return make_driven(s, std::move(st), o, ve(s, smooth(s)));
+}
+std::unique_ptr<Simulation> smooth_tc_ve_wn(const Scene& s, ParticleState st, Options o) {
+    return make_driven(s, std::move(st), o, tc(ve(s, smooth(s))));
+}
+std::unique_ptr<Simulation> smooth_ve_eb_wn(const Scene& s, ParticleState st, Options o) {
+    return make_driven(s, std::move(st), o, guarded(s, ve(s, smooth(s))));
+}
+std::unique_ptr<Simulation> smooth_tc_ve_eb_wn(const Scene& s, ParticleState st, Options o) {
+    return make_driven(s, std::move(st), o, guarded(s, tc(ve(s, smooth(s)))));
+}
+
 } // namespace gg::edmd::loops

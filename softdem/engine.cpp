@@ -250,7 +250,9 @@ std::string describe(const Scene& s) {
                                    "steps per contact",
                                    c.mean_restitution, binary_collision_target(s), c.worst_error, c.steps_per_contact)
                      : fmt::format("{:.3g} steps per contact: error below 1e-6, not integrated", c.steps_per_contact);
-    const char* loop = s.is_viscoelastic() ? (s.rough() ? "viscoelastic hertz + mindlin, rotation" : "viscoelastic hertz, no rotation")
+    const char* loop = s.is_viscoelastic() ? (s.rough()       ? "viscoelastic hertz + mindlin, rotation"
+                                              : s.is_driven() ? "viscoelastic hertz, no rotation, white-noise kicks"
+                                                              : "viscoelastic hertz, no rotation")
                        : s.rough() && s.is_driven() ? "walton-braun + cundall-strack, rotation, white-noise kicks"
                        : s.rough()          ? "walton-braun + cundall-strack, rotation"
                        : s.is_driven()      ? "walton-braun, no rotation, white-noise kicks"
@@ -287,6 +289,10 @@ std::unique_ptr<Simulation> make_simulation(const Scene& s, ParticleState initia
     const double dt_si = dt * u.time();
     // The one place where the loop is chosen: the normal model, with or without friction.
     if (s.is_viscoelastic()) {
+        if (s.is_driven()) // smooth only (scene validation)
+            return std::make_unique<Loop<false, HertzViscoelastic, Mindlin, WhiteNoise>>(
+                s, std::move(initial), viscoelastic_model_of(s), dt, skin, max_ov, s.derived.contact_duration, dt_si,
+                o.threads, white_noise(s, dt));
         if (s.rough())
             return std::make_unique<Loop<true, HertzViscoelastic, Mindlin>>(
                 s, std::move(initial), viscoelastic_model_of(s), dt, skin, max_ov, s.derived.contact_duration, dt_si,

@@ -36,6 +36,33 @@ CoolingTheory cooling_theory(const Scene& s) {
         const double ts = c.temperature_steady;
         c.pressure_steady = s.derived.number_density * ts * (1.0 + 2.0 * (1.0 + c.restitution) * c.nu * s.derived.chi);
         c.correlation_time = ts / (3.0 * c.mass * c.noise);
+        if (s.is_viscoelastic()) { // theory.md 10.7: smooth only (scene validation), Maxwellian
+            c.viscoelastic = true;
+            c.beta = s.derived.viscoelastic_beta;
+            c.a2_steady = std::numeric_limits<double>::quiet_NaN();
+            c.collision_rate_steady = theory::enskog_rate(c.nu, c.sigma, c.mass, ts);
+            // The collisional pressure carries (1 + e) per unit normal speed: e averaged with the
+            // weight g_n of the colliding pairs' p(g_n) = (g/s^2) exp(-g^2/(2 s^2)), s^2 = 2T/m, i.e.
+            // sqrt(y) exp(-y) dy in y = g^2/(2 s^2) (midpoint rule in u = sqrt(y), 2000 points on [0, 8]).
+            const auto& e_of = ViscoelasticRestitution::get();
+            const double kappa = c.beta * std::pow(2.0 * ts / c.mass, 0.1);
+            double num = 0.0, den = 0.0;
+            for (int i = 0; i < 2000; ++i) {
+                const double u = (i + 0.5) * 8.0 / 2000, weight = u * u * std::exp(-u * u);
+                num += e_of(kappa * std::pow(2.0 * u * u, 0.1)) * weight;
+                den += weight;
+            }
+            c.pressure_steady = s.derived.number_density * ts * (1.0 + 2.0 * (1.0 + num / den) * c.nu * s.derived.chi);
+            c.name = "smooth viscoelastic spheres driven by white noise: dT/dt = 2 m D - zeta(T) T, Enskog cooling rate "
+                     "with e(g) averaged over a Maxwellian's collisions";
+            const double zeta0 = c.viscoelastic_rate(c.t_tr0);
+            c.tau = c.tau_asymptotic = 2.0 / zeta0;
+            c.loss_initial = 3.0 * zeta0 / theory::enskog_rate(c.nu, c.sigma, c.mass, c.t_tr0);
+            c.tau_viscoelastic = std::numeric_limits<double>::quiet_NaN();
+            c.ratio_asymptotic = c.ratio_initial;
+            c.critical_box_size = theory::critical_box_size_for_rate(c.nu, 1.0, c.loss_initial) * c.sigma;
+            return c;
+        }
         if (c.rough) { // theory.md 10.6: Walton's rule, Maxwellian, the heating on T_tr
             c.walton = std::make_shared<const theory::WaltonCooling>(c.restitution, s.contact.friction,
                                                                      s.contact.tangential_restitution);
@@ -122,67 +149,33 @@ CoolingTheory cooling_theory(const Scene& s) {
     return c;
 }
 
-namespace {
-// <1 - e(g)^2> over the collisions weighted by the energy they carry: g^2 times the normal-speed
-// distribution of colliding pairs p(g) = (g/s^2) exp(-g^2/(2 s^2)), s^2 = 2T/m. With y = g^2/(2 s^2)
-// the weight is y exp(-y) dy, and e depends on kappa = beta s^{1/5} alone: L = F(kappa) with
-// F(kappa) = int (1 - e(kappa (2y)^{1/10})^2) y exp(-y) dy, tabulated once on ln kappa (midpoint
-// rule in u = y^{1/2} on [0, 8], 2000 points: 1e-9 against 8000).
-class LossTable {
-public:
-    static const LossTable& get() {
-        static const LossTable t;
-        return t;
-    }
-    double operator()(double kappa) const {
-        if (!(kappa > 0.0)) return 0.0;
-        if (kappa <= k_min_) return kappa * f_[0]; // linear in kappa below: first order in q
-        const double pos = std::min((std::log(kappa) - lk0_) / dlk_, static_cast<double>(f_.size() - 1) - 1e-12);
-        const auto i = static_cast<std::size_t>(pos);
-        const double t = pos - static_cast<double>(i);
-        return kappa * ((1.0 - t) * f_[i] + t * f_[i + 1]) ; // F/kappa varies slowly: linear is 1e-6
-    }
-
-private:
-    LossTable() {
-        k_min_ = 1e-8;
-        const double k_max = ViscoelasticRestitution::get().q_max() / 2.0;
-        const int n = static_cast<int>(std::log10(k_max / k_min_) * 200) + 2;
-        lk0_ = std::log(k_min_);
-        dlk_ = (std::log(k_max) - lk0_) / (n - 1);
-        f_.resize(static_cast<std::size_t>(n));
-        for (int i = 0; i < n; ++i) {
-            const double kappa = std::exp(lk0_ + i * dlk_);
-            f_[static_cast<std::size_t>(i)] = integral(kappa) / kappa;
-        }
-    }
-    static double integral(double kappa) {
-        const auto& e_of = ViscoelasticRestitution::get();
-        const int n = 2000;
-        const double du = 8.0 / n;
-        double sum = 0.0;
-        for (int i = 0; i < n; ++i) {
-            const double u = (i + 0.5) * du, y = u * u;
-            const double e = e_of(kappa * std::pow(2.0 * y, 0.1));
-            sum += (1.0 - e * e) * y * std::exp(-y) * 2.0 * u * du;
-        }
-        return sum;
-    }
-    double k_min_ = 0, lk0_ = 0, dlk_ = 0;
-    std::vector<double> f_;
-};
-} // namespace
 
 double CoolingTheory::viscoelastic_rate(double temperature) const {
     // zeta = (w_E / 3) <1 - e^2>, w_E the Enskog collision rate at T.
     const double kappa = beta * std::pow(2.0 * temperature / mass, 0.1);
-    return theory::enskog_rate(nu, sigma, mass, temperature) * LossTable::get()(kappa) / 3.0;
+    return theory::enskog_rate(nu, sigma, mass, temperature) * viscoelastic_collision_loss(kappa) / 3.0;
 }
 
 std::vector<std::pair<double, double>> CoolingTheory::energies(const std::vector<double>& times) const {
     std::vector<std::pair<double, double>> out;
     out.reserve(times.size());
     const double to_e = 1.5 * count; // E = (3/2) N T for each of translation and rotation
+    if (driven && viscoelastic) { // dT/dt = 2 m D - zeta(T) T by RK4, steps of 1 % of the fastest rate
+        const double gain = 2.0 * mass * noise;
+        auto f = [&](double T) { return gain - viscoelastic_rate(std::max(T, 1e-300)) * std::max(T, 0.0); };
+        double t = 0.0, T = t_tr0;
+        for (double target : times) {
+            while (t < target) {
+                const double rate = std::max(1.5 * viscoelastic_rate(std::max(T, 1e-300)), gain / std::max(T, 1e-300));
+                const double h = std::min(target - t, 0.01 / rate);
+                const double k1 = f(T), k2 = f(T + 0.5 * h * k1), k3 = f(T + 0.5 * h * k2), k4 = f(T + h * k3);
+                T += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+                t += h;
+            }
+            out.emplace_back(to_e * T, to_e * t_rot0);
+        }
+        return out;
+    }
     if (driven && rough) {
         for (const auto& [tt, tr] : walton->temperatures(nu, sigma, mass, t_tr0, t_rot0, times, 2.0 * mass * noise))
             out.emplace_back(to_e * tt, to_e * tr);

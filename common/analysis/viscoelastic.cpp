@@ -1,5 +1,9 @@
 #include "analysis/viscoelastic.hpp"
 
+#include <limits>
+
+#include "analysis/theory.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -112,6 +116,79 @@ double ViscoelasticRestitution::q_of(double e) const {
 double hertz_rho_over_mass(double young, double poisson, double sigma, double mass) {
     const double r_eff = 0.25 * sigma, m_eff = 0.5 * mass;
     return 2.0 * young * std::sqrt(r_eff) / (3.0 * (1.0 - poisson * poisson)) / m_eff;
+}
+
+namespace {
+// <1 - e(g)^2> over the collisions weighted by the energy they carry: g^2 times the normal-speed
+// distribution of colliding pairs p(g) = (g/s^2) exp(-g^2/(2 s^2)), s^2 = 2T/m. With y = g^2/(2 s^2)
+// the weight is y exp(-y) dy, and e depends on kappa = beta s^{1/5} alone: L = F(kappa) with
+// F(kappa) = int (1 - e(kappa (2y)^{1/10})^2) y exp(-y) dy, tabulated once on ln kappa (midpoint
+// rule in u = y^{1/2} on [0, 8], 2000 points: 1e-9 against 8000).
+class LossTable {
+public:
+    static const LossTable& get() {
+        static const LossTable t;
+        return t;
+    }
+    double operator()(double kappa) const {
+        if (!(kappa > 0.0)) return 0.0;
+        if (kappa <= k_min_) return kappa * f_[0]; // linear in kappa below: first order in q
+        const double pos = std::min((std::log(kappa) - lk0_) / dlk_, static_cast<double>(f_.size() - 1) - 1e-12);
+        const auto i = static_cast<std::size_t>(pos);
+        const double t = pos - static_cast<double>(i);
+        return kappa * ((1.0 - t) * f_[i] + t * f_[i + 1]) ; // F/kappa varies slowly: linear is 1e-6
+    }
+
+private:
+    LossTable() {
+        k_min_ = 1e-8;
+        const double k_max = ViscoelasticRestitution::get().q_max() / 2.0;
+        const int n = static_cast<int>(std::log10(k_max / k_min_) * 200) + 2;
+        lk0_ = std::log(k_min_);
+        dlk_ = (std::log(k_max) - lk0_) / (n - 1);
+        f_.resize(static_cast<std::size_t>(n));
+        for (int i = 0; i < n; ++i) {
+            const double kappa = std::exp(lk0_ + i * dlk_);
+            f_[static_cast<std::size_t>(i)] = integral(kappa) / kappa;
+        }
+    }
+    static double integral(double kappa) {
+        const auto& e_of = ViscoelasticRestitution::get();
+        const int n = 2000;
+        const double du = 8.0 / n;
+        double sum = 0.0;
+        for (int i = 0; i < n; ++i) {
+            const double u = (i + 0.5) * du, y = u * u;
+            const double e = e_of(kappa * std::pow(2.0 * y, 0.1));
+            sum += (1.0 - e * e) * y * std::exp(-y) * 2.0 * u * du;
+        }
+        return sum;
+    }
+    double k_min_ = 0, lk0_ = 0, dlk_ = 0;
+    std::vector<double> f_;
+};
+} // namespace
+
+double viscoelastic_collision_loss(double kappa) { return LossTable::get()(kappa); }
+
+double viscoelastic_driven_noise(double nu, double sigma, double m, double beta, double temperature) {
+    const double zeta = theory::enskog_rate(nu, sigma, m, temperature) *
+                        viscoelastic_collision_loss(beta * std::pow(2.0 * temperature / m, 0.1)) / 3.0;
+    return zeta * temperature / (2.0 * m);
+}
+
+double viscoelastic_driven_temperature(double nu, double sigma, double m, double beta, double noise) {
+    if (!(noise > 0.0)) return 0.0;
+    // ln T in [-700, 700] (any double-precision temperature), bisected to double precision.
+    double lo = -700.0, hi = 700.0;
+    auto excess = [&](double lt) { return viscoelastic_driven_noise(nu, sigma, m, beta, std::exp(lt)) - noise; };
+    if (excess(hi) < 0.0) return std::numeric_limits<double>::infinity();
+    if (excess(lo) > 0.0) return 0.0;
+    for (int it = 0; it < 200 && hi - lo > 1e-15 * std::max(1.0, std::fabs(lo)); ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (excess(mid) > 0.0 ? hi : lo) = mid;
+    }
+    return std::exp(0.5 * (lo + hi));
 }
 
 } // namespace gg::analysis

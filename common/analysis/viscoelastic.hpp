@@ -35,6 +35,16 @@ private:
     std::vector<double> f_; // (1 - e)/q on a uniform grid in ln q
 };
 
+/// <1 - e(g)^2> over a Maxwellian gas's collisions, weighted by the energy they carry (docs/theory.md
+/// 9.2), as a function of kappa = beta (2T/m)^{1/10} (beta = A (rho/m_eff)^{2/5}); tabulated once.
+double viscoelastic_collision_loss(double kappa);
+
+/// Smooth viscoelastic spheres driven by white noise D (docs/theory.md 10.7): 2 m D = zeta(T) T with
+/// zeta = (w_E/3) <1 - e^2>(kappa(T)), Maxwellian. The noise for a steady T, and the steady T for
+/// a noise (bisection in ln T; zeta(T) T grows monotonically with T). SI or any consistent units.
+double viscoelastic_driven_noise(double solid_fraction, double diameter, double mass, double beta, double temperature);
+double viscoelastic_driven_temperature(double solid_fraction, double diameter, double mass, double beta, double noise);
+
 /// rho / m_eff of two equal spheres of diameter sigma and mass m (R_eff = sigma/4, m_eff = m/2).
 double hertz_rho_over_mass(double young, double poisson, double sigma, double mass);
 

@@ -81,7 +81,9 @@ INSTANTIATE_TEST_SUITE_P(
                       "[particles]\ncount = 500\n[contact]\nfriction = 0\nrestitution = 0.7\n[thermostat]\n"
                       "kind = \"white_noise\"\n",
                       "[particles]\ncount = 500\n[contact]\nfriction = 0.2\nrestitution = 0.7\n[thermostat]\n"
-                      "kind = \"white_noise\"\n"));
+                      "kind = \"white_noise\"\n",
+                      "[particles]\ncount = 500\n[contact]\nfriction = 0\nrestitution = 0.7\nmodel = \"viscoelastic\"\n"
+                      "[thermostat]\nkind = \"white_noise\"\n"));
 
 class SoftdemRestart : public ::testing::TestWithParam<double> {};
 

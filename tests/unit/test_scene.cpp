@@ -121,8 +121,12 @@ TEST(SceneValidation, ThermostatKeys) {
     expect_error(wn + "[run]\nenergy_ratio = 0.5\n", {"run.energy_ratio", "thermostat"});
     expect_error("[contact]\nfriction = 0\nrestitution = 1\n[thermostat]\nkind = \"white_noise\"\n",
                  {"restitution = 1", "thermostat.noise"});
-    expect_error("[contact]\nfriction = 0\nmodel = \"viscoelastic\"\n[thermostat]\nkind = \"white_noise\"\n",
-                 {"thermostat.kind", "viscoelastic"});
+    expect_error("[contact]\nfriction = 0.1\nmodel = \"viscoelastic\"\n[thermostat]\nkind = \"white_noise\"\n",
+                 {"thermostat.kind", "viscoelastic", "contact.friction = 0.1"});
+    // Smooth viscoelastic spheres: the noise holds the initial temperature (theory.md 10.7).
+    const auto ve = gg::parse_scene("[contact]\nfriction = 0\nmodel = \"viscoelastic\"\n[thermostat]\nkind = "
+                                    "\"white_noise\"\n", "t", {});
+    EXPECT_NEAR(ve.derived.thermostat_temperature, ve.derived.temperature0, 1e-9 * ve.derived.temperature0);
     // The default noise holds the initial temperature; a given noise gives its steady temperature.
     const auto a = gg::parse_scene(wn, "t", {});
     EXPECT_NEAR(a.derived.thermostat_temperature, a.derived.temperature0, 1e-12 * a.derived.temperature0);

@@ -212,3 +212,22 @@ TEST(Theory, TailCoefficientsFollowFromTheEnskogRates) {
     EXPECT_TRUE(std::isinf(th::tail_coefficient_cooling(1.0)));
     EXPECT_TRUE(std::isinf(th::tail_coefficient_driven(1.0)));
 }
+
+// ---- smooth viscoelastic spheres driven by white noise (docs/theory.md 10.7) ----
+TEST(Theory, ViscoelasticDrivenSteadyState) {
+    // 2 m D = zeta(T) T, zeta = (w_E/3) <1 - e^2>(kappa), kappa = beta (2T/m)^{1/10}. The two helpers
+    // invert each other, and for nearly elastic spheres the loss is first order in q:
+    // <1 - e^2> = 2 c1 Gamma(21/10) 2^{1/10} kappa (theory.md 9.2), to O(kappa) (1e-4 at kappa = 1e-5).
+    using gg::analysis::viscoelastic_driven_noise;
+    using gg::analysis::viscoelastic_driven_temperature;
+    const double nu = 0.1, sigma = 1e-3, m = 1.3e-6;
+    for (const double beta : {1e-6, 1e-3, 0.05}) {
+        const double t = 2e-6, d = viscoelastic_driven_noise(nu, sigma, m, beta, t);
+        EXPECT_NEAR(viscoelastic_driven_temperature(nu, sigma, m, beta, d), t, 1e-12 * t) << beta;
+        EXPECT_GT(viscoelastic_driven_noise(nu, sigma, m, beta, 2 * t), 2.8 * d) << "zeta T grows faster than T^{3/2}";
+    }
+    const double t = 2e-6, beta = 1e-5 / std::pow(2 * t / m, 0.1); // kappa = 1e-5
+    const double loss = 2 * gg::analysis::ViscoelasticRestitution::kC1 * std::tgamma(2.1) * std::pow(2.0, 0.1) * 1e-5;
+    const double d = th::enskog_rate(nu, sigma, m, t) / 3 * loss * t / (2 * m);
+    EXPECT_NEAR(viscoelastic_driven_noise(nu, sigma, m, beta, t) / d, 1.0, 1e-3);
+}

@@ -346,6 +346,40 @@ TEST(DrivenSteadyState, RoughSpheresReachTheDrivenWaltonRatio) {
     EXPECT_EQ(sim->stats().rescalings, 0u);
 }
 
+// Smooth viscoelastic spheres driven by white noise (docs/theory.md 10.7): 2 m D = zeta(T) T with the
+// Enskog rate and e(g) averaged over a Maxwellian's collisions (e = 0.8 at 1 m/s: <1 - e^2> = 0.33
+// at T_s). Tolerances: 4 block errors plus 2 % (the Enskog theory's accuracy at this dissipation,
+// as for smooth constant-e spheres at e = 0.8-0.9, §10.4; the neglected a2 moves T by 0.2 %).
+TEST(DrivenSteadyState, ViscoelasticSpheresFollowTheAveragedLoss) {
+    const auto sc = test::scene("[particles]\ncount = 1000\n[box]\nsolid_fraction = 0.1\n[contact]\nfriction = 0\n"
+                                "restitution = 0.8\nmodel = \"viscoelastic\"\n[thermostat]\nkind = \"white_noise\"\n"
+                                "[initial]\nseed = 4\n");
+    const double unit_t = sc.units().time(), n = 1000;
+    auto sim = edmd::make_simulation(sc, make_initial_state(sc));
+    std::vector<double> t, temp, rate;
+    double last_c = 0, last_t = 0;
+    for (int k = 1; k <= 600; ++k) {
+        const double tk = 0.3 * k / 600;
+        sim->advance_to(tk / unit_t);
+        const auto st = sim->state();
+        double s2 = 0;
+        for (const auto& v : st.velocity) s2 += norm2(v);
+        const double c = 2.0 * static_cast<double>(sim->stats().collisions) / n;
+        t.push_back(tk);
+        temp.push_back(s2 / (3 * n) * sc.derived.temperature0);
+        rate.push_back((c - last_c) / (tk - last_t));
+        last_c = c, last_t = tk;
+    }
+    const double from = t[analysis::mser_start(temp)];
+    const auto T = analysis::steady_mean(t, temp, from), W = analysis::steady_mean(t, rate, from);
+    const double ts = sc.derived.thermostat_temperature;
+    const double w_th = theory::enskog_rate(0.1, sc.particles.diameter, sc.particles.mass, ts);
+    std::printf("viscoelastic driven (from %.3g s): T/T_theory = %.4f +- %.4f, rate/Enskog = %.4f +- %.4f\n", from,
+                T.mean / ts, T.error / ts, W.mean / w_th, W.error / w_th);
+    EXPECT_NEAR(T.mean / ts, 1.0, 4 * T.error / ts + 0.02);
+    EXPECT_NEAR(W.mean / w_th, 1.0, 4 * W.error / w_th + 0.02);
+}
+
 // Inelastic collapse (docs/theory.md 4.3): e = 0.3 at phi = 0.4 collapses without the TC model
 // (the engine must stop with a diagnosis, never hang) and runs through with it.
 TEST(InelasticCollapse, DetectedWithoutTcAndPreventedWithTc) {
