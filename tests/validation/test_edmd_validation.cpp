@@ -264,6 +264,40 @@ TEST(ViscoelasticCooling, RoughSpheresFollowTheWaltonRuleTheory) {
     EXPECT_NEAR(late, late_th, 0.1);
 }
 
+namespace {
+// A driven edmd run sampled every `duration/samples` s: T_tr (J), a2, T_rot/T_tr and the collision
+// rate per particle over each interval (1/s).
+struct DrivenSeries {
+    std::vector<double> t, temp, a2, ratio, rate;
+};
+DrivenSeries driven_series(const Scene& sc, double duration, int samples) {
+    const double unit_t = sc.units().time(), n = static_cast<double>(sc.particles.count);
+    auto sim = edmd::make_simulation(sc, make_initial_state(sc));
+    DrivenSeries d;
+    double last_c = 0, last_t = 0;
+    for (int k = 1; k <= samples; ++k) {
+        const double tk = duration * k / samples;
+        sim->advance_to(tk / unit_t);
+        const auto st = sim->state();
+        double s2 = 0, s4 = 0, w2 = 0;
+        for (const auto& v : st.velocity) {
+            s2 += norm2(v);
+            s4 += norm2(v) * norm2(v);
+        }
+        for (const auto& w : st.angular_velocity) w2 += norm2(w);
+        const double c = 2.0 * static_cast<double>(sim->stats().collisions) / n;
+        d.t.push_back(tk);
+        d.temp.push_back(s2 / (3 * n) * sc.derived.temperature0); // T = m <v_x^2>, reduced to J
+        d.a2.push_back(0.6 * (s4 / n) / ((s2 / n) * (s2 / n)) - 1);
+        d.ratio.push_back(ParticleState::kInertia * w2 / s2); // T_rot/T_tr = I<w^2>/(m<v^2>), m = sigma = 1
+        d.rate.push_back((c - last_c) / (tk - last_t));
+        last_c = c, last_t = tk;
+    }
+    EXPECT_EQ(sim->stats().rescalings, 0u); // a driven gas is never rescaled
+    return d;
+}
+} // namespace
+
 // The white-noise driven steady state (docs/theory.md 10): edmd's pair kicks, N = 1000, phi = 0.1,
 // e = 0.9, 0.3 s (~530 collision times; the temperature relaxes in 1/(3 m D / T) = 4 ms), two
 // seeds, sampled every 0.5 ms. Means after the MSER-5 cut, errors from block averaging
@@ -276,26 +310,7 @@ TEST(DrivenSteadyState, TemperatureAndA2FollowEnskogWithTheDrivenSonineCorrectio
         const auto sc = test::scene(fmt::format("[particles]\ncount = 1000\n[box]\nsolid_fraction = 0.1\n[contact]\n"
                                                 "friction = 0\nrestitution = 0.9\n[thermostat]\nkind = \"white_noise\"\n"
                                                 "[initial]\nseed = {}\n", seed));
-        const double unit_t = sc.units().time(), n = 1000;
-        auto sim = edmd::make_simulation(sc, make_initial_state(sc));
-        std::vector<double> t, temp, a2, rate;
-        double last_c = 0, last_t = 0;
-        for (int k = 1; k <= 600; ++k) {
-            const double tk = 0.3 * k / 600;
-            sim->advance_to(tk / unit_t);
-            const auto st = sim->state();
-            double s2 = 0, s4 = 0;
-            for (const auto& v : st.velocity) {
-                s2 += norm2(v);
-                s4 += norm2(v) * norm2(v);
-            }
-            const double c = 2.0 * static_cast<double>(sim->stats().collisions) / n;
-            t.push_back(tk);
-            temp.push_back(s2 / (3 * n) * sc.derived.temperature0); // T = m <v_x^2>, reduced to J
-            a2.push_back(0.6 * (s4 / n) / ((s2 / n) * (s2 / n)) - 1);
-            rate.push_back((c - last_c) / (tk - last_t));
-            last_c = c, last_t = tk;
-        }
+        const auto [t, temp, a2, ratio, rate] = driven_series(sc, 0.3, 600);
         const double from = t[analysis::mser_start(temp)];
         const auto T = analysis::steady_mean(t, temp, from), A2 = analysis::steady_mean(t, a2, from),
                    W = analysis::steady_mean(t, rate, from);
@@ -307,7 +322,6 @@ TEST(DrivenSteadyState, TemperatureAndA2FollowEnskogWithTheDrivenSonineCorrectio
         EXPECT_NEAR(T.mean / ts, 1.0, 4 * T.error / ts + 0.02);
         EXPECT_NEAR(A2.mean, a2_th, 4 * A2.error + 0.005);
         EXPECT_NEAR(W.mean / w_th, 1.0, 4 * W.error / w_th + 0.02);
-        EXPECT_EQ(sim->stats().rescalings, 0u);
     }
 }
 
@@ -322,20 +336,7 @@ TEST(DrivenSteadyState, RoughSpheresReachTheDrivenWaltonRatio) {
     const auto sc = test::scene("[particles]\ncount = 1000\n[box]\nsolid_fraction = 0.1\n[contact]\nfriction = 0.1\n"
                                 "restitution = 0.9\ntangential_restitution = 0.33\n[thermostat]\nkind = \"white_noise\"\n"
                                 "[initial]\nseed = 3\n");
-    const double unit_t = sc.units().time(), n = 1000;
-    auto sim = edmd::make_simulation(sc, make_initial_state(sc));
-    std::vector<double> t, temp, ratio;
-    for (int k = 1; k <= 1000; ++k) {
-        const double tk = 0.5 * k / 1000;
-        sim->advance_to(tk / unit_t);
-        const auto st = sim->state();
-        double s2 = 0, w2 = 0;
-        for (const auto& v : st.velocity) s2 += norm2(v);
-        for (const auto& w : st.angular_velocity) w2 += norm2(w);
-        t.push_back(tk);
-        temp.push_back(s2 / (3 * n) * sc.derived.temperature0);
-        ratio.push_back(ParticleState::kInertia * w2 / s2); // T_rot/T_tr = I<w^2>/(m<v^2>), reduced m = sigma = 1
-    }
+    const auto [t, temp, a2, ratio, rate] = driven_series(sc, 0.5, 1000);
     const double from = t[std::max(analysis::mser_start(temp), analysis::mser_start(ratio))];
     const auto T = analysis::steady_mean(t, temp, from), R = analysis::steady_mean(t, ratio, from);
     const double ts = sc.derived.thermostat_temperature, r_th = sc.derived.thermostat_ratio;
@@ -343,7 +344,6 @@ TEST(DrivenSteadyState, RoughSpheresReachTheDrivenWaltonRatio) {
                 T.mean / ts, T.error / ts, R.mean, R.error, r_th);
     EXPECT_NEAR(T.mean / ts, 1.0, 4 * T.error / ts + 0.02);
     EXPECT_NEAR(R.mean / r_th, 1.0, 4 * R.error / r_th + 0.04);
-    EXPECT_EQ(sim->stats().rescalings, 0u);
 }
 
 // Smooth viscoelastic spheres driven by white noise (docs/theory.md 10.7): 2 m D = zeta(T) T with the
@@ -354,22 +354,7 @@ TEST(DrivenSteadyState, ViscoelasticSpheresFollowTheAveragedLoss) {
     const auto sc = test::scene("[particles]\ncount = 1000\n[box]\nsolid_fraction = 0.1\n[contact]\nfriction = 0\n"
                                 "restitution = 0.8\nmodel = \"viscoelastic\"\n[thermostat]\nkind = \"white_noise\"\n"
                                 "[initial]\nseed = 4\n");
-    const double unit_t = sc.units().time(), n = 1000;
-    auto sim = edmd::make_simulation(sc, make_initial_state(sc));
-    std::vector<double> t, temp, rate;
-    double last_c = 0, last_t = 0;
-    for (int k = 1; k <= 600; ++k) {
-        const double tk = 0.3 * k / 600;
-        sim->advance_to(tk / unit_t);
-        const auto st = sim->state();
-        double s2 = 0;
-        for (const auto& v : st.velocity) s2 += norm2(v);
-        const double c = 2.0 * static_cast<double>(sim->stats().collisions) / n;
-        t.push_back(tk);
-        temp.push_back(s2 / (3 * n) * sc.derived.temperature0);
-        rate.push_back((c - last_c) / (tk - last_t));
-        last_c = c, last_t = tk;
-    }
+    const auto [t, temp, a2, ratio, rate] = driven_series(sc, 0.3, 600);
     const double from = t[analysis::mser_start(temp)];
     const auto T = analysis::steady_mean(t, temp, from), W = analysis::steady_mean(t, rate, from);
     const double ts = sc.derived.thermostat_temperature;
