@@ -9,8 +9,11 @@ slower), sampled linearly every 0.5 ms. edmd (pair kicks, 2 seeds) and softdem
 start, block-averaged errors) of T, a2 and the collision rate against the theory: Enskog with van
 Noije & Ernst's driven a2.
 
+Rough (mu = 0.1) and smooth viscoelastic spheres at e = 0.5-0.95 against their driven theories
+(docs/theory.md 10.6, 10.7), the same way (`variants.png`).
+
 Usage: /usr/bin/python3 studies/driven/run.py [--jobs N | --analyse-only] [--out DIR | --update-reference]
-Cost on 2 cores: ~7 min (the softdem runs).
+Cost on 2 cores: ~7 min (the softdem runs), ~4 min more for the rough and viscoelastic points.
 """
 import csv
 import json
@@ -53,7 +56,39 @@ def points():
     return p
 
 
-POINTS = points()
+# Rough (Walton's rule / Cundall-Strack, mu = 0.1, beta0 = 0.33 of the base scene) and smooth
+# viscoelastic spheres (e at 1 m/s), whose driven theories are docs/theory.md 10.6 and 10.7.
+ROUGH = [0.5, 0.7, 0.9, 0.95]
+VISCOELASTIC = [0.5, 0.7, 0.9]
+T_C_HERTZ = 2.2e-06  # the viscoelastic contact's duration at 1 m/s (softdem check: 2.199e-6 s at e = 0.8)
+
+
+def variant(p):
+    return "viscoelastic" if p.get("contact.model") == "viscoelastic" else "rough" if p["contact.friction"] else "smooth"
+
+
+def variant_points():
+    p = []
+    for e in ROUGH:
+        for engine, seeds in (("softdem", (1,)), ("edmd", (1, 2))):
+            for seed in seeds:
+                q = {"engine": engine, **BASE, "contact.friction": 0.1, "contact.restitution": e, "initial.seed": seed,
+                     "run.duration": duration(e), "output.energy_samples": int(2000 * duration(e))}
+                if engine == "softdem":
+                    q["softdem.dt"] = softdem_dt(e)
+                p.append(q)
+    for e in VISCOELASTIC:
+        for engine, seeds in (("softdem", (1,)), ("edmd", (1, 2))):
+            for seed in seeds:
+                q = {"engine": engine, **BASE, "contact.model": "viscoelastic", "contact.restitution": e,
+                     "initial.seed": seed, "output.energy_samples": 600}
+                if engine == "softdem":
+                    q["softdem.dt"] = f"{T_C_HERTZ / 50:.4g}"
+                p.append(q)
+    return p
+
+
+POINTS = points() + variant_points()
 
 
 def summary(outdir, p):
@@ -68,7 +103,7 @@ def analyse(rows, outdir=HERE):
     table = []
     for p in POINTS:
         s = summary(outdir, p)
-        if not s or s.get("status") != "ok" or "steady" not in s:
+        if not s or s.get("status") != "ok" or "steady" not in s or variant(p) != "smooth":
             continue
         st = s["steady"]
         t, a2, w = st["temperature"], st["sonine_a2"], st["collision_rate"]
@@ -139,7 +174,72 @@ def analyse(rows, outdir=HERE):
                 "at e = 0.99), so those runs are longer; at 0.3 s the e = 0.99 seeds scattered beyond their error "
                 "bars (T/T_s = 0.976 and 0.990; the summary warns below 50 correlation times). The velocity "
                 "distribution's high-speed tails, driven and cooling, are in studies/tails.\n")
-    print(json.dumps({"rows": len(table)}))
+    variants = analyse_variants(outdir)
+    print(json.dumps({"rows": len(table), "variant_rows": len(variants)}))
+
+
+def analyse_variants(outdir):
+    """Rough and viscoelastic spheres: T/T_s and (rough) T_rot/T_tr against their driven theories."""
+    rows = []
+    for p in POINTS:
+        s = summary(outdir, p)
+        if not s or s.get("status") != "ok" or "steady" not in s or variant(p) == "smooth":
+            continue
+        st = s["steady"]
+        t, w = st["temperature"], st["collision_rate"]
+        r = st.get("temperature_ratio", {"mean": float("nan"), "error": float("nan"), "theory": float("nan")})
+        rows.append({"variant": variant(p), "engine": p["engine"], "e": p["contact.restitution"],
+                     "seed": p["initial.seed"], "T_over_theory": t["mean"] / t["theory"],
+                     "T_error": t["error"] / t["theory"], "ratio": r["mean"], "ratio_error": r["error"],
+                     "ratio_theory": r["theory"], "rate_over_theory": w["mean"] / w["theory"],
+                     "a2": st["sonine_a2"]["mean"], "wall_s": s["wall_seconds"]})
+    if not rows:
+        return rows
+    with open(os.path.join(outdir, "variants.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.5g}" if isinstance(v, float) else v) for k, v in r.items()})
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
+    style = {"edmd": ("o", "tab:blue"), "softdem": ("s", "tab:red")}
+    for engine, (m, c) in style.items():
+        for ax, var in ((axes[0], "rough"), (axes[2], "viscoelastic")):
+            rr = [r for r in rows if r["engine"] == engine and r["variant"] == var]
+            off = -0.004 if engine == "edmd" else 0.004
+            ax.errorbar([r["e"] + off for r in rr], [r["T_over_theory"] for r in rr],
+                        yerr=[r["T_error"] for r in rr], fmt=m, color=c, label=engine)
+        rr = [r for r in rows if r["engine"] == engine and r["variant"] == "rough"]
+        off = -0.004 if engine == "edmd" else 0.004
+        axes[1].errorbar([r["e"] + off for r in rr], [r["ratio"] for r in rr], yerr=[r["ratio_error"] for r in rr],
+                         fmt=m, color=c, label=engine)
+    th = sorted({(r["e"], r["ratio_theory"]) for r in rows if r["variant"] == "rough" and r["engine"] == "edmd"})
+    axes[1].plot([x for x, _ in th], [y for _, y in th], "k--", lw=1, label="Walton's rule, b(R) = 0 (theory.md 10.6)")
+    axes[0].axhline(1, color="k", lw=1, ls="--", label="Walton's rule + heating (theory.md 10.6)")
+    axes[2].axhline(1, color="k", lw=1, ls="--", label="Enskog, averaged e(g) (theory.md 10.7)")
+    axes[0].set(xlabel="e", ylabel="T_tr / T_s(theory)", title="rough spheres (mu = 0.1, beta0 = 0.33): T_tr")
+    axes[1].set(xlabel="e", ylabel="T_rot / T_tr", title="rough spheres: T_rot / T_tr")
+    axes[2].set(xlabel="e at 1 m/s", ylabel="T / T_s(theory)", title="smooth viscoelastic spheres: T")
+    for ax in axes:
+        ax.legend(fontsize=7)
+    fig.suptitle("white-noise driven steady state, N = 1000, phi = 0.1: rough and viscoelastic spheres")
+    fig.tight_layout()
+    fig.savefig(os.path.join(outdir, "variants.png"))
+    plt.close(fig)
+    with open(os.path.join(outdir, "report.md"), "a") as f:
+        f.write("\n## Rough and viscoelastic spheres\n\n")
+        f.write("Rough: the base scene's mu = 0.1, beta0 = 0.33 (edmd: Walton's rule; softdem: Cundall-Strack with "
+                "k_t/K1 = 0.2857, not the same tangential model), against Walton's rule with the heating "
+                "(docs/theory.md 10.6). Viscoelastic: smooth, e at 1 m/s, softdem at dt = t_c/50 of the Hertz "
+                "contact, against the Enskog rate with e(g) averaged over a Maxwellian (10.7). `variants.png`, "
+                "`variants.csv`.\n\n")
+        f.write("| spheres | engine | e | seed | T/T_s | T_rot/T_tr (theory) | rate/theory | wall s |\n"
+                "|---|---|---|---|---|---|---|---|\n")
+        for r in rows:
+            ratio = "-" if r["variant"] != "rough" else \
+                f"{r['ratio']:.4f} +- {r['ratio_error']:.4f} ({r['ratio_theory']:.4f})"
+            f.write(f"| {r['variant']} | {r['engine']} | {r['e']} | {r['seed']} | {r['T_over_theory']:.4f} +- "
+                    f"{r['T_error']:.4f} | {ratio} | {r['rate_over_theory']:.4f} | {r['wall_s']:.1f} |\n")
+    return rows
 
 
 if __name__ == "__main__":
