@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -126,8 +128,6 @@ public:
         }
         const std::size_t n = c.position.size();
         pos_.assign(c.position.begin(), c.position.end());
-        CellList cells(c.box_side, n, range_);
-        cells.insert_all(pos_);
         std::vector<double> hist(bins_, 0.0);
         const double r2max = range_ * range_;
         // Up to kMaxReferences spheres (every stride-th) count their neighbours: g(r) of a huge
@@ -136,11 +136,18 @@ public:
         // ends, as the full double loop did (the same counts, the same bits).
         const std::size_t stride = (n + kMaxReferences - 1) / kMaxReferences;
         std::size_t refs = 0;
-        for (std::size_t i = 0; i < n; i += stride, ++refs)
-            cells.for_neighbors(pos_[i], static_cast<int>(i), pos_, [&](int, const Vec3& d) {
-                const double r2 = norm2(d);
-                if (r2 < r2max) hist[static_cast<std::size_t>(std::sqrt(r2) / width)] += 1.0;
-            });
+        if (stride == 1) {
+            all_pairs(c.box_side, r2max, width, hist);
+            refs = n;
+        } else {
+            CellList cells(c.box_side, n, range_);
+            cells.insert_all(pos_);
+            for (std::size_t i = 0; i < n; i += stride, ++refs)
+                cells.for_neighbors(pos_[i], static_cast<int>(i), pos_, [&](int, const Vec3& d) {
+                    const double r2 = norm2(d);
+                    if (r2 < r2max) hist[static_cast<std::size_t>(std::sqrt(r2) / width)] += 1.0;
+                });
+        }
         const double density = static_cast<double>(n) / (c.box_side * c.box_side * c.box_side);
         for (std::size_t b = 0; b < bins_; ++b) {
             const double r0 = static_cast<double>(b) * width, r1 = r0 + width;
@@ -151,11 +158,73 @@ public:
     }
 
 private:
+    // Every pair once, counted twice: the integer counts (so the bits) of every sphere counting its
+    // neighbours, since the minimum image of r_i - r_j is exactly minus that of r_j - r_i. Cells
+    // of range/k (k = 3, 2 or 1, the largest with 2k + 1 distinct cells per side) and the half of
+    // their (2k + 1)^3 neighbourhood that can hold a pair within range: at N = 1000, phi = 0.1 a
+    // sixth of the distances of the 3-cell scan (half of all pairs), which took half of the
+    // default scene's edmd run.
+    void all_pairs(double side, double r2max, double bin_width, std::vector<double>& hist) {
+        const std::size_t n = pos_.size();
+        const PeriodicBox box{side};
+        int k = 3, m = 0;
+        for (; k >= 1; --k) {
+            m = static_cast<int>(std::floor(side * k / range_));
+            if (m >= 2 * k + 1) break;
+        }
+        auto count = [&](const Vec3& a, const Vec3& b) {
+            const double r2 = norm2(box.minimum_image(b - a));
+            if (r2 < r2max) hist[static_cast<std::size_t>(std::sqrt(r2) / bin_width)] += 2.0;
+        };
+        if (k < 1) { // under three ranges across: one cell
+            for (std::size_t i = 0; i < n; ++i)
+                for (std::size_t j = i + 1; j < n; ++j) count(pos_[i], pos_[j]);
+            return;
+        }
+        const double w = side / m;
+        auto cell_of = [&](double x) { return std::clamp(static_cast<int>(x / w), 0, m - 1); };
+        const std::size_t cells = static_cast<std::size_t>(m) * m * m;
+        start_.assign(cells + 1, 0);
+        cell_.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            cell_[i] = (cell_of(pos_[i].z) * m + cell_of(pos_[i].y)) * m + cell_of(pos_[i].x);
+            ++start_[static_cast<std::size_t>(cell_[i]) + 1];
+        }
+        for (std::size_t c = 0; c < cells; ++c) start_[c + 1] += start_[c];
+        sorted_.resize(n);
+        fill_ = start_;
+        for (std::size_t i = 0; i < n; ++i) sorted_[fill_[static_cast<std::size_t>(cell_[i])]++] = pos_[i];
+        // Offsets after (0, 0, 0) in lexicographic order whose cells can hold a pair within range.
+        std::vector<std::array<int, 3>> offsets;
+        for (int dz = 0; dz <= k; ++dz)
+            for (int dy = dz == 0 ? 0 : -k; dy <= k; ++dy)
+                for (int dx = (dz == 0 && dy == 0) ? 1 : -k; dx <= k; ++dx) {
+                    auto gap = [](int d) { return std::max(std::abs(d) - 1, 0); };
+                    const double g2 = (gap(dx) * gap(dx) + gap(dy) * gap(dy) + gap(dz) * gap(dz)) * w * w;
+                    if (g2 < r2max) offsets.push_back({dx, dy, dz});
+                }
+        for (int cz = 0; cz < m; ++cz)
+            for (int cy = 0; cy < m; ++cy)
+                for (int cx = 0; cx < m; ++cx) {
+                    const auto c = static_cast<std::size_t>((cz * m + cy) * m + cx);
+                    for (std::size_t a = start_[c]; a < start_[c + 1]; ++a)
+                        for (std::size_t b = a + 1; b < start_[c + 1]; ++b) count(sorted_[a], sorted_[b]);
+                    for (const auto& o : offsets) {
+                        const auto d = static_cast<std::size_t>(
+                            (((cz + o[2] + m) % m) * m + (cy + o[1] + m) % m) * m + (cx + o[0] + m) % m);
+                        for (std::size_t a = start_[c]; a < start_[c + 1]; ++a)
+                            for (std::size_t b = start_[d]; b < start_[d + 1]; ++b) count(sorted_[a], sorted_[b]);
+                    }
+                }
+    }
+
     Units units_;
     std::size_t every_, bins_;
     double range_;
     bool r_written_ = false;
-    std::vector<Vec3> pos_;
+    std::vector<Vec3> pos_, sorted_;
+    std::vector<int> cell_;
+    std::vector<std::size_t> start_, fill_;
 };
 
 class Structure final : public Observer {
