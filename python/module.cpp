@@ -130,6 +130,19 @@ PYBIND11_MODULE(_core, m) {
             out["ratio_asymptotic"] = th.ratio_asymptotic;
             out["tau_viscoelastic"] = th.tau_viscoelastic;
             out["critical_box_size"] = th.critical_box_size;
+            // Driven scenes (docs/theory.md 10): the steady state's theory values (absent otherwise).
+            if (th.driven) {
+                out["noise"] = th.noise;
+                out["temperature_steady"] = th.temperature_steady;
+                out["a2_steady"] = th.a2_steady;
+                out["collision_rate_steady"] = th.collision_rate_steady;
+                out["pressure_steady"] = th.pressure_steady;
+                out["correlation_time"] = th.correlation_time;
+            }
+            // The tail f(c) ~ exp(-A c^p) of smooth constant-e spheres (theory.md 10.5; None otherwise).
+            out["tail_power"] = th.tail_power > 0 ? py::object(py::float_(th.tail_power)) : py::object(py::none());
+            out["tail_coefficient"] =
+                th.tail_power > 0 ? py::object(py::float_(th.tail_coefficient)) : py::object(py::none());
             std::vector<double> tr, rot;
             for (const auto& [a, b] : th.energies(times)) {
                 tr.push_back(a);

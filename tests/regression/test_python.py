@@ -80,6 +80,13 @@ ve = gg.theory(scene, times=[0.0, 0.1], speeds=[1e-3, 1.0, 10.0],
 check("gg.theory: viscoelastic e(v) falls with speed", 1 > ve["restitution"][0] > ve["restitution"][1] > ve["restitution"][2] > 0,
       str(ve["restitution"]))
 check("gg.theory: tau_viscoelastic", ve["tau_viscoelastic"] > 0 and ve["collisions_per_particle"][0] == 0, str(ve))
+# Driven and tail theory values: those the summary and check print (docs/theory.md 10).
+dr = gg.theory(scene, set={"contact.friction": 0, "contact.restitution": 0.3, "thermostat.kind": "white_noise"})
+check("gg.theory: driven steady state and tail", abs(dr["temperature_steady"] / 1.308e-6 - 1) < 1e-9
+      and abs(dr["a2_steady"] - 16 * 0.7 * 0.82 / (241 - 177 * 0.3 + 30 * 0.09 * 0.7)) < 1e-12
+      and dr["tail_power"] == 1.5 and abs(dr["tail_coefficient"] - 1.908) < 5e-4, str(dr))
+check("gg.theory: no tail theory for rough spheres", gg.theory(scene)["tail_power"] is None
+      and "temperature_steady" not in gg.theory(scene))
 try:
     gg.theory(scene, times=[1.0, 0.5])
     check("gg.theory refuses descending times", False)
