@@ -474,9 +474,9 @@ std::string theory_report(const Scene& scene, const analysis::CoolingTheory& th)
                                "(theory.md 10)\n", 2.0 * scene.particles.mass * th.noise);
     if (scene.observers.velocity_tails)
         r += th.tail_power > 0
-                 ? fmt::format("tails of f(c), c = |v - u|/sqrt(2T/m)   : exp(-A c^{}) with A = {:.4g} at large c (van "
+                 ? fmt::format("tails of f(c), c = |v - u|/sqrt(2T/m)   : {} with A = {:.4g} at large c (van "
                                "Noije & Ernst 1998, first Sonine order; theory.md 10.5)\n",
-                               th.tail_power == 1.0 ? "1" : "3/2", th.tail_coefficient)
+                               th.tail_power == 1.0 ? "exp(-A c)" : "exp(-A c^(3/2))", th.tail_coefficient)
                  : std::string("tails of f(c)                         : no theory for rough or viscoelastic spheres\n");
     if (th.viscoelastic && !th.rough && !th.driven)
         r += fmt::format("viscoelastic cooling (this theory)    : collision-averaged 1 - e^2 = {:.5g} at T0; late times "

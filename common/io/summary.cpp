@@ -81,9 +81,9 @@ std::string RunSummary::to_json() const {
                                     steady_rough ? ", \"temperature_ratio\": " + value(steady_ratio) : std::string()));
     }
     if (tails)
-        field("tails", tail_power > 0 ? fmt::format("{{\"form\": \"exp(-A c^{})\", \"A_theory\": {}, \"theory\": "
+        field("tails", tail_power > 0 ? fmt::format("{{\"form\": \"{}\", \"A_theory\": {}, \"theory\": "
                                                     "\"van Noije & Ernst 1998, c = |v - u|/sqrt(2T/m) (docs/theory.md 10.5)\"}}",
-                                                    tail_power == 1.0 ? "1" : "3/2", num(tail_coefficient))
+                                                    tail_power == 1.0 ? "exp(-A c)" : "exp(-A c^(3/2))", num(tail_coefficient))
                                       : std::string("{\"form\": null, \"A_theory\": null, \"theory\": \"none for rough or "
                                                     "viscoelastic spheres\"}"));
     field("output", quote(output), true);
