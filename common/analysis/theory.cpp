@@ -50,37 +50,35 @@ double tail_coefficient_driven(double e) {
 }
 
 namespace {
-// zeta(T) T = k T^{3/2} for the driven gas: k = 8 nu chi (1 - e^2)(1 + 3 a2/16) / (sqrt(pi m) sigma).
+// zeta(T) T = k T^{3/2} for the driven gas: k = 8 nu chi (1 - e^2)(1 + 3 a2/16) / (sqrt(pi m) sigma)
+// for smooth spheres, 8 nu chi loss / (sqrt(pi m) sigma) for a given loss per collision (each
+// written as it always was, so that the smooth spheres' numbers keep their bits).
 double driven_loss_coefficient(double nu, double e, double sigma, double m) {
     return 8.0 * nu * chi_cs(nu) * (1.0 - e * e) * (1.0 + 3.0 * sonine_a2_driven(e) / 16.0) /
            (std::sqrt(std::numbers::pi * m) * sigma);
 }
-} // namespace
-
-double driven_temperature(double nu, double e, double sigma, double m, double noise) {
-    const double k = driven_loss_coefficient(nu, e, sigma, m);
-    if (!(k > 0.0)) return std::numeric_limits<double>::infinity();
-    return std::pow(2.0 * m * noise / k, 2.0 / 3.0);
-}
-
-double driven_noise(double nu, double e, double sigma, double m, double temperature) {
-    return driven_loss_coefficient(nu, e, sigma, m) * std::pow(temperature, 1.5) / (2.0 * m);
-}
-
-namespace {
 double loss_coefficient(double nu, double loss, double sigma, double m) {
     return 8.0 * nu * chi_cs(nu) * loss / (std::sqrt(std::numbers::pi * m) * sigma);
 }
-} // namespace
-
-double driven_temperature_for_loss(double nu, double loss, double sigma, double m, double noise) {
-    const double k = loss_coefficient(nu, loss, sigma, m);
+// The balance 2 m D = k T^{3/2} solved for T, or for D.
+double steady_temperature(double k, double m, double noise) {
     if (!(k > 0.0)) return std::numeric_limits<double>::infinity();
     return std::pow(2.0 * m * noise / k, 2.0 / 3.0);
 }
+double steady_noise(double k, double m, double temperature) { return k * std::pow(temperature, 1.5) / (2.0 * m); }
+} // namespace
 
+double driven_temperature(double nu, double e, double sigma, double m, double noise) {
+    return steady_temperature(driven_loss_coefficient(nu, e, sigma, m), m, noise);
+}
+double driven_noise(double nu, double e, double sigma, double m, double temperature) {
+    return steady_noise(driven_loss_coefficient(nu, e, sigma, m), m, temperature);
+}
+double driven_temperature_for_loss(double nu, double loss, double sigma, double m, double noise) {
+    return steady_temperature(loss_coefficient(nu, loss, sigma, m), m, noise);
+}
 double driven_noise_for_loss(double nu, double loss, double sigma, double m, double temperature) {
-    return loss_coefficient(nu, loss, sigma, m) * std::pow(temperature, 1.5) / (2.0 * m);
+    return steady_noise(loss_coefficient(nu, loss, sigma, m), m, temperature);
 }
 
 std::vector<double> driven_temperatures(double nu, double e, double sigma, double m, double noise, double t0,
