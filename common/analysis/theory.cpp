@@ -293,9 +293,9 @@ WaltonCooling::WaltonCooling(double e, double mu, double beta0, double q) {
 }
 
 namespace {
-double asymptotic_ratio_of(const std::vector<double>& a, const std::vector<double>& b, double step) {
-    const int grid = static_cast<int>(a.size());
-    auto f = [&](double uu) { return interpolate(b, step, uu) + uu * interpolate(a, step, uu); };
+// The ratio R = u/(1 - u) at the first zero of f(u) on the table's grid u = k step (k < grid),
+// refined by bisection: 0 if f(0) <= 0, infinity if f stays positive.
+template <class F> double first_zero_ratio(F f, int grid, double step) {
     if (f(0.0) <= 0.0) return 0.0;
     for (int k = 1; k < grid; ++k) {
         if (f(step * k) > 0.0) continue;
@@ -308,6 +308,11 @@ double asymptotic_ratio_of(const std::vector<double>& a, const std::vector<doubl
         return u / (1.0 - u);
     }
     return std::numeric_limits<double>::infinity();
+}
+
+double asymptotic_ratio_of(const std::vector<double>& a, const std::vector<double>& b, double step) {
+    return first_zero_ratio([&](double uu) { return interpolate(b, step, uu) + uu * interpolate(a, step, uu); },
+                            static_cast<int>(a.size()), step);
 }
 } // namespace
 
@@ -357,20 +362,8 @@ std::vector<std::pair<double, double>> WaltonCooling::temperatures(double nu, do
 }
 
 double WaltonCooling::driven_ratio() const {
-    // b/(1 + R) is tabulated on u = R/(1 + R): its first zero, refined by bisection.
-    auto f = [&](double uu) { return interpolate(b_, step_, uu); };
-    if (f(0.0) <= 0.0) return 0.0;
-    for (std::size_t k = 1; k < b_.size(); ++k) {
-        if (f(step_ * static_cast<double>(k)) > 0.0) continue;
-        double lo = step_ * static_cast<double>(k - 1), hi = step_ * static_cast<double>(k);
-        for (int it = 0; it < 100; ++it) {
-            const double mid = 0.5 * (lo + hi);
-            (f(mid) > 0.0 ? lo : hi) = mid;
-        }
-        const double u = 0.5 * (lo + hi);
-        return u / (1.0 - u);
-    }
-    return std::numeric_limits<double>::infinity();
+    // b/(1 + R) is tabulated on u = R/(1 + R): its first zero.
+    return first_zero_ratio([&](double uu) { return interpolate(b_, step_, uu); }, static_cast<int>(b_.size()), step_);
 }
 
 ViscoelasticWaltonCooling::ViscoelasticWaltonCooling(double beta_ve, double mass, double t_tr0, double mu,
