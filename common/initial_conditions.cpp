@@ -13,6 +13,7 @@
 #include "error.hpp"
 #include "rng.hpp"
 #include "signals.hpp"
+#include "species.hpp"
 
 namespace gg {
 namespace {
@@ -123,6 +124,158 @@ void melt(std::vector<Vec3>& pos, double side, std::int64_t sweeps, Rng& rng) {
     }
 }
 
+// Mixtures: the same Monte Carlo with each pair's contact distance sigma_ij = (d_i + d_j)/2 (scaled
+// by `size`, which grows to min(1, min_ij r_ij/sigma_ij) after every sweep: after
+// remove_overlaps() it is 1 from the start); cells as wide as the largest diameter.
+double min_scaled_distance(const std::vector<Vec3>& pos, const std::vector<double>& diam, double side, double dmax) {
+    CellList cells(side, pos.size(), dmax);
+    cells.insert_all(pos);
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < pos.size(); ++i)
+        cells.for_neighbors(pos[i], static_cast<int>(i), pos, [&](int j, const Vec3& d) {
+            const double s = 0.5 * (diam[i] + diam[j]);
+            best = std::min(best, norm2(d) / (s * s));
+        });
+    return std::sqrt(best);
+}
+
+void melt_mixture(std::vector<Vec3>& pos, const std::vector<double>& diam, double side, std::int64_t sweeps,
+                  Rng& rng) {
+    const double dmax = *std::max_element(diam.begin(), diam.end());
+    const PeriodicBox box{side};
+    CellList cells(side, pos.size(), dmax);
+    cells.insert_all(pos);
+    double size = std::min(1.0, min_scaled_distance(pos, diam, side, dmax));
+    double step = 0.1;
+    std::int64_t done = 0, growth = 0;
+    while (done < sweeps || size < 1.0) {
+        if (stop_requested())
+            throw Interrupted(fmt::format("interrupted by signal {} while building the initial state "
+                                          "(Monte Carlo sweep {} of {}); nothing was written",
+                                          stop_signal(), done, sweeps));
+        std::size_t accepted = 0;
+        for (std::size_t k = 0; k < pos.size(); ++k) {
+            const int i = static_cast<int>(rng.below(pos.size()));
+            Vec3 trial = pos[i] + Vec3{rng.uniform(-step, step), rng.uniform(-step, step), rng.uniform(-step, step)};
+            for (int d = 0; d < 3; ++d) box.wrap(trial[d]);
+            bool overlap = false;
+            cells.for_neighbors(trial, i, pos, [&](int j, const Vec3& d) {
+                const double s = size * 0.5 * (diam[i] + diam[j]);
+                overlap |= norm2(d) < s * s;
+            });
+            if (overlap) continue;
+            cells.remove(i);
+            pos[i] = trial;
+            cells.insert(i, cells.cell_index(trial));
+            ++accepted;
+        }
+        const double rate = static_cast<double>(accepted) / static_cast<double>(pos.size());
+        step = std::clamp(step * (rate > 0.4 ? 1.2 : 0.8), 1e-4, std::min(0.5 * side, 1.0));
+        if (size < 1.0) {
+            size = std::min(1.0, min_scaled_distance(pos, diam, side, dmax));
+            if (++growth > 5000)
+                throw ConfigError(fmt::format(
+                    "box.solid_fraction: could not place this mixture of {} spheres without overlap in a box of {:.4g} "
+                    "reference diameters: 5000 Monte Carlo growth sweeps reached {:.4g} of the contact distances "
+                    "from a lattice start; lower box.solid_fraction or the size ratio",
+                    pos.size(), side, size));
+        } else {
+            ++done;
+        }
+    }
+}
+
+// Mixtures start from the lattice with every sphere at its full size, overlapping where large
+// spheres sit on neighbouring sites, and the overlaps are relaxed away: each sweep moves every
+// overlapping pair apart along its line of centres by its overlap at contact distances inflated
+// by kInflation, split in inverse proportion to the spheres' volumes (large spheres move less),
+// Jacobi-style. Below jamming (random close packing ~0.64 for these mixtures) the overlap energy
+// has zero-energy minima, which this descent reaches; the inflation leaves every pair at least
+// 1e-4 sigma_ij apart at the true sizes. The Monte Carlo sweeps then melt what the relaxation
+// leaves behind.
+constexpr double kInflation = 1.0001, kOvershoot = 1.0002;
+void remove_overlaps(std::vector<Vec3>& pos, const std::vector<double>& diam, double side) {
+    const double dmax = *std::max_element(diam.begin(), diam.end()) * kInflation;
+    const PeriodicBox box{side};
+    std::vector<Vec3> shift(pos.size());
+    for (int sweep = 0; sweep < 20000; ++sweep) {
+        if (stop_requested())
+            throw Interrupted(fmt::format("interrupted by signal {} while building the initial state (overlap "
+                                          "removal, sweep {}); nothing was written", stop_signal(), sweep));
+        CellList cells(side, pos.size(), dmax);
+        cells.insert_all(pos);
+        std::fill(shift.begin(), shift.end(), Vec3{});
+        std::size_t overlaps = 0;
+        for (std::size_t i = 0; i < pos.size(); ++i)
+            cells.for_neighbors(pos[i], static_cast<int>(i), pos, [&](int j, const Vec3& d) {
+                const double s = kInflation * 0.5 * (diam[i] + diam[static_cast<std::size_t>(j)]);
+                const double r2 = norm2(d);
+                if (r2 >= s * s) return;
+                ++overlaps;
+                const double r = std::sqrt(r2);
+                const Vec3 n = r > 0.0 ? d * (1.0 / r) : Vec3{1.0, 0.0, 0.0};
+                const double vi = diam[i] * diam[i] * diam[i], vj = std::pow(diam[static_cast<std::size_t>(j)], 3);
+                // Pair (i, j) is visited from both sides: each visit moves i only, to a little
+                // beyond the inflated contact (a descent to exactly s would approach it from below).
+                shift[i] -= n * ((kOvershoot * s - r) * vj / (vi + vj));
+            });
+        if (overlaps == 0) return;
+        for (std::size_t i = 0; i < pos.size(); ++i) {
+            pos[i] += shift[i];
+            for (int d = 0; d < 3; ++d) box.wrap(pos[i][d]);
+        }
+    }
+    throw ConfigError(fmt::format(
+        "box.solid_fraction: this mixture of {} spheres cannot be placed without overlap at this solid fraction "
+        "(20000 sweeps of overlap relaxation left overlaps: the packing is near jamming); lower box.solid_fraction",
+        pos.size()));
+}
+
+ParticleState make_mixture_state(const Scene& scene) {
+    const SpeciesTable table = species_table(scene);
+    const auto n = static_cast<std::size_t>(scene.particles.count);
+    const double side = scene.derived.box_side / scene.particles.diameter;
+    ParticleState st;
+    st.box_side = side;
+    st.diameter.resize(n);
+    st.mass.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        st.diameter[i] = table.diameter[static_cast<std::size_t>(table.of[i])];
+        st.mass[i] = table.mass[static_cast<std::size_t>(table.of[i])];
+    }
+    Rng pos_rng(scene.initial.seed, 0), vel_rng(scene.initial.seed, 1);
+    st.position = lattice_positions(n, side, pos_rng);
+    remove_overlaps(st.position, st.diameter, side);
+    melt_mixture(st.position, st.diameter, side, scene.initial.melt_sweeps, pos_rng);
+    st.image.assign(n, {0, 0, 0});
+    // Each species at T0 = 1 (reduced): components of std 1/sqrt(m), each species' own momentum
+    // removed (so the total is zero), and with initial.exact_energy each species rescaled to
+    // (3/2) N_k T0 exactly: the mixture starts in equipartition.
+    st.velocity.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const double sd = 1.0 / std::sqrt(st.mass[i]);
+        st.velocity[i] = {vel_rng.normal() * sd, vel_rng.normal() * sd, vel_rng.normal() * sd};
+    }
+    std::size_t first = 0;
+    for (std::size_t k = 0; k < table.size(); ++k) {
+        const auto count = static_cast<std::size_t>(table.count[k]);
+        Vec3 mean{};
+        for (std::size_t i = first; i < first + count; ++i) mean += st.velocity[i];
+        mean *= 1.0 / static_cast<double>(count);
+        double sum2 = 0.0;
+        for (std::size_t i = first; i < first + count; ++i) {
+            st.velocity[i] -= mean;
+            sum2 += table.mass[k] * norm2(st.velocity[i]);
+        }
+        if (scene.initial.exact_energy && count > 1 && sum2 > 0.0) {
+            const double f = std::sqrt(3.0 * static_cast<double>(count) / sum2);
+            for (std::size_t i = first; i < first + count; ++i) st.velocity[i] *= f;
+        }
+        first += count;
+    }
+    return st;
+}
+
 } // namespace
 
 void validate_placement(const Scene& scene) {
@@ -140,10 +293,14 @@ void validate_placement(const Scene& scene) {
 }
 
 double minimum_pair_distance(const ParticleState& state) {
+    if (!state.diameter.empty())
+        return min_scaled_distance(state.position, state.diameter, state.box_side,
+                                   *std::max_element(state.diameter.begin(), state.diameter.end()));
     return min_distance(state.position, state.box_side);
 }
 
 ParticleState make_initial_state(const Scene& scene) {
+    if (scene.is_mixture()) return make_mixture_state(scene);
     const auto n = static_cast<std::size_t>(scene.particles.count);
     const double side = scene.derived.box_side / scene.particles.diameter;
     ParticleState st;

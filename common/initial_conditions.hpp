@@ -24,7 +24,8 @@ inline constexpr double kMaxGrowthFraction = 0.6;
 /// `check` and `run` before anything runs, so that a hopeless placement is not tried for seconds.
 void validate_placement(const Scene& scene);
 
-/// Smallest pair distance (reduced units), by cell list; for overlap tests.
+/// Smallest pair distance (reduced units), by cell list; for overlap tests. Mixtures (per-sphere
+/// diameters): the smallest r_ij / sigma_ij, sigma_ij = (d_i + d_j)/2.
 double minimum_pair_distance(const ParticleState& state);
 
 } // namespace gg

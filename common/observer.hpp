@@ -36,6 +36,8 @@ struct EngineCounters {
     double virial = 0;            // sum of r_ij . impulse_ij (edmd) or dt r_ij . F_ij (softdem)
                                   // since the previous sample; reset by the engine after sampling
     double injected_energy = 0;   // cumulative energy given by the thermostat (0 without one)
+    std::span<const std::uint64_t> pair_collisions; // mixtures: cumulative collisions per pair of species
+                                                    // (SpeciesTable::pair_index); empty otherwise
 };
 
 struct SampleContext {

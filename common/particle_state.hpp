@@ -16,6 +16,8 @@ struct ParticleState {
     std::vector<Vec3> velocity;
     std::vector<Vec3> angular_velocity; // empty unless the scene needs rotation
     std::vector<std::array<std::int32_t, 3>> image;
+    // Mixtures (species.hpp): each sphere's diameter and mass, reduced; empty for equal spheres.
+    std::vector<double> diameter, mass;
     double box_side = 0.0; // reduced (diameters)
 
     std::size_t size() const { return position.size(); }

@@ -13,6 +13,7 @@
 #include <variant>
 
 #include "analysis/theory.hpp"
+#include "analysis/mixture.hpp"
 #include "analysis/viscoelastic.hpp"
 #include "error.hpp"
 
@@ -320,6 +321,7 @@ const KeySpec* find_key(std::string_view name) {
 void check_known(const toml::table& tbl, const std::string& prefix) {
     for (const auto& [k, node] : tbl) {
         const std::string path = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+        if (path == "species") continue; // [[species]]: read_species()
         if (const auto* sub = node.as_table()) {
             bool is_section = false;
             for (const auto& spec : key_table())
@@ -387,6 +389,38 @@ void check_range(const KeySpec& spec, const Value& v) {
                                       format_value(v)));
 }
 
+// --set species[K].FIELD=VALUE: one field of the file's K-th [[species]] (0-based). Setting mass
+// drops the species' density and the other way round, so that a sweep can vary either.
+void override_species(toml::table& root, const std::string& key, const std::string& text) {
+    const auto close = key.find("].");
+    toml::array* arr = root.get("species") ? root.get("species")->as_array() : nullptr;
+    std::size_t k = 0;
+    bool ok = close != std::string::npos && close > 8;
+    if (ok) {
+        const std::string index = key.substr(8, close - 8);
+        ok = !index.empty() && index.find_first_not_of("0123456789") == std::string::npos && index.size() < 4;
+        if (ok) k = std::stoul(index);
+    }
+    const std::string field = ok ? key.substr(close + 2) : std::string();
+    if (!ok || (field != "name" && field != "count" && field != "diameter" && field != "mass" && field != "density"))
+        throw ConfigError(fmt::format("--set {}: expected species[K].FIELD with K the species' index (0-based) and FIELD "
+                                      "one of name, count, diameter, mass, density", key));
+    if (!arr || k >= arr->size() || !arr->get(k)->is_table())
+        throw ConfigError(fmt::format("--set {}: the scene has {} [[species]]; an override can only change one that "
+                                      "the file defines", key, arr ? arr->size() : 0));
+    toml::table& t = *arr->get(k)->as_table();
+    if (field == "mass") t.erase("density");
+    if (field == "density") t.erase("mass");
+    toml::table doc;
+    try {
+        doc = toml::parse("v = " + text);
+    } catch (const toml::parse_error&) {
+        t.insert_or_assign(field, text); // a bare word is a string
+        return;
+    }
+    doc.get("v")->visit([&](const auto& node) { t.insert_or_assign(field, node); });
+}
+
 void apply_override(toml::table& root, const std::string& assignment,
                     std::vector<std::pair<std::string, std::string>>& record) {
     const auto eq = assignment.find('=');
@@ -399,6 +433,11 @@ void apply_override(toml::table& root, const std::string& assignment,
     const std::string key = trim(assignment.substr(0, eq));
     const std::string text = trim(assignment.substr(eq + 1));
     if (key.empty()) throw ConfigError(fmt::format("--set: expected KEY=VALUE (got '{}')", assignment));
+    if (key.starts_with("species[")) {
+        override_species(root, key, text);
+        record.emplace_back(key, text);
+        return;
+    }
     if (!find_key(key)) unknown_key(key);
     record.emplace_back(key, text);
     // Walk/create the sections, then set the leaf.
@@ -424,6 +463,140 @@ void apply_override(toml::table& root, const std::string& assignment,
     doc.get("v")->visit([&](const auto& node) { tbl->insert_or_assign(leaf, node); });
 }
 
+// [[species]] (theory.md 11): an array of tables, each with count, diameter and mass or density
+// (and an optional name). Read here rather than through the key table: the table's keys are
+// single values. With species, particles.count, .diameter and .mass are the mixture's total and
+// the reference species' values and may not be given.
+void read_species(const toml::table& root, Scene& s) {
+    const toml::node* node = root.get("species");
+    if (!node) return;
+    const toml::array* arr = node->as_array();
+    if (!arr || !arr->is_array_of_tables())
+        throw ConfigError("scene: species must be an array of tables ([[species]] with count, diameter and mass or "
+                          "density in each)");
+    if (arr->size() < 2)
+        throw ConfigError(fmt::format("scene: [[species]] lists {} species; a mixture needs at least 2 (one species: "
+                                      "use particles.count, particles.diameter and particles.mass)", arr->size()));
+    if (arr->size() > 16)
+        throw ConfigError(fmt::format("scene: [[species]] lists {} species; at most 16 are supported", arr->size()));
+    for (const char* key : {"particles.count", "particles.diameter", "particles.mass"})
+        if (root.at_path(key).node())
+            throw ConfigError(fmt::format("scene: {} is given together with [[species]]; with species each gives its "
+                                          "own count, diameter and mass (particles.* then hold the total and the "
+                                          "reference species' values): remove {}", key, key));
+    std::int64_t total = 0;
+    for (std::size_t k = 0; k < arr->size(); ++k) {
+        const toml::table& t = *arr->get(k)->as_table();
+        const std::string where = fmt::format("species[{}]", k);
+        for (const auto& [key, value] : t) {
+            const std::string_view name = key.str();
+            if (name != "name" && name != "count" && name != "diameter" && name != "mass" && name != "density")
+                throw ConfigError(fmt::format("scene: unknown key '{}.{}'; a species has name, count, diameter and mass "
+                                              "or density", where, name));
+        }
+        auto number = [&](const char* key) -> std::optional<double> {
+            const toml::node* v = t.get(key);
+            if (!v) return std::nullopt;
+            if (auto i = v->value_exact<std::int64_t>()) return static_cast<double>(*i);
+            if (auto d = v->value_exact<double>()) return *d;
+            throw ConfigError(fmt::format("scene: {}.{} must be a number", where, key));
+        };
+        Species sp;
+        sp.name = k == 0 ? "0" : std::to_string(k);
+        if (const toml::node* v = t.get("name")) {
+            const auto str = v->value_exact<std::string>();
+            if (!str || str->empty() || str->size() > 32 || str->find_first_of(" \t/\"") != std::string::npos)
+                throw ConfigError(fmt::format("scene: {}.name must be a non-empty string of at most 32 characters "
+                                              "without spaces, '/' or quotes", where));
+            sp.name = *str;
+        }
+        const toml::node* cnode = t.get("count");
+        const auto count = cnode ? cnode->value_exact<std::int64_t>() : std::nullopt;
+        if (!count)
+            throw ConfigError(fmt::format("scene: {}.count must be given as an integer (the number of spheres of this "
+                                          "species)", where));
+        if (*count < 1 || *count > 100000000)
+            throw ConfigError(fmt::format("scene: {}.count must be in [1, 1e8] (got {})", where, *count));
+        sp.count = *count;
+        const auto d = number("diameter");
+        if (!d) throw ConfigError(fmt::format("scene: {}.diameter must be given (m)", where));
+        if (!(*d > 0.0 && std::isfinite(*d)))
+            throw ConfigError(fmt::format("scene: {}.diameter must be in (0, inf) m (got {})", where, format_double(*d)));
+        sp.diameter = *d;
+        const auto m = number("mass"), rho = number("density");
+        if (m.has_value() == rho.has_value())
+            throw ConfigError(fmt::format("scene: {} needs exactly one of mass (kg) and density (kg/m^3, mass = density "
+                                          "pi d^3/6)", where));
+        if (m && !(*m > 0.0 && std::isfinite(*m)))
+            throw ConfigError(fmt::format("scene: {}.mass must be in (0, inf) kg (got {})", where, format_double(*m)));
+        if (rho && !(*rho > 0.0 && std::isfinite(*rho)))
+            throw ConfigError(fmt::format("scene: {}.density must be in (0, inf) kg/m^3 (got {})", where,
+                                          format_double(*rho)));
+        sp.mass = m ? *m : *rho * std::numbers::pi * sp.diameter * sp.diameter * sp.diameter / 6.0;
+        for (std::size_t q = 0; q < s.species.size(); ++q) {
+            const Species& o = s.species[q];
+            if (o.name == sp.name)
+                throw ConfigError(fmt::format("scene: species[{}] and species[{}] are both named '{}'", q, k, sp.name));
+            if (o.diameter == sp.diameter && o.mass == sp.mass)
+                throw ConfigError(fmt::format("scene: species[{}] and species[{}] have the same diameter ({} m) and mass "
+                                              "({} kg): they are one species; merge them into one count",
+                                              q, k, format_double(sp.diameter), format_double(sp.mass)));
+        }
+        total += sp.count;
+        s.species.push_back(sp);
+    }
+    if (total > 100000000)
+        throw ConfigError(fmt::format("scene: the species' counts add up to {}; at most 1e8 spheres", total));
+    s.particles.count = total;
+    s.particles.diameter = s.species[0].diameter;
+    s.particles.mass = s.species[0].mass;
+    // Mixtures are smooth spheres (edmd's rule of unequal spheres, theory.md 11), so contact.friction
+    // defaults to 0 there, and the observers that assume one mass are off unless asked for (then
+    // validate_cross refuses them by name).
+    if (!root.at_path("contact.friction").node()) s.contact.friction = 0.0;
+    for (const auto& [key, flag] : {std::pair{"observers.velocity_distribution", &s.observers.velocity_distribution},
+                                    std::pair{"observers.structure", &s.observers.structure},
+                                    std::pair{"observers.correlations", &s.observers.correlations},
+                                    std::pair{"observers.velocity_tails", &s.observers.velocity_tails}})
+        if (!root.at_path(key).node()) *flag = false;
+}
+
+/// The mixture's species in SI (number densities in the scene's box).
+std::vector<theory::MixtureSpecies> mixture_in_box(const Scene& s, double box_side) {
+    std::vector<theory::MixtureSpecies> out;
+    const double v = box_side * box_side * box_side;
+    for (const auto& sp : s.species) out.push_back({static_cast<double>(sp.count) / v, sp.diameter, sp.mass});
+    return out;
+}
+
+void derive_mixture(Scene& s) {
+    auto& d = s.derived;
+    double volume = 0.0;
+    d.max_diameter = 0.0;
+    for (const auto& sp : s.species) {
+        volume += static_cast<double>(sp.count) * std::numbers::pi * sp.diameter * sp.diameter * sp.diameter / 6.0;
+        d.max_diameter = std::max(d.max_diameter, sp.diameter);
+    }
+    const double nu = s.box.solid_fraction, e = s.contact.restitution;
+    d.box_side = std::cbrt(volume / nu);
+    d.number_density = static_cast<double>(s.particles.count) / (d.box_side * d.box_side * d.box_side);
+    d.temperature0 = s.particles.mass * s.initial.velocity_std * s.initial.velocity_std;
+    const auto mix = mixture_in_box(s, d.box_side);
+    d.chi = theory::bmcsl_contact(mix, 0, 0);
+    d.enskog_rate = theory::mixture_collision_rate(mix, d.temperature0);
+    d.mean_free_time = 1.0 / d.enskog_rate;
+    d.temperature_ratio = mix.size() == 2 ? theory::hcs_temperature_ratio(mix, e) : 0.0;
+    const double zeta = theory::mixture_hcs_cooling_rate(mix, e, d.temperature0);
+    d.haff_tau = zeta > 0.0 ? 2.0 / zeta : kInf;
+    d.haff_tau_sonine = d.haff_tau; // no Sonine correction for mixtures here
+    d.sonine_a2 = 0.0;
+    // The shear mode's L_c of equal spheres of the number-mean diameter (an estimate).
+    double mean_d = 0.0;
+    for (const auto& sp : s.species) mean_d += static_cast<double>(sp.count) * sp.diameter;
+    mean_d /= static_cast<double>(s.particles.count);
+    d.critical_box_size = theory::critical_box_size(nu, e) * mean_d;
+}
+
 void derive(Scene& s) {
     auto& d = s.derived;
     const double N = static_cast<double>(s.particles.count);
@@ -439,6 +612,7 @@ void derive(Scene& s) {
     d.haff_tau_sonine = theory::haff_tau_sonine(nu, e, sigma, m, d.temperature0);
     d.sonine_a2 = theory::sonine_a2(e);
     d.critical_box_size = theory::critical_box_size(nu, e) * sigma;
+    if (s.is_mixture()) derive_mixture(s);
 
     if (s.is_viscoelastic()) {
         // theory.md 9: e depends on q = A (rho/m_eff)^{2/5} v^{1/5} only.
@@ -528,7 +702,31 @@ void derive(Scene& s) {
     d.collisions_in_contact = d.contact_duration * d.enskog_rate;
 }
 
+// What a mixture ([[species]]) supports in this version (theory.md 11, decisions.md 40): smooth
+// constant-e spheres in edmd, with or without TC, cooling freely.
+void validate_mixture(const Scene& s) {
+    if (!s.is_mixture()) return;
+    auto refuse = [](std::string_view key, std::string value, std::string_view what) {
+        throw ConfigError(fmt::format("scene: {} = {} with [[species]]: {} is not available for mixtures (they are "
+                                      "smooth, constant-e spheres cooling freely in edmd); {}",
+                                      key, value, what, "remove it or set it to its default"));
+    };
+    if (s.contact.friction > 0.0) refuse("contact.friction", format_double(s.contact.friction), "friction (rough spheres)");
+    if (s.is_viscoelastic()) refuse("contact.model", "\"viscoelastic\"", "velocity-dependent restitution");
+    if (s.is_driven()) refuse("thermostat.kind", "\"" + s.thermostat.kind + "\"", "the white-noise thermostat");
+    if (s.edmd.elastic_below > 0.0)
+        refuse("edmd.elastic_below", format_double(s.edmd.elastic_below), "the elastic-below guard (use edmd.tc)");
+    if (s.initial.angular_velocity_std > 0.0)
+        refuse("initial.angular_velocity_std", format_double(s.initial.angular_velocity_std), "rotation");
+    for (const auto& [key, on] : {std::pair{"observers.velocity_distribution", s.observers.velocity_distribution},
+                                  std::pair{"observers.structure", s.observers.structure},
+                                  std::pair{"observers.correlations", s.observers.correlations},
+                                  std::pair{"observers.velocity_tails", s.observers.velocity_tails}})
+        if (on) refuse(key, "true", "this observer (it assumes one mass; the species observers replace it)");
+}
+
 void validate_cross(const Scene& s) {
+    validate_mixture(s);
     const auto& ve = s.viscoelastic;
     if (!s.is_viscoelastic()) {
         for (const auto& [key, set] : {std::pair{"viscoelastic.dissipation_time", ve.dissipation_time.has_value()},
@@ -629,6 +827,10 @@ void validate_derived(const Scene& s) {
     require("pressure unit m v0^2/d^3", u.pressure(), "Pa");
     require("pressure scale n T0", d.number_density * d.temperature0, "Pa");
     require("Enskog collision rate", d.enskog_rate, "1/s");
+    if (s.is_mixture() && d.box_side < 3.0 * d.max_diameter)
+        throw ConfigError(fmt::format("scene: [[species]]: the box side {:.4g} m is less than 3 of the largest diameters "
+                                      "({:.4g} m); mixtures need a larger box: more spheres or a lower "
+                                      "box.solid_fraction", d.box_side, d.max_diameter));
     require("mean free time", d.mean_free_time, "s");
     if (s.contact.restitution < 1.0) require("Haff time", d.haff_tau, "s");
     if (s.is_driven()) {
@@ -739,6 +941,7 @@ Scene parse_scene(std::string_view text, std::string_view source_path,
             spec.set(s, *spec.fallback);
         }
     }
+    read_species(root, s);
     validate_cross(s);
     s.source_path = std::string(source_path);
     s.source_text = std::string(text);
@@ -774,12 +977,17 @@ std::string Scene::resolved_toml() const {
         }
         const auto v = k.get(*this);
         const std::string unit = k.unit.empty() ? "" : fmt::format(" [{}]", k.unit);
-        if (v)
+        if (is_mixture() && sec == "particles") // the species' total and the reference species' values
+            out += fmt::format("# {} = {} (from [[species]]){}\n", k.name.substr(dot + 1), format_value(*v), unit);
+        else if (v)
             out += fmt::format("{} = {}{}\n", k.name.substr(dot + 1), format_value(*v),
                                unit.empty() ? "" : "   #" + unit);
         else
             out += fmt::format("# {} = (derived){}\n", k.name.substr(dot + 1), unit);
     }
+    for (const auto& sp : species)
+        out += fmt::format("\n[[species]]\nname = \"{}\"\ncount = {}\ndiameter = {}   # [m]\nmass = {}   # [kg]\n",
+                           sp.name, sp.count, format_double(sp.diameter), format_double(sp.mass));
     return out;
 }
 
@@ -811,15 +1019,50 @@ std::string Scene::derived_report() const {
     const auto& d = derived;
     const double sigma = particles.diameter;
     std::string r;
+    if (is_mixture()) {
+        // Per species and per pair at the initial, common temperature T0 (theory.md 11).
+        const auto mix = mixture_in_box(*this, d.box_side);
+        const int k = static_cast<int>(mix.size());
+        const std::vector<double> t0(mix.size(), d.temperature0);
+        r += fmt::format("mixture of {} species (reference for the reduced units: '{}'); at the common T0:\n", k,
+                         species[0].name);
+        for (int i = 0; i < k; ++i) {
+            const double phi_i = mix[i].number_density * std::numbers::pi * std::pow(mix[i].diameter, 3) / 6.0;
+            r += fmt::format("  species '{}': N = {}, x = {:.4g}, d = {:.6g} m, m = {:.6g} kg, solid fraction {:.4g}; "
+                             "cooling rate zeta = {:.6g} 1/s (Garzo-Dufty, Maxwellian)\n",
+                             species[i].name, species[i].count,
+                             static_cast<double>(species[i].count) / static_cast<double>(particles.count),
+                             mix[i].diameter, mix[i].mass, phi_i, theory::mixture_cooling_rate(mix, i, t0, contact.restitution));
+        }
+        for (int i = 0; i < k; ++i)
+            for (int j = i; j < k; ++j) {
+                const double chi = theory::bmcsl_contact(mix, i, j);
+                const double rate = theory::pair_collision_rate(mix, i, j, chi, d.temperature0, d.temperature0);
+                r += fmt::format("  pair '{}'-'{}': contact value g_ij (BMCSL) = {:.6g}; collisions {:.6g} 1/s per "
+                                 "particle (Enskog)\n",
+                                 species[i].name, species[j].name, chi,
+                                 rate * std::pow(d.box_side, 3) / static_cast<double>(particles.count));
+            }
+        r += fmt::format("  pressure at T0 (BMCSL)        p     = {:.6g} Pa (Z = {:.6g})\n",
+                         theory::bmcsl_pressure(mix, d.temperature0),
+                         theory::bmcsl_pressure(mix, d.temperature0) / (d.number_density * d.temperature0));
+        if (k == 2)
+            r += fmt::format("  HCS temperature ratio T_{}/T_{} = {:.6g} (Garzo-Dufty 1999, Maxwellian, BMCSL contact "
+                             "values)\n", species[1].name, species[0].name, d.temperature_ratio);
+        else
+            r += "  HCS temperature ratios: no theory here for more than 2 species\n";
+    }
     r += fmt::format("box side                 L     = {:.6g} m ({:.5g} mm) = {:.5g} diameters\n", d.box_side,
                      d.box_side * 1e3, d.box_side / sigma);
     r += fmt::format("number density           n     = {:.6g} m^-3\n", d.number_density);
     r += fmt::format("initial temperature      T0    = {:.6g} J (m v0^2)\n", d.temperature0);
-    r += fmt::format("contact value (CS)       chi   = {:.6g}\n", d.chi);
-    r += fmt::format("Enskog collision rate    w_E   = {:.6g} 1/s per particle (mean free time {:.6g} s)\n",
-                     d.enskog_rate, d.mean_free_time);
+    r += fmt::format("{} chi   = {:.6g}\n", is_mixture() ? "contact value (BMCSL, 00)" : "contact value (CS)      ", d.chi);
+    r += fmt::format("Enskog collision rate    w_E   = {:.6g} 1/s per particle (mean free time {:.6g} s){}\n",
+                     d.enskog_rate, d.mean_free_time, is_mixture() ? " [mixture, BMCSL]" : "");
     // Smooth-sphere values; for rough scenes `check` adds the scene's own theory below them.
-    const std::string smooth = rough() ? " [smooth spheres; not this scene's theory]" : "";
+    const std::string smooth = rough()        ? " [smooth spheres; not this scene's theory]"
+                               : is_mixture() ? " [mixture: Garzo-Dufty HCS cooling rate; no Sonine correction]"
+                                              : "";
     r += fmt::format("Haff time (Maxwellian)   tau   = {:.6g} s = {:.5g} t0 (t0 = d/v0){}\n", d.haff_tau,
                      d.haff_tau / units().time(), smooth);
     r += fmt::format("Haff time (Sonine a2)    tau   = {:.6g} s (a2 = {:.4g}){}\n", d.haff_tau_sonine,

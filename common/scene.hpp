@@ -45,6 +45,17 @@ struct DerivedQuantities {
     double thermostat_temperature = 0; // J, the theory's steady T = m <v_x^2> (inf for e = 1)
     double thermostat_kick_rate = 0;   // 1/s, kicks per particle per second
     double thermostat_ratio = 0;       // rough spheres: the theory's steady T_rot/T_tr (theory.md 10.6)
+    // Mixtures ([[species]]; theory.md 11): the Garzo-Dufty HCS temperature ratio T_1/T_0 of a
+    // binary mixture (0 with more species), and the largest diameter (m).
+    double temperature_ratio = 0;
+    double max_diameter = 0;
+};
+
+/// One species of a mixture ([[species]] in the scene file; theory.md 11).
+struct Species {
+    std::string name;
+    std::int64_t count;
+    double diameter, mass; // m, kg
 };
 
 struct Scene {
@@ -118,12 +129,18 @@ struct Scene {
         std::int64_t tallies_per_sample;
     } observers;
 
+    /// [[species]]: two or more species; empty for equal spheres (particles.*). Sphere ids are
+    /// given out in species order (the first species' count, then the next's); species 0 is the
+    /// reference of the reduced units (particles.diameter and particles.mass are its values).
+    std::vector<Species> species;
+
     DerivedQuantities derived;
     std::string source_path;
     std::string source_text; // the scene file verbatim
     std::vector<std::pair<std::string, std::string>> overrides; // --set KEY=VALUE, in order
 
     bool rough() const { return contact.friction > 0.0; }
+    bool is_mixture() const { return !species.empty(); }
     bool is_viscoelastic() const { return contact.model == "viscoelastic"; }
     /// Driven by the white-noise thermostat (theory.md 10).
     bool is_driven() const { return thermostat.kind != "none"; }

@@ -18,6 +18,16 @@ struct Outcome {
     double normal_speed = 0; // |g . n| before the collision
 };
 
+/// Masses of an unequal pair, for the rules of mixtures (docs/theory.md 11.4): the fractions
+/// m_j/(m_i + m_j) and m_i/(m_i + m_j) of the impulse's velocity change, and the reduced mass.
+/// A rule that supports mixtures also has
+///   Outcome collide(Vec3& vi, Vec3& vj, const Vec3& n, const PairMasses& m) const;
+/// whose virial is per unit contact distance (the engine multiplies by sigma_ij).
+struct PairMasses {
+    double frac_i, frac_j, reduced;
+    static PairMasses of(double mi, double mj) { return {mj / (mi + mj), mi / (mi + mj), mi * mj / (mi + mj)}; }
+};
+
 /// Kinetic energy of a pair (translation and, where present, rotation), reduced units.
 inline double pair_energy(const Vec3& vi, const Vec3& vj, const Vec3* wi, const Vec3* wj) {
     double e = 0.5 * (norm2(vi) + norm2(vj));

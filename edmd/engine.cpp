@@ -15,6 +15,7 @@ struct LoopEntry {
     std::unique_ptr<Simulation> (*make)(const Scene&, ParticleState, Options);
     bool viscoelastic = false;
     bool driven = false; // thermostat.kind = "white_noise"
+    bool mixture = false; // [[species]]
 };
 
 using namespace loops;
@@ -51,13 +52,15 @@ const LoopEntry kLoops[] = {
     {"smooth+viscoelastic+tc+white-noise", false, true, false, smooth_tc_ve_wn, true, true},
     {"smooth+viscoelastic+elastic-below+white-noise", false, false, true, smooth_ve_eb_wn, true, true},
     {"smooth+viscoelastic+tc+elastic-below+white-noise", false, true, true, smooth_tc_ve_eb_wn, true, true},
+    {"smooth+species", false, false, false, smooth_mix, false, false, true},
+    {"smooth+tc+species", false, true, false, smooth_tc_mix, false, false, true},
 };
 #undef GG_LOOP
 
 const LoopEntry& pick(const Scene& s) {
     for (const auto& e : kLoops)
         if (e.rough == s.rough() && e.tc == (s.edmd.tc > 0.0) && e.elastic_below == (s.edmd.elastic_below > 0.0) &&
-            e.viscoelastic == s.is_viscoelastic() && e.driven == s.is_driven())
+            e.viscoelastic == s.is_viscoelastic() && e.driven == s.is_driven() && e.mixture == s.is_mixture())
             return e;
     throw ConfigError(fmt::format("edmd: no collision loop for this scene (contact.friction = {}, contact.model = {}, "
                                   "thermostat.kind = {})", s.contact.friction, s.contact.model, s.thermostat.kind));
@@ -85,7 +88,8 @@ void validate(const Scene&) {
 
 std::string describe(const Scene& scene) {
     const double side = scene.derived.box_side / scene.particles.diameter;
-    const int cells = side >= 3.0 ? static_cast<int>(side) : 1;
+    const double reach = scene.is_mixture() ? scene.derived.max_diameter / scene.particles.diameter : 1.0;
+    const int cells = side >= 3.0 * reach ? static_cast<int>(side / reach) : 1;
     std::string r = fmt::format("edmd loop                      : {} ({} cells per side)\n", loop_name(scene), cells);
     if (scene.is_driven())
         r += fmt::format("white-noise kicks              : a random pair every {:.4g} s (+d, -d; each sphere {:.4g} "

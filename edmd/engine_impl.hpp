@@ -30,14 +30,18 @@
 #include "pair_scan.hpp"
 #include "io/checkpoint.hpp"
 #include "renumbering.hpp"
+#include "sizes.hpp"
 
 namespace gg::edmd {
 
-template <class Rule, class Forcing = NoForcing> class Loop final : public Simulation {
+template <class Rule, class Forcing = NoForcing, class Sizes = EqualSpheres> class Loop final : public Simulation {
+    static_assert(!(Forcing::kActive && Sizes::kActive), "the thermostat's kicks assume equal masses");
+
 public:
     Loop(const Scene& scene, ParticleState st, Rule rule, Options opt, Forcing forcing = {})
         : rule_(rule), opt_(opt), forcing_(forcing), n_(st.size()), box_{st.box_side}, L_(st.box_side),
           nu_(scene.box.solid_fraction), t_unit_(scene.units().time()) {
+        if constexpr (Sizes::kActive) sizes_ = Sizes(scene, st);
         // A driven gas keeps its energy scale: no velocity rescaling (its kicks are in physical units).
         if constexpr (Forcing::kActive) opt_.rescale_threshold = 0.0;
         body_.resize(n_);
@@ -60,8 +64,10 @@ public:
         // each): fewer crossing events for a few more candidates per scan.
         // (Never fewer than 3 per side where one-diameter cells allow 3: the single-cell mode
         // scans 27 images of everything.)
-        nc_ = static_cast<int>(std::floor(L_ / std::max(1.0, std::cbrt(kCellOccupancy * L_ * L_ * L_ / static_cast<double>(n_)))));
-        nc_ = std::max(nc_, std::min(3, static_cast<int>(std::floor(L_))));
+        // (Mixtures: at least the largest diameter.)
+        const double reach = cell_reach();
+        nc_ = static_cast<int>(std::floor(L_ / std::max(reach, std::cbrt(kCellOccupancy * L_ * L_ * L_ / static_cast<double>(n_)))));
+        nc_ = std::max(nc_, std::min(3, static_cast<int>(std::floor(L_ / reach))));
         if (nc_ < 3) nc_ = 1;
         nc_ = std::min(nc_, kMaxCellsPerSide); // wider cells beyond: still correct
         cw_ = L_ / nc_;
@@ -99,6 +105,11 @@ public:
         ParticleState s;
         s.box_side = L_;
         fill_scratch(now_, s.position, s.velocity, s.angular_velocity, s.image);
+        if constexpr (Sizes::kActive) {
+            s.mass = sizes_.user_mass;
+            s.diameter.resize(n_);
+            for (std::size_t i = 0; i < n_; ++i) s.diameter[i] = 2.0 * sizes_.user_radius[i];
+        }
         return s;
     }
     const Stats& stats() const override { return stats_; }
@@ -233,6 +244,7 @@ public:
             w.put("edmd.forcing", f);
             w.put("edmd.forcing_rng", forcing_.rng.save());
         }
+        if constexpr (Sizes::kActive) w.put_vector("edmd.pair_collisions", sizes_.pair_collisions);
     }
     void load(const CheckpointReader& r) override {
         const auto body = r.get_vector<SavedBody>("edmd.body", n_);
@@ -242,6 +254,8 @@ public:
         fixed_spin_ = r.get_vector<Vec3>("edmd.fixed_spin", fixed_spin_.size());
         last_ = r.get_vector<double>("edmd.last", last_.size());
         id_ = r.get_vector<int>("edmd.id", n_);
+        if constexpr (Sizes::kActive)
+            sizes_.pair_collisions = r.get_vector<std::uint64_t>("edmd.pair_collisions", sizes_.table.pairs());
         image_ = r.get_vector<std::array<std::int32_t, 3>>("edmd.image", n_);
         const auto cell = r.get_vector<int>("edmd.cell", n_);
         const auto events = r.get_vector<SavedEvent>("edmd.events", n_);
@@ -280,6 +294,7 @@ public:
             forcing_.rng.restore(r.get<std::array<std::uint64_t, 6>>("edmd.forcing_rng"));
         }
         validate_loaded(r, cell, events);
+        if constexpr (Sizes::kActive) sizes_.arrange(id_); // the permutation is valid now
         // The order within a cell is not part of the state: ties between candidates are broken
         // by particle id (scan_block), so the cells are refilled in index order.
         clear_cells();
@@ -384,8 +399,17 @@ private:
     double phys_energy() const { return energy_ * inv_lambda_ * inv_lambda_; }
     double translational_energy() const {
         double e = 0;
-        for (const auto& b : body_) e += norm2(b.v);
+        if constexpr (Sizes::kActive) {
+            for (std::size_t i = 0; i < n_; ++i) e += sizes_.mass[i] * norm2(body_[i].v);
+        } else {
+            for (const auto& b : body_) e += norm2(b.v);
+        }
         return 0.5 * e;
+    }
+    /// The smallest cell width: one diameter, or the largest one of a mixture.
+    double cell_reach() const {
+        if constexpr (Sizes::kActive) return sizes_.max_diameter;
+        else return 1.0;
     }
     void update_tc_clock() {
         if constexpr (Rule::kTc) tc_int_ = tc_phys_ / lambda_;
@@ -499,7 +523,9 @@ private:
         double* cc2 = cc2_.data();
         double* cd = cd_.data();
         int* cj = cj_.data();
-        const int m = kernel_(in, {cb, cc2, cd, cj});
+        int m;
+        if constexpr (Sizes::kActive) m = pair_kernel_mixture(in, sizes_.radius.data(), sizes_.radius[i], {cb, cc2, cd, cj});
+        else m = kernel_(in, {cb, cc2, cd, cj});
         double best_t = p.coll_t;
         int best = -1;
         int best_j = p.partner;
@@ -753,7 +779,20 @@ private:
         }
         [[maybe_unused]] const double tr_before = 0.5 * (norm2(body_[i].v) + norm2(body_[j].v));
         Outcome o;
-        if constexpr (Rule::kTc) {
+        if constexpr (Sizes::kActive) {
+            // Unequal spheres (collision_rule.hpp): the rule's virial is per unit contact distance.
+            const PairMasses pm = PairMasses::of(sizes_.mass[i], sizes_.mass[j]);
+            if constexpr (Rule::kTc) {
+                const bool recent = now_ - last_[i] < tc_int_ || now_ - last_[j] < tc_int_;
+                o = rule_.collide(body_[i].v, body_[j].v, n, pm, recent);
+                last_[i] = now_;
+                last_[j] = now_;
+            } else {
+                o = rule_.collide(body_[i].v, body_[j].v, n, pm);
+            }
+            o.virial *= sizes_.radius[i] + sizes_.radius[j];
+            ++sizes_.pair_collisions[sizes_.table.pair_index(sizes_.species[i], sizes_.species[j])];
+        } else if constexpr (Rule::kTc) {
             const bool recent = now_ - last_[i] < tc_int_ || now_ - last_[j] < tc_int_;
             o = rule_.collide(body_[i].v, body_[j].v, wi, wj, n, recent);
             last_[i] = now_;
@@ -885,6 +924,7 @@ private:
         for (std::size_t i = 0; i < n_; ++i) key[i] = cell_of(body_[i].r);
         const auto order = order_by_key(key);
         permute(order, body_, image_, window_counts_, id_, w_, last_, fixed_spin_);
+        if constexpr (Sizes::kActive) sizes_.arrange(id_);
         clear_cells();
         for (std::size_t i = 0; i < n_; ++i) {
             const auto c = cell_coords(body_[i].r);
@@ -900,8 +940,17 @@ private:
         // energy the centre-of-mass motion would dominate and the gas would stop colliding.
         // Removing it here changes velocities at the round-off level only.
         Vec3 mean{};
-        for (const auto& b : body_) mean += b.v;
-        mean *= 1.0 / static_cast<double>(n_);
+        if constexpr (Sizes::kActive) { // the centre-of-mass velocity
+            double total = 0.0;
+            for (std::size_t i = 0; i < n_; ++i) {
+                mean += body_[i].v * sizes_.mass[i];
+                total += sizes_.mass[i];
+            }
+            mean *= 1.0 / total;
+        } else {
+            for (const auto& b : body_) mean += b.v;
+            mean *= 1.0 / static_cast<double>(n_);
+        }
         for (auto& b : body_) b.v -= mean;
         energy_ = translational_energy();
         const double s = std::sqrt(energy0_ / energy_);
@@ -931,7 +980,9 @@ private:
         const double elapsed = now_ - window_time_;
         const double sqrt_t = std::sqrt(std::max(2.0 * energy_ / (3.0 * n_), 0.0));
         const double mean_sqrt_t = 0.5 * (sqrt_t + window_sqrt_t_);
-        const double enskog = theory::enskog_rate(nu_, 1.0, 1.0, mean_sqrt_t * mean_sqrt_t);
+        double enskog;
+        if constexpr (Sizes::kActive) enskog = sizes_.rate_coefficient * mean_sqrt_t; // BMCSL Enskog rate, linear in sqrt(T)
+        else enskog = theory::enskog_rate(nu_, 1.0, 1.0, mean_sqrt_t * mean_sqrt_t);
         const double expected = 0.5 * static_cast<double>(n_) * enskog * elapsed;
         const double ratio = expected > 0 ? static_cast<double>(window) / expected : kNever;
         if (ratio > opt_.collapse_rate_ratio) {
@@ -993,6 +1044,7 @@ private:
         c.dissipated_energy = stats_.dissipated;
         if constexpr (Forcing::kActive) c.injected_energy = forcing_.injected;
         c.virial = virial_interval_;
+        if constexpr (Sizes::kActive) c.pair_collisions = sizes_.pair_collisions;
         if (setup.sampler.take(t_phys, pos_s_, vel_s_, ang_s_, img_s_, L_, c, final_sample))
             virial_interval_ = 0.0; // a tally between samples leaves the interval running
     }
@@ -1003,6 +1055,7 @@ private:
     Rule rule_;
     Options opt_;
     [[no_unique_address]] Forcing forcing_;
+    [[no_unique_address]] Sizes sizes_;
     std::size_t n_;
     PeriodicBox box_;
     double L_, nu_, t_unit_; // t_unit_: s per reduced time unit d/v0 (messages)

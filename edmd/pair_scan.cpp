@@ -45,6 +45,31 @@ int pair_kernel_portable(const PairScanIn& in, const PairScanOut& out) {
     return in.shift ? portable<true>(in, out) : portable<false>(in, out);
 }
 
+int pair_kernel_mixture(const PairScanIn& in, const double* radius, double radius_i, const PairScanOut& out) {
+    static constexpr double kZero[4] = {};
+    int m = 0;
+    for (int q = 0; q < in.k; ++q) {
+        const int j = in.cand[q];
+        const Body& bj = in.body[j];
+        const double* o = in.shift ? in.shift[in.code[q]] : kZero;
+        const double dts = in.now - bj.t;
+        const double dx = ((bj.r.x + o[0]) + bj.v.x * dts) - in.ri.x;
+        const double dy = ((bj.r.y + o[1]) + bj.v.y * dts) - in.ri.y;
+        const double dz = ((bj.r.z + o[2]) + bj.v.z * dts) - in.ri.z;
+        const double ux = bj.v.x - in.vi.x, uy = bj.v.y - in.vi.y, uz = bj.v.z - in.vi.z;
+        const double s = radius_i + radius[j];
+        const double b = (dx * ux + dy * uy) + dz * uz;
+        const double c = ((dx * dx + dy * dy) + dz * dz) - s * s;
+        const double disc = b * b - ((ux * ux + uy * uy) + uz * uz) * c;
+        out.b[q] = b;
+        out.c[q] = c;
+        out.disc[q] = disc;
+        out.survivors[m] = q;
+        m += (b < 0.0) & (disc > 0.0);
+    }
+    return m;
+}
+
 #if defined(__x86_64__) || defined(__i386__)
 namespace {
 // Lane offsets of the set bits of a 4-bit mask, in order (the survivors of four candidates).

@@ -48,6 +48,9 @@ int pair_kernel_portable(const PairScanIn& in, const PairScanOut& out);
 #if defined(__x86_64__) || defined(__i386__)
 int pair_kernel_avx2(const PairScanIn& in, const PairScanOut& out);
 #endif
+/// Mixtures (docs/theory.md 11.4): the same quadratic with each pair's own contact distance,
+/// c = |dr|^2 - (radius_i + radius[j])^2, `radius` indexed like `body` (portable code only).
+int pair_kernel_mixture(const PairScanIn& in, const double* radius, double radius_i, const PairScanOut& out);
 /// The fastest kernel this CPU runs.
 PairKernel best_pair_kernel();
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "analysis/cooling_theory.hpp"
+#include "analysis/mixture.hpp"
 #include "driver.hpp"
 #include "edmd/engine.hpp"
 #include "error.hpp"
@@ -138,6 +139,27 @@ PYBIND11_MODULE(_core, m) {
                 out["collision_rate_steady"] = th.collision_rate_steady;
                 out["pressure_steady"] = th.pressure_steady;
                 out["correlation_time"] = th.correlation_time;
+            }
+            // Mixtures (theory.md 11): the Garzo-Dufty HCS ratio T_1/T_0 (two species; None with more), and
+            // per unordered pair (0,0), (0,1), ... the BMCSL contact value and the Enskog collisions per
+            // particle per second at T0, and the BMCSL pressure at T0 (Pa).
+            if (s.is_mixture()) {
+                const double v = s.derived.box_side * s.derived.box_side * s.derived.box_side;
+                std::vector<gg::theory::MixtureSpecies> mix;
+                for (const auto& sp : s.species) mix.push_back({static_cast<double>(sp.count) / v, sp.diameter, sp.mass});
+                const double t0 = s.derived.temperature0;
+                std::vector<double> chi, rate;
+                for (int i = 0; i < static_cast<int>(mix.size()); ++i)
+                    for (int j = i; j < static_cast<int>(mix.size()); ++j) {
+                        chi.push_back(gg::theory::bmcsl_contact(mix, i, j));
+                        rate.push_back(gg::theory::pair_collision_rate(mix, i, j, chi.back(), t0, t0) * v /
+                                       static_cast<double>(s.particles.count));
+                    }
+                out["temperature_ratio"] = mix.size() == 2 ? py::object(py::float_(s.derived.temperature_ratio))
+                                                           : py::object(py::none());
+                out["contact_values"] = chi;
+                out["pair_collision_rates"] = rate;
+                out["pressure_bmcsl"] = gg::theory::bmcsl_pressure(mix, t0);
             }
             // The tail f(c) ~ exp(-A c^p) of smooth constant-e spheres (theory.md 10.5; None otherwise).
             out["tail_power"] = th.tail_power > 0 ? py::object(py::float_(th.tail_power)) : py::object(py::none());

@@ -120,6 +120,11 @@ void validate_viscoelastic(const Scene& s) {
 } // namespace
 
 void validate(const Scene& s) {
+    if (s.is_mixture())
+        throw ConfigError(fmt::format(
+            "softdem: [[species]] ({} species): mixtures run in edmd only in this version (softdem's contact models, "
+            "time step and neighbour lists are for equal spheres; docs/decisions.md 40); use edmd",
+            s.species.size()));
     if (s.is_viscoelastic()) {
         validate_viscoelastic(s);
         return;

@@ -10,14 +10,14 @@ add_executable(unit_tests
   unit/test_scene.cpp unit/test_initial_conditions.cpp unit/test_theory.cpp unit/test_fits.cpp
   unit/test_h5md.cpp unit/test_huge_pages.cpp unit/test_pair_scan.cpp unit/test_event_queue.cpp unit/test_rules.cpp unit/test_contact_time.cpp
   unit/test_observers.cpp unit/test_edmd.cpp unit/test_softdem.cpp unit/test_restart.cpp unit/test_fuzz_scene.cpp unit/test_fuzz_checkpoint.cpp
-  unit/test_thermostat.cpp)
+  unit/test_thermostat.cpp unit/test_mixture.cpp)
 target_link_libraries(unit_tests PRIVATE gg_edmd gg_softdem gg_test_support ${HDF5_C_LIBRARIES})
 target_include_directories(unit_tests PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(unit_tests PRIVATE GG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # Validation against theory: label "validation" (and "long" for the slow ones).
-add_executable(validation_tests validation/test_edmd_validation.cpp)
+add_executable(validation_tests validation/test_edmd_validation.cpp validation/test_mixture_validation.cpp)
 target_link_libraries(validation_tests PRIVATE gg_edmd gg_test_support)
 gtest_discover_tests(validation_tests PROPERTIES LABELS "validation" DISCOVERY_TIMEOUT 60)
 add_executable(softdem_validation_tests validation/test_softdem_validation.cpp)

@@ -24,6 +24,18 @@ CoolingTheory cooling_theory(const Scene& s) {
     c.ratio_initial = c.t_tr0 > 0 ? c.t_rot0 / c.t_tr0 : 0.0;
     c.rough = s.rough();
     c.restitution = s.contact.restitution;
+    if (s.is_mixture()) { // smooth constant-e spheres, free cooling (scene validation)
+        c.name = s.species.size() == 2
+                     ? "mixture of smooth spheres: Haff's law with the HCS cooling rate of Garzo & Dufty (Maxwellian, "
+                       "BMCSL contact values, the HCS temperature ratio; theory.md 11.3)"
+                     : "mixture of smooth spheres: Haff's law with the cooling rate of Garzo & Dufty at equal species "
+                       "temperatures (Maxwellian, BMCSL contact values; theory.md 11.3)";
+        c.tau = c.tau_asymptotic = s.derived.haff_tau;
+        c.ratio_asymptotic = c.ratio_initial;
+        c.critical_box_size = s.derived.critical_box_size;
+        c.rate_coefficient = s.derived.enskog_rate / std::sqrt(c.t_tr0);
+        return c;
+    }
     if (!c.rough && !s.is_viscoelastic()) {
         c.tail_power = s.is_driven() ? 1.5 : 1.0;
         c.tail_coefficient = s.is_driven() ? theory::tail_coefficient_driven(c.restitution)
@@ -150,6 +162,11 @@ CoolingTheory cooling_theory(const Scene& s) {
 }
 
 
+double CoolingTheory::collision_rate(double temperature) const {
+    if (rate_coefficient > 0.0) return rate_coefficient * std::sqrt(temperature);
+    return theory::enskog_rate(nu, sigma, mass, temperature);
+}
+
 double CoolingTheory::viscoelastic_rate(double temperature) const {
     // zeta = (w_E / 3) <1 - e^2>, w_E the Enskog collision rate at T.
     const double kappa = beta * std::pow(2.0 * temperature / mass, 0.1);
@@ -239,9 +256,9 @@ std::vector<double> CoolingTheory::collisions_per_particle(const std::vector<dou
     const double to_t = 1.0 / (1.5 * count);
     double c = 0.0;
     std::size_t next = 0;
-    double prev_rate = theory::enskog_rate(nu, sigma, mass, e[0].first * to_t);
+    double prev_rate = collision_rate(e[0].first * to_t);
     for (std::size_t k = 0; k < all.size() && next < times.size(); ++k) {
-        const double rate = theory::enskog_rate(nu, sigma, mass, e[k].first * to_t);
+        const double rate = collision_rate(e[k].first * to_t);
         if (k == 1 || (k > 1 && all[k - 1] <= 0.0)) c += 0.5 * (rate + prev_rate) * (all[k] - all[k - 1]);
         else if (k > 1) {
             // The rate as a power of t across the interval, integrated exactly (exact for Haff's

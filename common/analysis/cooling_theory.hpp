@@ -10,6 +10,7 @@
 //   rough viscoelastic spheres: the Walton-rule theory with each impact's e(g_n)
 //   (theory::ViscoelasticWaltonCooling, docs/theory.md 9.5); at late times e -> 1 and the gas
 //   follows the Walton-rule theory of e = 1 (Haff's t^-2 from the tangential loss alone);
+//   mixtures ([[species]]): Haff's law with the Garzo-Dufty HCS cooling rate (docs/theory.md 11.3);
 //   smooth spheres driven by the white-noise thermostat: dT/dt = 2 m D - zeta(T) T with the
 //   Enskog rate and the driven Sonine a2 (docs/theory.md 10).
 #include <memory>
@@ -47,6 +48,10 @@ struct CoolingTheory {
     /// NaN for rough), and the collision-averaged loss 1 - e^2 at the start (rough: the mean loss
     /// a of the pair's translational energy per collision, in units of T_tr).
     double tau_viscoelastic = 0, loss_initial = 0;
+    /// Collisions per particle per second at temperature T (J): Enskog's, or a mixture's (BMCSL).
+    double collision_rate(double temperature) const;
+    /// Mixtures: collision_rate(T) = rate_coefficient sqrt(T) (0 for equal spheres).
+    double rate_coefficient = 0;
     /// Viscoelastic: the cooling rate zeta(T) = -dlnT/dt (1/s) at temperature T (J).
     double viscoelastic_rate(double temperature) const;
     /// Predicted translational and rotational kinetic energies of the whole gas (J) at times (s).

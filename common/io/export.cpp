@@ -58,6 +58,22 @@ std::size_t export_trajectory(const ExportOptions& o) {
     if (radius.size() != n || mass.size() != n || id.size() != n)
         throw ConfigError(fmt::format("export: '{}': radius, mass and id do not have N = {} entries", o.input, n));
     const bool spin = h5::exists(file, all + "/angular_velocity/value");
+    // Mixtures: each sphere's species, as the xyz species name and the LAMMPS type (1-based);
+    // equal spheres are "X" and type 1.
+    std::vector<std::int64_t> species(n, 0);
+    std::vector<std::string> names{"X"};
+    if (h5::exists(file, all + "/species")) {
+        species = h5::read_ints(file, all + "/species");
+        names.clear();
+        const std::string joined = h5::read_string(file, "parameters/species_names");
+        for (std::size_t a = 0, b; (b = joined.find('\n', a)) != std::string::npos; a = b + 1) names.push_back(joined.substr(a, b - a));
+        if (species.size() != n)
+            throw ConfigError(fmt::format("export: '{}': species does not have N = {} entries", o.input, n));
+        for (auto sp : species)
+            if (sp < 0 || static_cast<std::size_t>(sp) >= names.size())
+                throw ConfigError(fmt::format("export: '{}': species index {} without a name in "
+                                              "/parameters/species_names", o.input, sp));
+    }
 
     if (o.output != "-" && is_regular_file(o.output) && !o.overwrite)
         throw ConfigError(fmt::format("export: '{}' exists; give --overwrite to replace it, or another --output",
@@ -89,7 +105,8 @@ std::size_t export_trajectory(const ExportOptions& o) {
                                 "Time={:.17g} Step={} units=\"SI: m, kg, s, m/s, rad/s\"\n",
                                 box[0], box[1], box[2], spin ? ":omega:R:3" : "", time, step);
             for (std::uint64_t i = 0; i < n; ++i) {
-                text += fmt::format("X {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}", r[3 * i],
+                text += fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}",
+                                    names[static_cast<std::size_t>(species[i])], r[3 * i],
                                     r[3 * i + 1], r[3 * i + 2], radius[i], mass[i], v[3 * i], v[3 * i + 1], v[3 * i + 2]);
                 if (spin) text += fmt::format(" {:.17g} {:.17g} {:.17g}", w[3 * i], w[3 * i + 1], w[3 * i + 2]);
                 text += fmt::format(" {} {} {} {}\n", id[i], img[3 * i], img[3 * i + 1], img[3 * i + 2]);
@@ -100,8 +117,8 @@ std::size_t export_trajectory(const ExportOptions& o) {
                                 "ITEM: ATOMS id type x y z ix iy iz vx vy vz radius mass{}\n",
                                 step, time, n, box[0], box[1], box[2], spin ? " omegax omegay omegaz" : "");
             for (std::uint64_t i = 0; i < n; ++i) {
-                text += fmt::format("{} 1 {:.17g} {:.17g} {:.17g} {} {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}",
-                                    id[i] + 1, r[3 * i], r[3 * i + 1], r[3 * i + 2], img[3 * i], img[3 * i + 1],
+                text += fmt::format("{} {} {:.17g} {:.17g} {:.17g} {} {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}",
+                                    id[i] + 1, species[i] + 1, r[3 * i], r[3 * i + 1], r[3 * i + 2], img[3 * i], img[3 * i + 1],
                                     img[3 * i + 2], v[3 * i], v[3 * i + 1], v[3 * i + 2], radius[i], mass[i]);
                 if (spin) text += fmt::format(" {:.17g} {:.17g} {:.17g}", w[3 * i], w[3 * i + 1], w[3 * i + 2]);
                 text += "\n";

@@ -72,6 +72,26 @@ H5mdWriter::H5mdWriter(const std::string& path, const Scene& scene, std::string_
     std::vector<double> radius(n_, 0.5 * scene.particles.diameter), mass(n_, scene.particles.mass);
     std::vector<std::int64_t> id(n_);
     for (std::size_t i = 0; i < n_; ++i) id[i] = static_cast<std::int64_t>(i);
+    if (scene.is_mixture()) {
+        // Each sphere's species (H5MD's time-independent `species`), radius and mass; the names in
+        // /parameters/species_names, one per line in species order.
+        std::vector<std::int64_t> species;
+        std::vector<std::string> names;
+        std::size_t i = 0;
+        for (std::size_t k = 0; k < scene.species.size(); ++k) {
+            const Species& sp = scene.species[k];
+            names.push_back(sp.name);
+            for (std::int64_t c = 0; c < sp.count; ++c, ++i) {
+                radius[i] = 0.5 * sp.diameter;
+                mass[i] = sp.mass;
+                species.push_back(static_cast<std::int64_t>(k));
+            }
+        }
+        h5::write_ints(all, "species", species);
+        std::string joined;
+        for (const auto& nm : names) joined += nm + "\n";
+        h5::write_string(parameters_, "species_names", joined);
+    }
     h5::write_doubles(all, "radius", radius, {n_});
     h5::dataset_attr_vlstring(all, "radius", "unit", "m");
     h5::write_doubles(all, "mass", mass, {n_});

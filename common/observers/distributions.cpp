@@ -349,7 +349,10 @@ private:
 
 } // namespace
 
-std::unique_ptr<Observer> make_pressure(const Scene& s) { return std::make_unique<Pressure>(s); }
+std::unique_ptr<Observer> make_pressure(const Scene& s) {
+    if (s.is_mixture()) return make_mixture_pressure(s); // mixture.cpp
+    return std::make_unique<Pressure>(s);
+}
 std::unique_ptr<Observer> make_velocity_distribution(const Scene& s) {
     return std::make_unique<VelocityDistribution>(s);
 }

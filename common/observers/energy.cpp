@@ -104,7 +104,14 @@ private:
 
 } // namespace
 
-std::unique_ptr<Observer> make_energy(const Scene& s) { return std::make_unique<Energy>(s); }
-std::unique_ptr<Observer> make_collisions(const Scene& s) { return std::make_unique<Collisions>(s); }
+// Mixtures get their own observers (mixture.cpp): the choice is made here, once per run.
+std::unique_ptr<Observer> make_energy(const Scene& s) {
+    if (s.is_mixture()) return make_mixture_energy(s);
+    return std::make_unique<Energy>(s);
+}
+std::unique_ptr<Observer> make_collisions(const Scene& s) {
+    if (s.is_mixture()) return make_mixture_collisions(s);
+    return std::make_unique<Collisions>(s);
+}
 
 } // namespace gg::observers

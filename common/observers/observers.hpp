@@ -43,4 +43,14 @@ std::unique_ptr<Observer> make_correlations(const Scene& scene);
 /// 1 over all of velocity space (so a Maxwellian is pi^{-3/2} exp(-c^2)), and tail_tallies.
 std::unique_ptr<Observer> make_velocity_tails(const Scene& scene);
 
+/// Mixtures ([[species]], docs/theory.md 11; chosen by make_energy, make_collisions and
+/// make_pressure): the same series with each sphere's mass (T is the mixture's, from the
+/// centre-of-mass velocity), plus temperature_species (T_k per species), temperature_ratio
+/// (T_1/T_0, two species), collisions_species_pairs (cumulative, per unordered pair (0,0), (0,1),
+/// ..., (1,1), ...) and contact_value_species_pairs (chi_ij implied by the interval's collisions,
+/// theory.md 11.2). No sonine_a2: one Sonine coefficient of several species means nothing.
+std::unique_ptr<Observer> make_mixture_energy(const Scene& scene);
+std::unique_ptr<Observer> make_mixture_collisions(const Scene& scene);
+std::unique_ptr<Observer> make_mixture_pressure(const Scene& scene);
+
 } // namespace gg::observers

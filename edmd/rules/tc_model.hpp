@@ -26,6 +26,11 @@ template <class Rule> struct TcModel {
         if (recent) return SmoothRule::apply(vi, vj, n, 1.0);
         return rule.collide(vi, vj, wi, wj, n);
     }
+    /// Mixtures (collision_rule.hpp): the same with unequal masses.
+    Outcome collide(Vec3& vi, Vec3& vj, const Vec3& n, const PairMasses& m, bool recent) const {
+        if (recent) return SmoothRule::apply(vi, vj, n, 1.0, m);
+        return rule.collide(vi, vj, n, m);
+    }
 };
 
 } // namespace gg::edmd

@@ -217,4 +217,50 @@ with h5py.File(out, "r") as f:
     tol = 1e-10 if name == "edmd" else 5e-3
     check("energy balance", np.max(np.abs(b / b[0] - 1)) < tol, str(np.max(np.abs(b / b[0] - 1))))
 
+# Mixtures ([[species]]): edmd runs them and writes each sphere's species, radius and mass;
+# softdem refuses them (exit 2, naming the reason); the species' keys are checked by name.
+mix = os.path.join(tmp, "mix.toml")
+with open(mix, "w") as fh:
+    fh.write("[box]\nsolid_fraction = 0.1\n[contact]\nrestitution = 0.9\n[run]\ncollisions_per_particle = 20\n"
+             "[[species]]\nname = \"small\"\ncount = 200\ndiameter = 1e-3\ndensity = 2500\n"
+             "[[species]]\nname = \"large\"\ncount = 100\ndiameter = 2e-3\ndensity = 2500\n")
+mix_out = os.path.join(tmp, "mix.h5")
+r = run("run", mix, "--output", mix_out, "--summary", os.path.join(tmp, "mix.json"))
+if name == "softdem":
+    check("softdem refuses a mixture", r.returncode == 2 and "[[species]]" in r.stderr and "edmd" in r.stderr, r.stderr)
+    check("softdem mixture runs nothing", not os.path.exists(mix_out))
+else:
+    check("mixture run exit 0", r.returncode == 0, r.stderr)
+    with h5py.File(mix_out, "r") as f:
+        sp = f["particles/all/species"][:]
+        rad = f["particles/all/radius"][:]
+        mass = f["particles/all/mass"][:]
+        check("mixture species per sphere", list(np.bincount(sp)) == [200, 100], str(np.bincount(sp)))
+        check("mixture radius per sphere", np.all(rad[sp == 0] == 0.5e-3) and np.all(rad[sp == 1] == 1e-3), str(rad[:3]))
+        check("mixture mass ratio 8", abs(mass[sp == 1][0] / mass[sp == 0][0] - 8) < 1e-12, str(mass[:3]))
+        check("mixture species names", f["parameters/species_names"][()].decode() == "small\nlarge\n")
+        ts = f["observables/temperature_species/value"][:]
+        check("per-species temperatures start equal", ts.shape[1] == 2 and abs(ts[0, 1] / ts[0, 0] - 1) < 1e-12, str(ts[0]))
+        check("temperature ratio series", "temperature_ratio" in f["observables"])
+        check("pair collisions add up", abs(f["observables/collisions_species_pairs/value"][-1].sum()
+                                           - f["observables/collisions/value"][-1]) < 0.5)
+        check("no one-mass observers", "sonine_a2" not in f["observables"]
+              and "velocity_distribution_speed" not in f["observables"])
+        b = f["observables/energy_balance/value"][:]
+        check("mixture energy balance", np.max(np.abs(b / b[0] - 1)) < 1e-10, str(np.max(np.abs(b / b[0] - 1))))
+    summary = json.load(open(os.path.join(tmp, "mix.json")))
+    check("mixture theory named", "Garzo & Dufty" in summary.get("theory", ""), summary.get("theory"))
+    r = run("check", mix)
+    check("check prints the species' theory", r.returncode == 0 and "HCS temperature ratio T_large/T_small" in r.stdout
+          and "pair 'small'-'large'" in r.stdout, r.stdout[-1500:])
+    r = run("export", mix_out, "--output", os.path.join(tmp, "mix.xyz"))
+    lines = open(os.path.join(tmp, "mix.xyz")).read().splitlines() if r.returncode == 0 else []
+    check("export names the species", len(lines) > 2 and lines[2].startswith("small ") and lines[-1].startswith("large "),
+          r.stderr + (lines[2] if len(lines) > 2 else ""))
+for assignment, fragments in {"species[1].count=0": ["species[1].count", "[1, 1e8]"],
+                              "species[2].mass=1": ["species[2]", "has 2 [[species]]"],
+                              "contact.friction=0.2": ["contact.friction", "[[species]]"]}.items():
+    r = run("run", mix, "--set", assignment, "--output", os.path.join(tmp, "bad.h5"))
+    check(f"mixture {assignment} exit 2", r.returncode == 2 and all(f in r.stderr for f in fragments), r.stderr)
+
 check.finish()

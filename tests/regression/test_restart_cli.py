@@ -167,4 +167,36 @@ check("extension sampled like the run", len(after) >= 3 and np.all(np.diff(t) > 
 r = run("--resume", ckpt, "--set", f"run.duration={old_end * 1e-12}", "--quiet")
 check("shorter duration on resume refused", r.returncode == 2 and "ends before checkpoint" in r.stderr, r.stderr)
 
+# Mixtures (edmd): SIGKILL and resume continue bit for bit, the per-pair collision counts and the
+# species' temperatures included (the engine's renumbering of 4000 spheres is below its threshold;
+# tests/unit/test_mixture.cpp covers that).
+if name == "edmd":
+    mix = os.path.join(tmp, "mix.toml")
+    with open(mix, "w") as fh:
+        fh.write("[box]\nsolid_fraction = 0.1\n[contact]\nrestitution = 0.9\n[run]\ncollisions_per_particle = 600\n"
+                 "[output]\nenergy_samples = 200\n"
+                 "[[species]]\nname = \"small\"\ncount = 3000\ndiameter = 1e-3\ndensity = 2500\n"
+                 "[[species]]\nname = \"large\"\ncount = 1000\ndiameter = 2e-3\ndensity = 2500\n")
+    mref = os.path.join(tmp, "mix_ref.h5")
+    r = run(mix, "--output", mref, "--quiet")
+    check("mixture reference run", r.returncode == 0, r.stderr)
+    out, ckpt = os.path.join(tmp, "mix_killed.h5"), os.path.join(tmp, "mix_killed.ckpt")
+    p = subprocess.Popen([engine, "run", mix, "--output", out, "--checkpoint", ckpt, "--checkpoint-every", "1e-3",
+                          "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 300
+    while not os.path.exists(ckpt) and p.poll() is None and time.time() < deadline:
+        time.sleep(0.002)
+    early = p.poll() is not None
+    if not early:
+        p.send_signal(signal.SIGKILL)
+    p.communicate(timeout=300)
+    check("mixture run killed after a checkpoint", not early and os.path.exists(ckpt))
+    r = run("--resume", ckpt, "--quiet")
+    check("mixture resume", r.returncode == 0, r.stderr)
+    a, c = content(mref), content(out)
+    check("mixture resumed identically", all(
+        (np.array_equal(a[k][0], c[k][0]) and np.array_equal(a[k][1], c[k][1])) if isinstance(a[k], tuple)
+        else np.array_equal(a[k], c[k]) for k in a) and "collisions_species_pairs" in a,
+          str([k for k in a if not (np.array_equal(a[k][0], c[k][0]) if isinstance(a[k], tuple) else True)]))
+
 check.finish()

@@ -2,11 +2,14 @@
 // The slow, obviously-correct twin of the edmd engine: every event, all particles are streamed
 // to the present and wrapped into the box, and every pair is checked against the 125 periodic
 // images within two boxes (in a small dilute box a sphere can fly further than one box before
-// its next collision). O(N^2) per event; for tests with a few dozen spheres only.
+// its next collision). O(N^2) per event; for tests with a few dozen spheres only. A state with
+// per-sphere diameters and masses (a mixture) uses each pair's contact distance and the rule's
+// collision of unequal masses.
 #include <cmath>
 #include <limits>
 #include <vector>
 
+#include "collision_rule.hpp"
 #include "contact_time.hpp"
 #include "particle_state.hpp"
 
@@ -31,8 +34,9 @@ public:
             for (int j = i + 1; j < n; ++j)
                 for (int k = 0; k < 125; ++k) {
                     const Vec3 shift{(k % 5 - 2) * L, ((k / 5) % 5 - 2) * L, (k / 25 - 2) * L};
+                    const double sig = s_.diameter.empty() ? 1.0 : 0.5 * (s_.diameter[i] + s_.diameter[j]);
                     const double dt = edmd::contact_time(s_.position[j] + shift - s_.position[i],
-                                                         s_.velocity[j] - s_.velocity[i], 1.0);
+                                                         s_.velocity[j] - s_.velocity[i], sig * sig);
                     if (dt < best.t) {
                         best = {dt, i, j};
                         best_shift = shift;
@@ -45,7 +49,16 @@ public:
         const Vec3 nrm = dr * (-1.0 / norm(dr));
         Vec3* wi = Rule::kRotation ? &s_.angular_velocity[best.i] : nullptr;
         Vec3* wj = Rule::kRotation ? &s_.angular_velocity[best.j] : nullptr;
-        rule_.collide(s_.velocity[best.i], s_.velocity[best.j], wi, wj, nrm);
+        if constexpr (requires { rule_.collide(s_.velocity[0], s_.velocity[0], nrm, edmd::PairMasses{}); }) {
+            if (!s_.mass.empty()) {
+                rule_.collide(s_.velocity[best.i], s_.velocity[best.j], nrm,
+                              edmd::PairMasses::of(s_.mass[best.i], s_.mass[best.j]));
+            } else {
+                rule_.collide(s_.velocity[best.i], s_.velocity[best.j], wi, wj, nrm);
+            }
+        } else {
+            rule_.collide(s_.velocity[best.i], s_.velocity[best.j], wi, wj, nrm);
+        }
         for (auto& r : s_.position)
             for (int d = 0; d < 3; ++d) r[d] -= L * std::floor(r[d] / L);
         return {now_, best.i, best.j};

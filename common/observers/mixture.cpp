@@ -1,0 +1,183 @@
+// The observers of mixtures (docs/theory.md 11): the energy, collision and pressure observers
+// with each sphere's mass, per-species temperatures, and collisions and contact values per pair
+// of species. Chosen by the factories of energy.cpp and distributions.cpp for [[species]]
+// scenes, so that the observers of equal spheres stay as they were.
+#include "observers/observers.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "analysis/mixture.hpp"
+#include "species.hpp"
+
+namespace gg::observers {
+namespace {
+
+/// Per-species sums of one sample: the centre-of-mass velocity U of the whole gas, each
+/// species' sum of m |v - U|^2, and the gas's.
+struct SpeciesSums {
+    std::vector<double> sum_m_u2; // per species
+    double raw = 0.0;             // sum m |v|^2
+    double total = 0.0;           // sum m |v - U|^2
+};
+SpeciesSums species_sums(const SpeciesTable& t, std::span<const Vec3> velocity) {
+    SpeciesSums s;
+    s.sum_m_u2.assign(t.size(), 0.0);
+    Vec3 p{};
+    double mass = 0.0;
+    for (std::size_t i = 0; i < velocity.size(); ++i) {
+        const double m = t.mass[static_cast<std::size_t>(t.of[i])];
+        p += velocity[i] * m;
+        mass += m;
+    }
+    const Vec3 u = p * (1.0 / mass);
+    for (std::size_t i = 0; i < velocity.size(); ++i) {
+        const auto k = static_cast<std::size_t>(t.of[i]);
+        const double m = t.mass[k];
+        const double e = m * norm2(velocity[i] - u);
+        s.sum_m_u2[k] += e;
+        s.total += e;
+        s.raw += m * norm2(velocity[i]);
+    }
+    return s;
+}
+
+class MixtureEnergy final : public Observer {
+public:
+    explicit MixtureEnergy(const Scene& s) : units_(s.units()), table_(species_table(s)) {}
+    std::string_view name() const override { return "energy"; }
+    void sample(const SampleContext& c, ObservableSink& sink) override {
+        const SpeciesSums sums = species_sums(table_, c.velocity);
+        const double n = static_cast<double>(c.velocity.size());
+        const double e_unit = units_.energy();
+        const double e_tr = 0.5 * sums.raw * e_unit;
+        const double t = c.time * units_.time();
+        const double diss = c.counters.dissipated_energy * e_unit;
+        sink.scalar("kinetic_energy_translational", c.step, t, e_tr, "J");
+        sink.scalar("kinetic_energy_rotational", c.step, t, 0.0, "J");
+        sink.scalar("kinetic_energy_total", c.step, t, e_tr, "J");
+        sink.scalar("temperature_translational", c.step, t, sums.total / (3.0 * n) * e_unit, "J");
+        sink.scalar("temperature_rotational", c.step, t, 0.0, "J");
+        sink.scalar("dissipated_energy", c.step, t, diss, "J");
+        sink.scalar("contact_energy", c.step, t, 0.0, "J");
+        sink.scalar("energy_balance", c.step, t, e_tr + diss, "J");
+        std::vector<double> temp(table_.size());
+        for (std::size_t k = 0; k < table_.size(); ++k)
+            temp[k] = sums.sum_m_u2[k] / (3.0 * static_cast<double>(table_.count[k])) * e_unit;
+        sink.vector("temperature_species", c.step, t, temp, "J");
+        if (table_.size() == 2) sink.scalar("temperature_ratio", c.step, t, temp[0] > 0.0 ? temp[1] / temp[0] : 0.0, "");
+    }
+
+private:
+    Units units_;
+    SpeciesTable table_;
+};
+
+/// Collisions, the rate per particle against the mixture's Enskog rate (BMCSL), and per pair of
+/// species the cumulative count and the contact value that the interval's count implies:
+/// chi_ij = (collisions per volume and time) / (the Enskog rate with chi = 1 at the species'
+/// temperatures) (theory.md 11.2), the temperatures' square-root factor averaged over the
+/// interval's two ends.
+class MixtureCollisions final : public Observer {
+public:
+    explicit MixtureCollisions(const Scene& s)
+        : units_(s.units()), table_(species_table(s)), n_(static_cast<double>(s.particles.count)) {
+        last_pairs_.assign(table_.pairs(), 0.0);
+        last_root_.assign(table_.pairs(), 0.0);
+    }
+    std::string_view name() const override { return "collisions"; }
+    void sample(const SampleContext& c, ObservableSink& sink) override {
+        const double t = c.time * units_.time();
+        const auto coll = static_cast<double>(c.counters.collisions);
+        sink.scalar("collisions", c.step, t, coll, "");
+        sink.scalar("collisions_per_particle", c.step, t, 2.0 * coll / n_, "");
+        const SpeciesSums sums = species_sums(table_, c.velocity);
+        const double volume = c.box_side * c.box_side * c.box_side;
+        std::vector<theory::MixtureSpecies> mix;
+        std::vector<double> temp(table_.size());
+        for (std::size_t k = 0; k < table_.size(); ++k) {
+            mix.push_back({static_cast<double>(table_.count[k]) / volume, table_.diameter[k], table_.mass[k]});
+            temp[k] = sums.sum_m_u2[k] / (3.0 * static_cast<double>(table_.count[k]));
+        }
+        const double sqrt_temp = std::sqrt(sums.total / (3.0 * n_));
+        double rate = 0.0, ratio = 0.0;
+        if (c.interval > 0.0) {
+            rate = 2.0 * (coll - last_) / (n_ * c.interval);
+            const double s = 0.5 * (sqrt_temp + last_sqrt_temp_);
+            const double enskog = theory::mixture_collision_rate(mix, s * s);
+            ratio = enskog > 0.0 ? rate / enskog : 0.0;
+        }
+        sink.scalar("collision_rate", c.step, t, rate / units_.time(), "s-1");
+        sink.scalar("collision_rate_enskog_ratio", c.step, t, ratio, "");
+        std::vector<double> counts(table_.pairs()), chi(table_.pairs(), 0.0);
+        const int k = static_cast<int>(table_.size());
+        for (int i = 0; i < k; ++i)
+            for (int j = i; j < k; ++j) {
+                const std::size_t p = table_.pair_index(i, j);
+                counts[p] = p < c.counters.pair_collisions.size() ? static_cast<double>(c.counters.pair_collisions[p]) : 0.0;
+                // The chi = 1 rate is linear in sqrt(T_i/m_i + T_j/m_j): its mean over the interval.
+                const double root = std::sqrt(temp[i] / mix[i].mass + temp[j] / mix[j].mass);
+                if (c.interval > 0.0) {
+                    const double base = theory::pair_collision_rate(mix, i, j, 1.0, 1.0, 1.0) /
+                                        std::sqrt(1.0 / mix[i].mass + 1.0 / mix[j].mass);
+                    const double expected = base * 0.5 * (root + last_root_[p]) * volume * c.interval;
+                    chi[p] = expected > 0.0 ? (counts[p] - last_pairs_[p]) / expected : 0.0;
+                }
+                last_root_[p] = root;
+            }
+        sink.vector("collisions_species_pairs", c.step, t, counts, "");
+        sink.vector("contact_value_species_pairs", c.step, t, chi, "");
+        last_pairs_ = counts;
+        last_sqrt_temp_ = sqrt_temp;
+        last_ = coll;
+    }
+    void save(CheckpointWriter& w) const override {
+        w.put("observer.collisions.last", last_);
+        w.put("observer.collisions.last_sqrt_temp", last_sqrt_temp_);
+        w.put_vector("observer.collisions.last_pairs", last_pairs_);
+        w.put_vector("observer.collisions.last_root", last_root_);
+    }
+    void load(const CheckpointReader& r) override {
+        last_ = r.get<double>("observer.collisions.last");
+        last_sqrt_temp_ = r.get<double>("observer.collisions.last_sqrt_temp");
+        last_pairs_ = r.get_vector<double>("observer.collisions.last_pairs", table_.pairs());
+        last_root_ = r.get_vector<double>("observer.collisions.last_root", table_.pairs());
+    }
+
+private:
+    Units units_;
+    SpeciesTable table_;
+    double n_, last_ = 0.0, last_sqrt_temp_ = 0.0;
+    std::vector<double> last_pairs_, last_root_;
+};
+
+/// Pressure p = (sum m |v|^2 + W/dt)/(3V) and Z = p/(n T), T the mixture's temperature.
+class MixturePressure final : public Observer {
+public:
+    explicit MixturePressure(const Scene& s) : units_(s.units()), table_(species_table(s)) {}
+    std::string_view name() const override { return "pressure"; }
+    Needs needs() const override { return {.virial = true}; }
+    void sample(const SampleContext& c, ObservableSink& sink) override {
+        const SpeciesSums sums = species_sums(table_, c.velocity);
+        const double n = static_cast<double>(c.velocity.size());
+        const double volume = c.box_side * c.box_side * c.box_side;
+        const double virial_rate = c.interval > 0.0 ? c.counters.virial / c.interval : 0.0;
+        const double p = (sums.raw + virial_rate) / (3.0 * volume);
+        const double temp = sums.total / (3.0 * n);
+        const double t = c.time * units_.time();
+        sink.scalar("pressure", c.step, t, p * units_.pressure(), "Pa");
+        sink.scalar("compressibility", c.step, t, temp > 0.0 ? p * volume / (n * temp) : 0.0, "");
+    }
+
+private:
+    Units units_;
+    SpeciesTable table_;
+};
+
+} // namespace
+
+std::unique_ptr<Observer> make_mixture_energy(const Scene& s) { return std::make_unique<MixtureEnergy>(s); }
+std::unique_ptr<Observer> make_mixture_collisions(const Scene& s) { return std::make_unique<MixtureCollisions>(s); }
+std::unique_ptr<Observer> make_mixture_pressure(const Scene& s) { return std::make_unique<MixturePressure>(s); }
+
+} // namespace gg::observers

@@ -1,0 +1,15 @@
+// The loops of mixtures (sizes.hpp: each sphere's radius and mass; docs/theory.md 11.4), listed
+// in the loop table of engine.cpp; their own translation unit, so that the loops of equal
+// spheres compile as before.
+#include "loop_rules.hpp"
+
+namespace gg::edmd::loops {
+
+std::unique_ptr<Simulation> smooth_mix(const Scene& s, ParticleState st, Options o) {
+    return std::make_unique<Loop<SmoothRule, NoForcing, Mixture>>(s, std::move(st), smooth(s), o);
+}
+std::unique_ptr<Simulation> smooth_tc_mix(const Scene& s, ParticleState st, Options o) {
+    return std::make_unique<Loop<TcModel<SmoothRule>, NoForcing, Mixture>>(s, std::move(st), tc(smooth(s)), o);
+}
+
+} // namespace gg::edmd::loops

@@ -1,0 +1,315 @@
+// Mixtures ([[species]], docs/theory.md 11): the theory's formulas against their equal-sphere
+// limits and a Monte Carlo collision integral; the scene's species and its refusals; the
+// initial state; edmd's loop of unequal spheres against the all-pairs reference, its
+// conservation laws, its restart and its renumbering.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include <fmt/format.h>
+
+#include "analysis/mixture.hpp"
+#include "analysis/theory.hpp"
+#include "edmd/engine.hpp"
+#include "error.hpp"
+#include "initial_conditions.hpp"
+#include "io/checkpoint.hpp"
+#include "reference_edmd.hpp"
+#include "rng.hpp"
+#include "rules/smooth.hpp"
+#include "species.hpp"
+#include "test_support.hpp"
+
+using namespace gg;
+
+namespace {
+
+/// A binary mixture scene: n0 spheres of 1 mm and n1 of `ratio` mm, of one material (mass ratio
+/// ratio^3) unless `mass1` (kg) is given.
+std::string binary(long n0, long n1, double ratio, double phi, double e, const std::string& extra = "",
+                   double mass1 = 0.0) {
+    std::string mass = mass1 > 0.0 ? fmt::format("mass = {}", mass1) : std::string("density = 2500");
+    return fmt::format("[box]\nsolid_fraction = {}\n[contact]\nrestitution = {}\n{}\n"
+                       "[[species]]\nname = \"a\"\ncount = {}\ndiameter = 1e-3\ndensity = 2500\n"
+                       "[[species]]\nname = \"b\"\ncount = {}\ndiameter = {}\n{}\n",
+                       phi, e, extra, n0, n1, ratio * 1e-3, mass);
+}
+
+void expect_error(const std::string& toml, std::initializer_list<std::string> fragments) {
+    try {
+        test::scene(toml);
+        FAIL() << "no error for:\n" << toml;
+    } catch (const ConfigError& e) {
+        const std::string msg = e.what();
+        for (const auto& f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << "message: " << msg << "\nmissing: " << f;
+    }
+}
+
+// Pair distances over contact distances, the smallest (cell list).
+double min_scaled_distance(const ParticleState& st) { return minimum_pair_distance(st); }
+
+} // namespace
+
+// ----------------------------------------------------------------------------------- theory
+TEST(MixtureTheory, EqualSpeciesReduceToCarnahanStarlingAndEnskog) {
+    // Two "species" of one size and mass: BMCSL is Carnahan-Starling, the pair rates add up to
+    // Enskog's, and each species' Garzo-Dufty cooling rate is (w_E/3)(1 - e^2) (theory.md 1.4).
+    const double phi = 0.3, n = 6.0 * phi / std::numbers::pi; // sigma = 1
+    const std::vector<theory::MixtureSpecies> s{{0.3 * n, 1.0, 1.0}, {0.7 * n, 1.0, 1.0}};
+    EXPECT_NEAR(theory::mixture_solid_fraction(s), phi, 1e-15);
+    for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 2; ++j) EXPECT_NEAR(theory::bmcsl_contact(s, i, j), theory::chi_cs(phi), 1e-12);
+    EXPECT_NEAR(theory::bmcsl_pressure(s, 1.3) / (n * 1.3), theory::z_cs(phi), 1e-12);
+    EXPECT_NEAR(theory::mixture_collision_rate(s, 1.3), theory::enskog_rate(phi, 1.0, 1.0, 1.3), 1e-12);
+    const double e = 0.8;
+    const std::vector<double> t{1.3, 1.3};
+    const double zeta = theory::enskog_rate(phi, 1.0, 1.0, 1.3) * (1.0 - e * e) / 3.0;
+    EXPECT_NEAR(theory::mixture_cooling_rate(s, 0, t, e), zeta, 1e-12 * zeta);
+    EXPECT_NEAR(theory::mixture_cooling_rate(s, 1, t, e), zeta, 1e-12 * zeta);
+    EXPECT_NEAR(theory::hcs_temperature_ratio(s, e), 1.0, 1e-12);
+    EXPECT_NEAR(theory::mixture_hcs_cooling_rate(s, e, 1.3), zeta, 1e-12 * zeta);
+}
+
+TEST(MixtureTheory, CoolingRateMatchesAMonteCarloCollisionIntegral) {
+    // zeta_i from its definition: the energy that species i loses per unit time to collisions
+    // with species j, n_i n_j chi sigma^2 int dv1 dv2 f_i f_j int dn Theta(g.n) (g.n) dE_i, over
+    // (3/2) n_i T_i, with Maxwellians at unequal temperatures and masses (theory.md 11.3).
+    // 2e6 draws: the integral's relative standard error is ~0.3 %; tolerance 5 of them.
+    Rng rng(2024, 0);
+    const double e = 0.7;
+    struct Case { double mi, mj, ti, tj; } cases[] = {{1.0, 8.0, 1.0, 1.6}, {8.0, 1.0, 2.0, 1.0}, {1.0, 3.0, 1.0, 0.5}};
+    for (const auto& c : cases) {
+        const std::vector<theory::MixtureSpecies> s{{1e-9, 1.0, c.mi}, {1e-6, 1.0, c.mj}}; // dilute: chi ~ 1
+        const double mu = c.mj / (c.mi + c.mj);
+        const int draws = 2000000;
+        double sum = 0.0, sum2 = 0.0;
+        for (int k = 0; k < draws; ++k) {
+            const Vec3 v1{rng.normal() * std::sqrt(c.ti / c.mi), rng.normal() * std::sqrt(c.ti / c.mi),
+                          rng.normal() * std::sqrt(c.ti / c.mi)};
+            const Vec3 v2{rng.normal() * std::sqrt(c.tj / c.mj), rng.normal() * std::sqrt(c.tj / c.mj),
+                          rng.normal() * std::sqrt(c.tj / c.mj)};
+            Vec3 n{rng.normal(), rng.normal(), rng.normal()};
+            n *= 1.0 / norm(n);
+            const double gn = dot(v1 - v2, n);
+            if (gn <= 0.0) continue;
+            const double de = 0.5 * c.mi * (-2.0 * mu * (1.0 + e) * gn * dot(v1, n) + mu * mu * (1.0 + e) * (1.0 + e) * gn * gn);
+            sum += gn * de;
+            sum2 += gn * de * gn * de;
+        }
+        const double mean = sum / draws, se = std::sqrt((sum2 / draws - mean * mean) / draws);
+        const double zeta_mc = -4.0 * std::numbers::pi * mean / (1.5 * c.ti);
+        const double rel_se = 4.0 * std::numbers::pi * se / (1.5 * c.ti) / std::abs(zeta_mc);
+        const std::vector<double> t{c.ti, c.tj};
+        // Per unit n_j chi_01 (the integral above has neither).
+        const double zeta = theory::mixture_cooling_rate(s, 0, t, e) / (1e-6 * theory::bmcsl_contact(s, 0, 1));
+        EXPECT_NEAR(zeta / zeta_mc, 1.0, 5.0 * rel_se + 1e-8) << c.mi << " " << c.mj << " se " << rel_se;
+    }
+}
+
+TEST(MixtureTheory, HcsRatioEqualisesTheCoolingRatesAndHeavierIsHotter) {
+    // Garzo & Dufty's qualitative results: equal cooling rates at the ratio; the heavier species
+    // is the hotter, and more so the more inelastic; equal masses and sizes share one T.
+    const double n = 0.1;
+    const std::vector<theory::MixtureSpecies> s{{n, 1.0, 1.0}, {n, 2.0, 8.0}};
+    double last = 1.0;
+    for (double e : {0.95, 0.9, 0.8, 0.7}) {
+        const double g = theory::hcs_temperature_ratio(s, e);
+        const std::vector<double> t{1.0, g};
+        EXPECT_NEAR(theory::mixture_cooling_rate(s, 0, t, e), theory::mixture_cooling_rate(s, 1, t, e),
+                    1e-10 * theory::mixture_cooling_rate(s, 0, t, e));
+        EXPECT_GT(g, last);
+        last = g;
+    }
+    EXPECT_EQ(theory::hcs_temperature_ratio(s, 1.0), 1.0);
+}
+
+// ------------------------------------------------------------------------------------ scene
+TEST(MixtureScene, SpeciesDefineTheParticlesAndTheReducedUnits) {
+    const Scene s = test::scene(binary(300, 100, 2.0, 0.2, 0.9));
+    ASSERT_TRUE(s.is_mixture());
+    EXPECT_EQ(s.particles.count, 400);
+    EXPECT_EQ(s.particles.diameter, 1e-3);
+    EXPECT_NEAR(s.particles.mass, 2500 * std::numbers::pi * 1e-9 / 6.0, 1e-20);
+    EXPECT_NEAR(s.species[1].mass / s.species[0].mass, 8.0, 1e-12);
+    EXPECT_EQ(s.contact.friction, 0.0); // mixtures default to smooth spheres
+    EXPECT_FALSE(s.observers.velocity_distribution);
+    // The box holds the species' volume at the solid fraction.
+    const double v = (300 + 100 * 8.0) * std::numbers::pi * 1e-9 / 6.0;
+    EXPECT_NEAR(std::pow(s.derived.box_side, 3) * 0.2, v, 1e-12 * v);
+    const SpeciesTable t = species_table(s);
+    ASSERT_EQ(t.size(), 2u);
+    EXPECT_EQ(t.diameter[1], 2.0);
+    EXPECT_NEAR(t.mass[1], 8.0, 1e-12);
+    EXPECT_EQ(t.of[299], 0);
+    EXPECT_EQ(t.of[300], 1);
+    EXPECT_EQ(t.pairs(), 3u);
+    EXPECT_EQ(t.pair_index(1, 0), 1u);
+    EXPECT_EQ(t.pair_index(1, 1), 2u);
+    // The resolved scene lists the species again, and parses to the same scene.
+    const Scene again = test::scene(s.resolved_toml());
+    ASSERT_EQ(again.species.size(), 2u);
+    EXPECT_EQ(again.species[1].mass, s.species[1].mass);
+    EXPECT_EQ(again.derived.box_side, s.derived.box_side);
+    // `check` gives the per-species and per-pair theory.
+    const std::string report = s.derived_report();
+    for (const char* what : {"species 'b'", "pair 'a'-'b'", "BMCSL", "HCS temperature ratio T_b/T_a"})
+        EXPECT_NE(report.find(what), std::string::npos) << what;
+}
+
+TEST(MixtureScene, BadSpeciesAreRefusedByName) {
+    const std::string a = "[[species]]\ncount = 10\ndiameter = 1e-3\nmass = 1e-6\n";
+    expect_error(a, {"[[species]] lists 1 species", "at least 2"});
+    expect_error(a + "[[species]]\ncount = 0\ndiameter = 2e-3\nmass = 8e-6\n", {"species[1].count", "[1, 1e8]", "0"});
+    expect_error(a + "[[species]]\ncount = 5\nmass = 8e-6\n", {"species[1].diameter", "must be given"});
+    expect_error(a + "[[species]]\ncount = 5\ndiameter = -2e-3\nmass = 8e-6\n", {"species[1].diameter", "-0.002"});
+    expect_error(a + "[[species]]\ncount = 5\ndiameter = 2e-3\n", {"species[1]", "exactly one of mass"});
+    expect_error(a + "[[species]]\ncount = 5\ndiameter = 2e-3\nmass = 8e-6\ndensity = 2500\n",
+                 {"species[1]", "exactly one of mass"});
+    expect_error(a + a, {"species[0] and species[1]", "same diameter", "merge"});
+    expect_error(a + "[[species]]\ncount = 5\ndiameter = 2e-3\nmass = 8e-6\ncolour = 1\n",
+                 {"unknown key 'species[1].colour'"});
+    expect_error("[[species]]\nname = \"x\"\ncount = 10\ndiameter = 1e-3\nmass = 1e-6\n"
+                 "[[species]]\nname = \"x\"\ncount = 5\ndiameter = 2e-3\nmass = 8e-6\n",
+                 {"both named 'x'"});
+    expect_error("[particles]\ncount = 100\n" + a + "[[species]]\ncount = 5\ndiameter = 2e-3\nmass = 8e-6\n",
+                 {"particles.count", "[[species]]", "remove particles.count"});
+    expect_error("species = 3\n", {"species must be an array of tables"});
+    // What mixtures do not support yet is refused by key, never dropped.
+    const std::string two = a + "[[species]]\ncount = 5\ndiameter = 2e-3\nmass = 8e-6\n";
+    expect_error("[contact]\nfriction = 0.1\n" + two, {"contact.friction", "0.1", "[[species]]"});
+    expect_error("[contact]\nfriction = 0\nmodel = \"viscoelastic\"\n" + two, {"contact.model", "viscoelastic"});
+    expect_error("[thermostat]\nkind = \"white_noise\"\n" + two, {"thermostat.kind", "white_noise"});
+    expect_error("[observers]\nvelocity_distribution = true\n" + two, {"observers.velocity_distribution", "true"});
+    expect_error("[observers]\nvelocity_tails = true\n" + two, {"observers.velocity_tails"});
+    expect_error("[edmd]\nelastic_below = 0.01\n" + two, {"edmd.elastic_below"});
+    // Ten spheres of 1 mm and five of 2 mm at phi 0.4: a box under three large diameters.
+    expect_error("[box]\nsolid_fraction = 0.4\n" + two, {"box side", "3 of the largest diameters"});
+}
+
+// ---------------------------------------------------------------------------- initial state
+TEST(MixtureInitialState, DensePackingsWithoutOverlapInEquipartition) {
+    // Size ratio 2 at phi 0.5 and size ratio 4 at phi 0.4 (equal volume of each species).
+    struct Case { long n0, n1; double ratio, phi; } cases[] = {{800, 100, 2.0, 0.5}, {1280, 20, 4.0, 0.4}};
+    for (const auto& c : cases) {
+        const Scene s = test::scene(binary(c.n0, c.n1, c.ratio, c.phi, 0.9));
+        const ParticleState st = make_initial_state(s);
+        ASSERT_EQ(st.size(), static_cast<std::size_t>(c.n0 + c.n1));
+        EXPECT_GE(min_scaled_distance(st), 1.0) << c.ratio << " " << c.phi;
+        // Each species: zero momentum and exactly T0 = 1 (initial.exact_energy).
+        for (int k = 0; k < 2; ++k) {
+            Vec3 p{};
+            double e2 = 0.0;
+            const long lo = k == 0 ? 0 : c.n0, hi = k == 0 ? c.n0 : c.n0 + c.n1;
+            for (long i = lo; i < hi; ++i) {
+                p += st.velocity[i] * st.mass[i];
+                e2 += st.mass[i] * norm2(st.velocity[i]);
+            }
+            EXPECT_LT(norm(p), 1e-12 * static_cast<double>(hi - lo));
+            EXPECT_NEAR(e2 / (3.0 * static_cast<double>(hi - lo)), 1.0, 1e-12);
+        }
+    }
+}
+
+// ------------------------------------------------------------------------------------- edmd
+TEST(MixtureEdmd, CollisionsMatchTheAllPairsReference) {
+    // 40 spheres of 1 and 20 of 2 diameters (mass ratio 8) at phi 0.2: the same pairs collide at
+    // the same times as in the reference with each pair's contact distance and reduced mass.
+    const Scene sc = test::scene(binary(40, 20, 2.0, 0.2, 0.8));
+    const ParticleState init = make_initial_state(sc);
+    test::ReferenceEdmd<edmd::SmoothRule> ref(init, edmd::SmoothRule{0.8});
+    edmd::Options opt;
+    opt.rescale_threshold = 0;
+    auto sim = edmd::make_simulation(sc, init, opt);
+    std::vector<edmd::CollisionRecord> log;
+    sim->record_collisions(&log);
+    const int collisions = 300;
+    sim->advance_collisions(collisions);
+    ASSERT_EQ(log.size(), static_cast<std::size_t>(collisions));
+    for (int k = 0; k < collisions; ++k) {
+        const auto hit = ref.step();
+        ASSERT_EQ(std::min(log[k].i, log[k].j), hit.i) << "collision " << k;
+        ASSERT_EQ(std::max(log[k].i, log[k].j), hit.j) << "collision " << k;
+        ASSERT_NEAR(log[k].time, hit.t, 1e-9 * (1 + hit.t)) << "collision " << k;
+    }
+}
+
+TEST(MixtureEdmd, ElasticMixtureConservesMomentumAndEnergy) {
+    const Scene sc = test::scene(binary(500, 200, 3.0, 0.3, 1.0));
+    auto sim = edmd::make_simulation(sc, make_initial_state(sc));
+    sim->advance_collisions(200000);
+    const ParticleState st = sim->state();
+    ASSERT_EQ(st.mass.size(), st.size());
+    Vec3 p{};
+    double e = 0.0;
+    for (std::size_t i = 0; i < st.size(); ++i) {
+        p += st.velocity[i] * st.mass[i];
+        e += 0.5 * st.mass[i] * norm2(st.velocity[i]);
+    }
+    EXPECT_LT(norm(p), 1e-10);
+    EXPECT_NEAR(e, 1.5 * 700.0, 1e-10 * 1.5 * 700.0); // T0 = 1 per species
+    EXPECT_GE(min_scaled_distance(st), 1.0 - 1e-9);
+}
+
+TEST(MixtureEdmd, SplitRunsEqualContinuousAcrossRescalingsAndRenumbering) {
+    // 20000 spheres: the engine renumbers them in cell order (every other window of 10 N
+    // collisions; with e = 0.8 a rescaling every ~38 collisions per particle leaves the windows
+    // whole), so the sizes and masses must follow the renumbering, also across a restart: a sphere
+    // given another's radius would end up overlapping (checked at the end).
+    for (const char* extra : {"", "[edmd]\ntc = 1e-6\n"}) {
+        const Scene sc = test::scene(binary(16000, 4000, 2.0, 0.2, 0.8, extra + std::string("[initial]\nmelt_sweeps = 5\n")));
+        const ParticleState init = make_initial_state(sc);
+        edmd::Options o;
+        o.rescale_threshold = 1e-2;
+        const std::uint64_t total = 800000, chunk = 200000;
+        auto continuous = edmd::make_simulation(sc, init, o);
+        continuous->advance_collisions(total);
+        auto split = edmd::make_simulation(sc, init, o);
+        const std::string path = test::temp_path("mix.ckpt").string();
+        for (std::uint64_t done = 0; done < total; done += chunk) {
+            split->advance_collisions(chunk);
+            CheckpointWriter w;
+            split->save(w);
+            w.commit(path);
+            split = edmd::make_simulation(sc, init, o);
+            split->load(CheckpointReader(path));
+        }
+        std::filesystem::remove(path);
+        EXPECT_GT(continuous->stats().rescalings, 0u);
+        EXPECT_EQ(continuous->stats().events, split->stats().events);
+        EXPECT_EQ(continuous->stats().dissipated, split->stats().dissipated);
+        const ParticleState a = continuous->state(), b = split->state();
+        for (std::size_t i = 0; i < a.size(); ++i)
+            for (int d = 0; d < 3; ++d) ASSERT_EQ(a.position[i][d], b.position[i][d]) << i;
+        EXPECT_GE(min_scaled_distance(a), 1.0 - 1e-9);
+    }
+}
+
+TEST(MixtureScene, OverridesChangeOneSpeciesField) {
+    const std::string toml = binary(300, 100, 2.0, 0.2, 0.9);
+    const Scene s = test::scene(toml, {"species[1].mass=5e-5", "species[0].count=200", "species[1].diameter=3e-3"});
+    EXPECT_EQ(s.species[1].mass, 5e-5); // replaces the file's density
+    EXPECT_EQ(s.species[1].diameter, 3e-3);
+    EXPECT_EQ(s.particles.count, 300);
+    ASSERT_EQ(s.overrides.size(), 3u);
+    EXPECT_EQ(s.overrides[0].first, "species[1].mass");
+    auto refused = [&](const std::string& set, const std::string& fragment) {
+        try {
+            test::scene(toml, {set});
+            ADD_FAILURE() << set;
+        } catch (const ConfigError& e) {
+            EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+        }
+    };
+    refused("species[2].mass=1", "has 2 [[species]]");
+    refused("species[x].mass=1", "species[K].FIELD");
+    refused("species[1].colour=1", "species[K].FIELD");
+    refused("species[1].count=-3", "species[1].count");
+    try {
+        test::scene("[box]\nsolid_fraction = 0.1\n", {"species[0].mass=1"});
+        ADD_FAILURE();
+    } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("has 0 [[species]]"), std::string::npos) << e.what();
+    }
+}

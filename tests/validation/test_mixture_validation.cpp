@@ -1,0 +1,146 @@
+// Mixtures in edmd against kinetic theory (docs/theory.md 11). Fixed seeds; each tolerance says
+// where it comes from.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include <fmt/format.h>
+
+#include "analysis/mixture.hpp"
+#include "edmd/engine.hpp"
+#include "initial_conditions.hpp"
+#include "species.hpp"
+#include "test_support.hpp"
+
+using namespace gg;
+
+namespace {
+struct Moments {
+    double mean = 0, se = 0;
+};
+Moments moments(const std::vector<double>& x) {
+    Moments m;
+    for (double v : x) m.mean += v;
+    m.mean /= static_cast<double>(x.size());
+    double s2 = 0;
+    for (double v : x) s2 += (v - m.mean) * (v - m.mean);
+    m.se = std::sqrt(s2 / static_cast<double>(x.size() - 1) / static_cast<double>(x.size()));
+    return m;
+}
+/// Size ratio 2 and mass ratio 8 (one material), n0 small and n1 large spheres.
+Scene bidisperse(long n0, long n1, double phi, double e, unsigned seed) {
+    return test::scene(fmt::format("[box]\nsolid_fraction = {}\n[contact]\nrestitution = {}\n[initial]\nseed = {}\n"
+                                   "[[species]]\nname = \"small\"\ncount = {}\ndiameter = 1e-3\ndensity = 2500\n"
+                                   "[[species]]\nname = \"large\"\ncount = {}\ndiameter = 2e-3\ndensity = 2500\n",
+                                   phi, e, seed, n0, n1));
+}
+/// The species in reduced units at the scene's densities.
+std::vector<theory::MixtureSpecies> reduced_mixture(const Scene& sc) {
+    const SpeciesTable t = species_table(sc);
+    const double v = std::pow(sc.derived.box_side / sc.particles.diameter, 3);
+    std::vector<theory::MixtureSpecies> mix;
+    for (std::size_t k = 0; k < t.size(); ++k) mix.push_back({static_cast<double>(t.count[k]) / v, t.diameter[k], t.mass[k]});
+    return mix;
+}
+/// Each species' temperature T_k = m_k <|v - U|^2>/3 (reduced), U the centre-of-mass velocity.
+std::vector<double> species_temperatures(const ParticleState& st, const SpeciesTable& t) {
+    Vec3 p{};
+    double mass = 0;
+    for (std::size_t i = 0; i < st.size(); ++i) {
+        p += st.velocity[i] * st.mass[i];
+        mass += st.mass[i];
+    }
+    const Vec3 u = p * (1.0 / mass);
+    std::vector<double> temp(t.size(), 0.0);
+    for (std::size_t i = 0; i < st.size(); ++i) temp[t.of[i]] += st.mass[i] * norm2(st.velocity[i] - u);
+    for (std::size_t k = 0; k < t.size(); ++k) temp[k] /= 3.0 * static_cast<double>(t.count[k]);
+    return temp;
+}
+} // namespace
+
+// The elastic binary mixture in equilibrium (size ratio 2, mass ratio 8, equal numbers, phi = 0.2,
+// N = 2000): the virial pressure against the BMCSL equation of state, each pair's collision rate
+// against Enskog's with the BMCSL contact value (so the contact values g_ij(sigma_ij) themselves,
+// theory.md 11.2), and equipartition T_large = T_small. 12 blocks of 100 collisions per particle
+// after 40 to forget the lattice. Tolerances: 4 standard errors of the block means plus BMCSL's own
+// accuracy at phi = 0.2: 0.5 % for the pressure and 2 % for the contact values (BMCSL's known
+// deviations from simulated binary hard spheres grow with density and size ratio and stay within
+// these below phi = 0.3 at size ratio 2; theory.md 11.1, recalled).
+TEST(MixtureEquilibrium, PressureAndContactValuesFollowBmcslWithEquipartition) {
+    const long n0 = 1000, n1 = 1000, n = n0 + n1;
+    const auto sc = bidisperse(n0, n1, 0.2, 1.0, 5);
+    const SpeciesTable table = species_table(sc);
+    const auto mix = reduced_mixture(sc);
+    edmd::Options opt;
+    opt.rescale_threshold = 0;
+    auto sim = edmd::make_simulation(sc, make_initial_state(sc), opt);
+    sim->advance_collisions(40 * n / 2);
+    std::vector<edmd::CollisionRecord> log;
+    sim->record_collisions(&log);
+    const double z_th = theory::bmcsl_pressure(mix, 1.0) / ((mix[0].number_density + mix[1].number_density) * 1.0);
+    std::vector<double> z, ratio, g[3];
+    const double volume = std::pow(sc.derived.box_side / sc.particles.diameter, 3);
+    for (int b = 0; b < 12; ++b) {
+        log.clear();
+        const double v0 = sim->stats().virial_total, t0 = sim->time();
+        sim->advance_collisions(100 * n / 2);
+        const double dt = sim->time() - t0;
+        z.push_back((1.0 + (sim->stats().virial_total - v0) / (3.0 * n * dt)) / z_th); // T = 1 exactly (elastic)
+        const auto temp = species_temperatures(sim->state(), table);
+        ratio.push_back(temp[1] / temp[0]);
+        double counts[3] = {0, 0, 0};
+        for (const auto& c : log) counts[table.pair_index(table.of[c.i], table.of[c.j])] += 1.0;
+        for (int i = 0; i < 2; ++i)
+            for (int j = i; j < 2; ++j) {
+                const std::size_t p = table.pair_index(i, j);
+                const double expected = theory::pair_collision_rate(mix, i, j, theory::bmcsl_contact(mix, i, j), 1.0, 1.0) *
+                                        volume * dt;
+                g[p].push_back(counts[p] / expected);
+            }
+    }
+    const auto mz = moments(z), mr = moments(ratio);
+    std::printf("elastic mixture: Z/Z_BMCSL = %.5f +- %.5f, T_large/T_small = %.4f +- %.4f\n", mz.mean, mz.se, mr.mean,
+                mr.se);
+    EXPECT_NEAR(mz.mean, 1.0, 4 * mz.se + 0.005);
+    EXPECT_NEAR(mr.mean, 1.0, 4 * mr.se + 1e-3);
+    const char* names[] = {"small-small", "small-large", "large-large"};
+    for (int p = 0; p < 3; ++p) {
+        const auto mg = moments(g[p]);
+        std::printf("  g_%s / BMCSL = %.4f +- %.4f\n", names[p], mg.mean, mg.se);
+        EXPECT_NEAR(mg.mean, 1.0, 4 * mg.se + 0.02) << names[p];
+    }
+}
+
+// The homogeneous cooling state of the same mixture at e = 0.8, phi = 0.05 (N = 1000, L/L_c = 0.57 by
+// the equal-sphere estimate, so the gas stays homogeneous): the temperature ratio T_large/T_small
+// against the Garzo-Dufty root of zeta_small = zeta_large (Maxwellian approximation, BMCSL contact
+// values; theory.md 11.3), 1.370 here. Six seeds, each averaged from 50 to 400 collisions per
+// particle (the ratio relaxes from 1 within ~20). Tolerance: 4 standard errors of the seeds' means
+// plus 2 %, the size of the Sonine corrections that the Maxwellian approximation leaves out (in
+// runs of this scene the ratio sits 1 % below it; at phi = 0.1 in a larger box, near the shear
+// instability, 2-4 % above it).
+TEST(MixtureCooling, TemperatureRatioFollowsGarzoDufty) {
+    std::vector<double> means;
+    double theory_ratio = 0;
+    for (unsigned seed = 1; seed <= 6; ++seed) {
+        const auto sc = bidisperse(500, 500, 0.05, 0.8, seed);
+        theory_ratio = sc.derived.temperature_ratio;
+        const SpeciesTable table = species_table(sc);
+        auto sim = edmd::make_simulation(sc, make_initial_state(sc));
+        sim->advance_collisions(50 * 500);
+        double sum = 0;
+        int k = 0;
+        for (; k < 350; ++k) {
+            sim->advance_collisions(500);
+            const auto temp = species_temperatures(sim->state(), table);
+            sum += temp[1] / temp[0];
+        }
+        means.push_back(sum / k);
+    }
+    const auto m = moments(means);
+    std::printf("HCS mixture, e = 0.8: T_large/T_small = %.4f +- %.4f, Garzo-Dufty %.4f\n", m.mean, m.se, theory_ratio);
+    EXPECT_NEAR(theory_ratio, 1.3705, 5e-4); // the theory value quoted above
+    EXPECT_NEAR(m.mean / theory_ratio, 1.0, 4 * m.se / theory_ratio + 0.02);
+}
