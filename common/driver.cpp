@@ -406,6 +406,25 @@ RunSummary summarize(const Scene& scene, std::string_view engine, const EngineRe
         const auto th_n = analysis::fit_power_law(t, th_total, t_lo, t.back());
         if (th_n.ok()) s.cooling_exponent_theory = th_n.exponent;
         const auto& n = s.cooling_exponent;
+        if (const auto* species_ratio = obs.ratio_series(); species_ratio && scene.species.size() == 2) {
+            s.mixture = true;
+            s.species_ratio_name = "T_" + scene.species[1].name + "/T_" + scene.species[0].name;
+            s.mixture_ratio_theory = scene.derived.temperature_ratio;
+            const auto& coll = obs.collisions_per_particle();
+            double sum = 0, sum2 = 0;
+            std::size_t k = 0;
+            for (std::size_t i = 0; i < species_ratio->size() && i < coll.size(); ++i)
+                if (coll[i] >= RunSummary::kMixtureFrom) {
+                    sum += (*species_ratio)[i];
+                    sum2 += (*species_ratio)[i] * (*species_ratio)[i];
+                    ++k;
+                }
+            s.mixture_samples = k;
+            s.mixture_ratio = k ? sum / static_cast<double>(k) : std::numeric_limits<double>::quiet_NaN();
+            s.mixture_ratio_sd = k > 1 ? std::sqrt(std::max(0.0, (sum2 - sum * sum / static_cast<double>(k)) /
+                                                                     static_cast<double>(k - 1)))
+                                       : std::numeric_limits<double>::quiet_NaN();
+        }
         if (scene.is_driven()) {
             steady_state(s, scene, obs, theory);
             return s;
@@ -725,6 +744,11 @@ int do_run(const Options& o, const EngineInfo& engine) {
                    engine.name, result.t_end, result.collisions, summary.collisions_per_particle,
                    summary.collisions_per_particle_theory, summary.energy_initial > 0 ? summary.energy_final / summary.energy_initial : 0.0, fit,
                    summary.cooling_exponent_theory, tau, summary.haff_tau_theory, summary.theory, files.output);
+        if (summary.mixture)
+            fmt::print(stderr, "{}: mixture: {} = {:.4g} (sd {:.2g} over {} samples from {:g} collisions per particle) vs "
+                               "theory {:.4g} (Garzo & Dufty, Maxwellian, BMCSL; docs/theory.md 11.3)\n",
+                       engine.name, summary.species_ratio_name, summary.mixture_ratio, summary.mixture_ratio_sd,
+                       summary.mixture_samples, RunSummary::kMixtureFrom, summary.mixture_ratio_theory);
         for (const auto& w : summary.warnings) fmt::print(stderr, "{}: warning: {}\n", engine.name, w);
     }
     return kExitOk;

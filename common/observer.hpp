@@ -99,7 +99,10 @@ public:
     /// steady-state averages (nullptr otherwise, or if its observer is off).
     const std::vector<double>* steady_series(std::string_view name) const;
     static constexpr std::string_view kSteadySeries[] = {"temperature_translational", "sonine_a2", "sonine_a3",
-                                                         "pressure", "collision_rate", "temperature_rotational"};
+                                                         "pressure", "collision_rate", "temperature_rotational",
+                                                         "temperature_ratio"};
+    /// Mixtures: the series of T_1/T_0 (two species; nullptr otherwise), for the summary.
+    const std::vector<double>* ratio_series() const { return steady_series("temperature_ratio"); }
     std::size_t size() const { return observers_.size(); }
     void save(CheckpointWriter& w) const;
     void load(const CheckpointReader& r);
@@ -111,7 +114,8 @@ private:
     double n_ = 1.0;
     std::vector<double> times_, e_tr_, e_rot_, coll_;
     bool driven_ = false;
-    std::vector<std::vector<double>> steady_; // one per kSteadySeries (driven scenes)
+    std::vector<double> mass_; // mixtures: each sphere's reduced mass (empty: all 1)
+    std::vector<std::vector<double>> steady_; // one per kSteadySeries (driven scenes and mixtures)
     std::vector<char> steady_seen_;
 };
 

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "observers/observers.hpp"
+#include "species.hpp"
 
 namespace gg {
 
@@ -59,7 +60,13 @@ private:
 
 ObserverSet::ObserverSet(const Scene& scene)
     : units_(scene.units()), n_(static_cast<double>(scene.particles.count)), driven_(scene.is_driven()) {
-    steady_.resize(driven_ ? std::size(kSteadySeries) : 0);
+    // Driven scenes keep their steady-state series, mixtures their temperature ratio.
+    steady_.resize(driven_ || scene.is_mixture() ? std::size(kSteadySeries) : 0);
+    if (scene.is_mixture()) {
+        const SpeciesTable t = species_table(scene);
+        mass_.resize(t.of.size());
+        for (std::size_t i = 0; i < mass_.size(); ++i) mass_[i] = t.mass[static_cast<std::size_t>(t.of[i])];
+    }
     steady_seen_.assign(steady_.size(), 0);
     for (const auto& e : kObservers) {
         if (!e.enabled(scene)) continue;
@@ -80,14 +87,18 @@ const std::vector<double>* ObserverSet::steady_series(std::string_view name) con
 }
 
 void ObserverSet::sample(const SampleContext& ctx, ObservableSink& sink) {
-    if (driven_) {
+    if (!steady_.empty()) {
         RecordingSink rec(sink, steady_, steady_seen_);
         for (auto& o : observers_) o->sample(ctx, rec);
     } else {
         for (auto& o : observers_) o->sample(ctx, sink);
     }
     double tr = 0.0, rot = 0.0;
-    for (const auto& v : ctx.velocity) tr += norm2(v);
+    if (mass_.empty()) {
+        for (const auto& v : ctx.velocity) tr += norm2(v);
+    } else {
+        for (std::size_t i = 0; i < ctx.velocity.size(); ++i) tr += mass_[i] * norm2(ctx.velocity[i]);
+    }
     for (const auto& w : ctx.angular_velocity) rot += norm2(w);
     times_.push_back(ctx.time * units_.time());
     e_tr_.push_back(0.5 * tr * units_.energy());

@@ -86,6 +86,12 @@ std::string RunSummary::to_json() const {
                                                     tail_power == 1.0 ? "exp(-A c)" : "exp(-A c^(3/2))", num(tail_coefficient))
                                       : std::string("{\"form\": null, \"A_theory\": null, \"theory\": \"none for rough or "
                                                     "viscoelastic spheres\"}"));
+    if (mixture)
+        field("mixture", fmt::format("{{\"ratio\": {}, \"temperature_ratio\": {}, \"sd\": {}, \"samples\": {}, \"from\": {}, "
+                                     "\"theory\": {}, \"theory_name\": \"Garzo & Dufty 1999, Maxwellian, BMCSL (docs/theory.md "
+                                     "11.3)\"}}",
+                                     quote(species_ratio_name), num(mixture_ratio), num(mixture_ratio_sd), mixture_samples,
+                                     num(kMixtureFrom), num(mixture_ratio_theory)));
     field("output", quote(output), true);
     return j + "}";
 }

@@ -43,6 +43,14 @@ struct RunSummary {
     // observers.velocity_tails: the predicted tail f(c) ~ exp(-A c^p) (p = 0: no theory for this scene).
     bool tails = false;
     double tail_power = 0, tail_coefficient = 0;
+    // Mixtures of two species: T_1/T_0 averaged over the samples from kMixtureFrom collisions per
+    // particle on (the ratio relaxes from equipartition within ~20), beside Garzo & Dufty's HCS value
+    // (docs/theory.md 11.3; NaN where there are no such samples).
+    bool mixture = false;
+    std::string species_ratio_name; // e.g. "T_large/T_small"
+    double mixture_ratio = 0, mixture_ratio_theory = 0, mixture_ratio_sd = 0;
+    std::size_t mixture_samples = 0;
+    static constexpr double kMixtureFrom = 20.0;
 
     std::string to_json() const;
 };

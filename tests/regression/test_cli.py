@@ -250,6 +250,11 @@ else:
         check("mixture energy balance", np.max(np.abs(b / b[0] - 1)) < 1e-10, str(np.max(np.abs(b / b[0] - 1))))
     summary = json.load(open(os.path.join(tmp, "mix.json")))
     check("mixture theory named", "Garzo & Dufty" in summary.get("theory", ""), summary.get("theory"))
+    mx = summary.get("mixture", {})
+    check("summary's mixture ratio beside its theory", mx.get("ratio") == "T_large/T_small" and mx.get("samples", 0) > 0
+          and 0.9 < mx.get("temperature_ratio", 0) / mx.get("theory", 1) < 1.1, str(mx))
+    check("mixture energies weigh the masses", abs(summary["energy_initial"] - 1.5 * 300 * 2500 * 3.14159265 / 6 * 1e-9
+                                                   ) < 1e-6 * summary["energy_initial"], str(summary["energy_initial"]))
     r = run("check", mix)
     check("check prints the species' theory", r.returncode == 0 and "HCS temperature ratio T_large/T_small" in r.stdout
           and "pair 'small'-'large'" in r.stdout, r.stdout[-1500:])
