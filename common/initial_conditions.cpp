@@ -76,15 +76,16 @@ double min_distance(const std::vector<Vec3>& pos, double side) {
     return std::sqrt(best);
 }
 
-// Hard-sphere Monte Carlo at diameter `size`, which grows to the smallest pair distance after
-// every sweep (capped at 1): sparse lattices of small N start with sites closer than one
-// diameter, and the growth removes those overlaps before the requested melting sweeps.
-void melt(std::vector<Vec3>& pos, double side, std::int64_t sweeps, Rng& rng) {
-    if (pos.size() < 2) return;
+// The sweeps of both: `threshold(i, j, size, size2)` is the squared distance below which the
+// pair (i, j) overlaps at the current `size` (size2 = size^2), `min_ratio()` the smallest pair
+// distance over its contact distance, `stuck(size)` the error after 5000 growth sweeps.
+template <class Threshold, class MinRatio, class Stuck>
+void melt_sweeps(std::vector<Vec3>& pos, double side, std::int64_t sweeps, Rng& rng, double cell_width,
+                 Threshold threshold, MinRatio min_ratio, Stuck stuck) {
     const PeriodicBox box{side};
-    CellList cells(side, pos.size(), 1.0);
+    CellList cells(side, pos.size(), cell_width);
     cells.insert_all(pos);
-    double size = std::min(1.0, min_distance(pos, side));
+    double size = std::min(1.0, min_ratio());
     double step = 0.1;
     std::int64_t done = 0, growth = 0;
     while (done < sweeps || size < 1.0) {
@@ -101,7 +102,8 @@ void melt(std::vector<Vec3>& pos, double side, std::int64_t sweeps, Rng& rng) {
                                        rng.uniform(-step, step)};
             for (int d = 0; d < 3; ++d) box.wrap(trial[d]);
             bool overlap = false;
-            cells.for_neighbors(trial, i, pos, [&](int, const Vec3& d) { overlap |= norm2(d) < size2; });
+            cells.for_neighbors(trial, i, pos,
+                                [&](int j, const Vec3& d) { overlap |= norm2(d) < threshold(i, j, size, size2); });
             if (overlap) continue;
             cells.remove(i);
             pos[i] = trial;
@@ -111,17 +113,29 @@ void melt(std::vector<Vec3>& pos, double side, std::int64_t sweeps, Rng& rng) {
         const double rate = static_cast<double>(accepted) / static_cast<double>(pos.size());
         step = std::clamp(step * (rate > 0.4 ? 1.2 : 0.8), 1e-4, std::min(0.5 * side, 1.0));
         if (size < 1.0) {
-            size = std::min(1.0, min_distance(pos, side));
-            if (++growth > 5000)
-                throw ConfigError(fmt::format("box.solid_fraction: could not place {} spheres without overlap in "
-                                              "a box of {:.4g} diameters (no cubic lattice for this count spaces "
-                                              "them a diameter apart, and 5000 growth sweeps did not either); "
-                                              "lower box.solid_fraction or choose a count such as 4 k^3 or 2 k^3",
-                                              pos.size(), side));
+            size = std::min(1.0, min_ratio());
+            if (++growth > 5000) throw stuck(size);
         } else {
             ++done;
         }
     }
+}
+
+// Hard-sphere Monte Carlo at diameter `size`, which grows to the smallest pair distance after
+// every sweep (capped at 1): sparse lattices of small N start with sites closer than one
+// diameter, and the growth removes those overlaps before the requested melting sweeps.
+void melt(std::vector<Vec3>& pos, double side, std::int64_t sweeps, Rng& rng) {
+    if (pos.size() < 2) return;
+    melt_sweeps(
+        pos, side, sweeps, rng, 1.0, [](int, int, double, double size2) { return size2; },
+        [&] { return min_distance(pos, side); },
+        [&](double) {
+            return ConfigError(fmt::format("box.solid_fraction: could not place {} spheres without overlap in "
+                                           "a box of {:.4g} diameters (no cubic lattice for this count spaces "
+                                           "them a diameter apart, and 5000 growth sweeps did not either); "
+                                           "lower box.solid_fraction or choose a count such as 4 k^3 or 2 k^3",
+                                           pos.size(), side));
+        });
 }
 
 // Mixtures: the same Monte Carlo with each pair's contact distance sigma_ij = (d_i + d_j)/2 (scaled
@@ -142,47 +156,20 @@ double min_scaled_distance(const std::vector<Vec3>& pos, const std::vector<doubl
 void melt_mixture(std::vector<Vec3>& pos, const std::vector<double>& diam, double side, std::int64_t sweeps,
                   Rng& rng) {
     const double dmax = *std::max_element(diam.begin(), diam.end());
-    const PeriodicBox box{side};
-    CellList cells(side, pos.size(), dmax);
-    cells.insert_all(pos);
-    double size = std::min(1.0, min_scaled_distance(pos, diam, side, dmax));
-    double step = 0.1;
-    std::int64_t done = 0, growth = 0;
-    while (done < sweeps || size < 1.0) {
-        if (stop_requested())
-            throw Interrupted(fmt::format("interrupted by signal {} while building the initial state "
-                                          "(Monte Carlo sweep {} of {}); nothing was written",
-                                          stop_signal(), done, sweeps));
-        std::size_t accepted = 0;
-        for (std::size_t k = 0; k < pos.size(); ++k) {
-            const int i = static_cast<int>(rng.below(pos.size()));
-            Vec3 trial = pos[i] + Vec3{rng.uniform(-step, step), rng.uniform(-step, step), rng.uniform(-step, step)};
-            for (int d = 0; d < 3; ++d) box.wrap(trial[d]);
-            bool overlap = false;
-            cells.for_neighbors(trial, i, pos, [&](int j, const Vec3& d) {
-                const double s = size * 0.5 * (diam[i] + diam[j]);
-                overlap |= norm2(d) < s * s;
-            });
-            if (overlap) continue;
-            cells.remove(i);
-            pos[i] = trial;
-            cells.insert(i, cells.cell_index(trial));
-            ++accepted;
-        }
-        const double rate = static_cast<double>(accepted) / static_cast<double>(pos.size());
-        step = std::clamp(step * (rate > 0.4 ? 1.2 : 0.8), 1e-4, std::min(0.5 * side, 1.0));
-        if (size < 1.0) {
-            size = std::min(1.0, min_scaled_distance(pos, diam, side, dmax));
-            if (++growth > 5000)
-                throw ConfigError(fmt::format(
-                    "box.solid_fraction: could not place this mixture of {} spheres without overlap in a box of {:.4g} "
-                    "reference diameters: 5000 Monte Carlo growth sweeps reached {:.4g} of the contact distances "
-                    "from a lattice start; lower box.solid_fraction or the size ratio",
-                    pos.size(), side, size));
-        } else {
-            ++done;
-        }
-    }
+    melt_sweeps(
+        pos, side, sweeps, rng, dmax,
+        [&](int i, int j, double size, double) {
+            const double s = size * 0.5 * (diam[static_cast<std::size_t>(i)] + diam[static_cast<std::size_t>(j)]);
+            return s * s;
+        },
+        [&] { return min_scaled_distance(pos, diam, side, dmax); },
+        [&](double size) {
+            return ConfigError(fmt::format(
+                "box.solid_fraction: could not place this mixture of {} spheres without overlap in a box of {:.4g} "
+                "reference diameters: 5000 Monte Carlo growth sweeps reached {:.4g} of the contact distances "
+                "from a lattice start; lower box.solid_fraction or the size ratio",
+                pos.size(), side, size));
+        });
 }
 
 // Mixtures start from the lattice with every sphere at its full size, overlapping where large

@@ -698,6 +698,34 @@ void derive(Scene& s) {
         d.contact_duration = 3.2181 * std::pow(d.viscoelastic_rho_over_mass, -0.4) *
                              std::pow(6.0 * s.initial.velocity_std, -0.2);
     }
+    if (s.is_mixture()) {
+        // Each pair of species (theory.md 11.5): the Hertz contact of spheres of radii R_i, R_j
+        // (R* = R_i R_j/(R_i + R_j), m* = m_ij) at the match velocity, matched by the same rule;
+        // a given K1 applies to every pair. The step resolves the shortest contact.
+        d.pair_loading_stiffness.clear();
+        d.pair_contact_duration.clear();
+        d.contact_duration = kInf;
+        for (std::size_t i = 0; i < s.species.size(); ++i)
+            for (std::size_t j = i; j < s.species.size(); ++j) {
+                const Species &a = s.species[i], &b = s.species[j];
+                const double mr = a.mass * b.mass / (a.mass + b.mass);
+                const double rr = 0.25 * a.diameter * b.diameter / (0.5 * (a.diameter + b.diameter));
+                const double dmax = std::pow(15.0 * mr * v * v / (16.0 * e_star * std::sqrt(rr)), 0.4);
+                double k1;
+                if (s.softdem.loading_stiffness) {
+                    k1 = *s.softdem.loading_stiffness;
+                } else if (s.softdem.match == "overlap") {
+                    k1 = mr * v * v / (dmax * dmax);
+                } else {
+                    const double w = std::numbers::pi / (2.943 * dmax / v);
+                    k1 = mr * w * w;
+                }
+                const double tc = 0.5 * std::numbers::pi * (1.0 + e) * std::sqrt(mr / k1);
+                d.pair_loading_stiffness.push_back(k1);
+                d.pair_contact_duration.push_back(tc);
+                d.contact_duration = std::min(d.contact_duration, tc);
+            }
+    }
     d.time_step = s.softdem.dt ? *s.softdem.dt : d.contact_duration / 50.0;
     d.collisions_in_contact = d.contact_duration * d.enskog_rate;
 }
@@ -1038,10 +1066,13 @@ std::string Scene::derived_report() const {
             for (int j = i; j < k; ++j) {
                 const double chi = theory::bmcsl_contact(mix, i, j);
                 const double rate = theory::pair_collision_rate(mix, i, j, chi, d.temperature0, d.temperature0);
+                const auto p = static_cast<std::size_t>(i * k - i * (i - 1) / 2 + (j - i)); // SpeciesTable::pair_index
                 r += fmt::format("  pair '{}'-'{}': contact value g_ij (BMCSL) = {:.6g}; collisions {:.6g} 1/s per "
-                                 "particle (Enskog)\n",
+                                 "particle (Enskog); softdem Walton-Braun K1 = {:.6g} N/m ({}), t_c = {:.6g} s\n",
                                  species[i].name, species[j].name, chi,
-                                 rate * std::pow(d.box_side, 3) / static_cast<double>(particles.count));
+                                 rate * std::pow(d.box_side, 3) / static_cast<double>(particles.count),
+                                 d.pair_loading_stiffness[p], softdem.loading_stiffness ? "given" : "matched to Hertz " + softdem.match,
+                                 d.pair_contact_duration[p]);
             }
         r += fmt::format("  pressure at T0 (BMCSL)        p     = {:.6g} Pa (Z = {:.6g})\n",
                          theory::bmcsl_pressure(mix, d.temperature0),

@@ -49,6 +49,10 @@ struct DerivedQuantities {
     // binary mixture (0 with more species), and the largest diameter (m).
     double temperature_ratio = 0;
     double max_diameter = 0;
+    // Mixtures in softdem (theory.md 11.5): each unordered pair of species' Walton-Braun K1 (N/m,
+    // matched to Hertz for that pair as for equal spheres) and contact duration (s), in the order
+    // of SpeciesTable::pair_index; contact_duration and time_step above are then the shortest pair's.
+    std::vector<double> pair_loading_stiffness, pair_contact_duration;
 };
 
 /// One species of a mixture ([[species]] in the scene file; theory.md 11).

@@ -15,7 +15,10 @@ static_assert(sizeof(Body) == 64 && offsetof(Body, t) == 24 && offsetof(Body, v)
 //   b = dr.dv;  c = |dr|^2 - 1;  disc = b^2 - |dv|^2 c
 
 namespace {
-template <bool kShift> int portable(const PairScanIn& in, const PairScanOut& out) {
+// kMixture: each pair's contact distance radius_i + radius[j] instead of 1 (the equal-sphere
+// kernels subtract the literal 1.0, as before).
+template <bool kShift, bool kMixture = false>
+int portable(const PairScanIn& in, const PairScanOut& out, const double* radius = nullptr, double radius_i = 0.0) {
     static constexpr double kZero[4] = {};
     int m = 0;
     for (int q = 0; q < in.k; ++q) {
@@ -27,7 +30,12 @@ template <bool kShift> int portable(const PairScanIn& in, const PairScanOut& out
         const double dz = ((bj.r.z + o[2]) + bj.v.z * dts) - in.ri.z;
         const double ux = bj.v.x - in.vi.x, uy = bj.v.y - in.vi.y, uz = bj.v.z - in.vi.z;
         const double b = (dx * ux + dy * uy) + dz * uz;
-        const double c = ((dx * dx + dy * dy) + dz * dz) - 1.0;
+        double sigma2 = 1.0;
+        if constexpr (kMixture) {
+            const double s = radius_i + radius[in.cand[q]];
+            sigma2 = s * s;
+        }
+        const double c = ((dx * dx + dy * dy) + dz * dz) - sigma2;
         const double disc = b * b - ((ux * ux + uy * uy) + uz * uz) * c;
         out.b[q] = b;
         out.c[q] = c;
@@ -46,28 +54,7 @@ int pair_kernel_portable(const PairScanIn& in, const PairScanOut& out) {
 }
 
 int pair_kernel_mixture(const PairScanIn& in, const double* radius, double radius_i, const PairScanOut& out) {
-    static constexpr double kZero[4] = {};
-    int m = 0;
-    for (int q = 0; q < in.k; ++q) {
-        const int j = in.cand[q];
-        const Body& bj = in.body[j];
-        const double* o = in.shift ? in.shift[in.code[q]] : kZero;
-        const double dts = in.now - bj.t;
-        const double dx = ((bj.r.x + o[0]) + bj.v.x * dts) - in.ri.x;
-        const double dy = ((bj.r.y + o[1]) + bj.v.y * dts) - in.ri.y;
-        const double dz = ((bj.r.z + o[2]) + bj.v.z * dts) - in.ri.z;
-        const double ux = bj.v.x - in.vi.x, uy = bj.v.y - in.vi.y, uz = bj.v.z - in.vi.z;
-        const double s = radius_i + radius[j];
-        const double b = (dx * ux + dy * uy) + dz * uz;
-        const double c = ((dx * dx + dy * dy) + dz * dz) - s * s;
-        const double disc = b * b - ((ux * ux + uy * uy) + uz * uz) * c;
-        out.b[q] = b;
-        out.c[q] = c;
-        out.disc[q] = disc;
-        out.survivors[m] = q;
-        m += (b < 0.0) & (disc > 0.0);
-    }
-    return m;
+    return in.shift ? portable<true, true>(in, out, radius, radius_i) : portable<false, true>(in, out, radius, radius_i);
 }
 
 #if defined(__x86_64__) || defined(__i386__)

@@ -44,6 +44,17 @@ WhiteNoise white_noise(const Scene& s, double dt) {
     return w;
 }
 
+// Mixtures (theory.md 11.5): each pair of species' Walton-Braun spring in reduced units.
+Mixture mixture_of(const Scene& s, const ParticleState& st) {
+    const double e = s.contact.restitution;
+    std::vector<WaltonBraun> models;
+    for (double k : s.derived.pair_loading_stiffness) {
+        const double k1 = k / s.units().stiffness();
+        models.push_back({k1, k1 / (e * e), 1.0 - e * e});
+    }
+    return Mixture(species_table(s), std::move(models), st);
+}
+
 ContactModel model_of(const Scene& s) {
     const Units u = s.units();
     const double k1 = s.derived.loading_stiffness / u.stiffness();
@@ -55,11 +66,23 @@ ContactModel model_of(const Scene& s) {
 }
 } // namespace
 
-double max_skin(const Scene& s) { return std::min(2.0, 0.99 * (0.5 * s.derived.box_side / s.particles.diameter - 1.0)); }
+double max_skin(const Scene& s) {
+    const double reach = s.is_mixture() ? s.derived.max_diameter / s.particles.diameter : 1.0;
+    return std::min(2.0, 0.99 * (0.5 * s.derived.box_side / s.particles.diameter - reach));
+}
 
 namespace {
 void validate_box(const Scene& s) {
     const double side = s.derived.box_side / s.particles.diameter;
+    if (s.is_mixture()) {
+        const double reach = s.derived.max_diameter / s.particles.diameter;
+        if (side <= 2.02 * reach)
+            throw ConfigError(fmt::format(
+                "softdem: the box side is {:.4g} reference diameters, not more than 2.02 of the largest diameters "
+                "({:.4g}); softdem needs more (minimum-image contacts); use more particles or a lower solid fraction",
+                side, reach));
+        return;
+    }
     if (side <= 2.02)
         throw ConfigError(fmt::format(
             "softdem: the box side is {:.4g} diameters (particles.count = {}, box.solid_fraction = {}); "
@@ -120,11 +143,6 @@ void validate_viscoelastic(const Scene& s) {
 } // namespace
 
 void validate(const Scene& s) {
-    if (s.is_mixture())
-        throw ConfigError(fmt::format(
-            "softdem: [[species]] ({} species): mixtures run in edmd only in this version (softdem's contact models, "
-            "time step and neighbour lists are for equal spheres; docs/decisions.md 40); use edmd",
-            s.species.size()));
     if (s.is_viscoelastic()) {
         validate_viscoelastic(s);
         return;
@@ -230,6 +248,14 @@ BinaryCollision binary_collision(const Scene& s) {
     if (s.is_viscoelastic())
         return integrate_binary(viscoelastic_model_of(s).normal, dt, s.derived.reference_speed / s.initial.velocity_std,
                                 binary_collision_target(s), steps);
+    if (s.is_mixture()) {
+        // The shortest pair contact: Walton-Braun is linear, so a reference pair (m* = 1/2) with the
+        // stiffness that gives it that duration has the same realised restitution at this dt.
+        const double tc = s.derived.contact_duration / s.units().time();
+        const double w = 0.5 * std::numbers::pi * (1.0 + s.contact.restitution) / tc;
+        const double k1 = 0.5 * w * w, e = s.contact.restitution;
+        return integrate_binary(WaltonBraun{k1, k1 / (e * e), 1.0 - e * e}, dt, 1.0, e, steps);
+    }
     return integrate_binary(model_of(s).normal, dt, 1.0, s.contact.restitution, steps);
 }
 
@@ -261,6 +287,7 @@ std::string describe(const Scene& s) {
                        : s.rough() && s.is_driven() ? "walton-braun + cundall-strack, rotation, white-noise kicks"
                        : s.rough()          ? "walton-braun + cundall-strack, rotation"
                        : s.is_driven()      ? "walton-braun, no rotation, white-noise kicks"
+                       : s.is_mixture()     ? "walton-braun per pair of species, no rotation"
                                             : "walton-braun, no rotation";
     std::string r = fmt::format("softdem loop                   : {} ({})\nbinary collision at this dt    : {}\n", loop, skin,
                                 binary);
@@ -307,6 +334,10 @@ std::unique_ptr<Simulation> make_simulation(const Scene& s, ParticleState initia
             o.threads);
     }
     const ContactModel model = model_of(s);
+    if (s.is_mixture()) // smooth constant-e spheres cooling freely (scene validation)
+        return std::make_unique<Loop<false, WaltonBraun, CundallStrack, NoForcing, Mixture>>(
+            s, initial, model, dt, skin, max_ov, s.derived.contact_duration, dt_si, o.threads, NoForcing{},
+            mixture_of(s, initial));
     if (s.is_driven() && s.rough()) // constant-e spheres only (scene validation); kicks on the translations
         return std::make_unique<Loop<true, WaltonBraun, CundallStrack, WhiteNoise>>(
             s, std::move(initial), model, dt, skin, max_ov, s.derived.contact_duration, dt_si, o.threads,

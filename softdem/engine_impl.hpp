@@ -25,13 +25,17 @@
 #include "io/checkpoint.hpp"
 #include "renumbering.hpp"
 #include "neighbor_list.hpp"
+#include "sizes.hpp"
 
 namespace gg::softdem {
 
 struct NoHistory {};
 
-template <bool kFriction, class Normal = WaltonBraun, class Tangential = CundallStrack, class Forcing = NoForcing>
+template <bool kFriction, class Normal = WaltonBraun, class Tangential = CundallStrack, class Forcing = NoForcing,
+          class Sizes = EqualSpheres>
 class Loop final : public Simulation {
+    static_assert(!Sizes::kActive || (!kFriction && !Forcing::kActive && std::is_same_v<Normal, WaltonBraun>),
+                  "mixtures: smooth Walton-Braun spheres cooling freely");
     struct History {
         NormalHistory normal;
         [[no_unique_address]] std::conditional_t<kFriction, typename Tangential::History, NoHistory> tangential;
@@ -39,9 +43,9 @@ class Loop final : public Simulation {
 
 public:
     Loop(const Scene& sc, ParticleState st, const ContactModelOf<Normal, Tangential>& model, double dt, double skin, double max_overlap,
-         double tc_si, double dt_si, int threads = 1, Forcing forcing = {})
-        : model_(model), forcing_(std::move(forcing)), dt_(dt), skin_(std::abs(skin)), max_overlap_(max_overlap), tc_si_(tc_si), dt_si_(dt_si),
-          n_(st.size()), box_{st.box_side}, list_(st.box_side, 1.0 + std::abs(skin), st.size()),
+         double tc_si, double dt_si, int threads = 1, Forcing forcing = {}, Sizes sizes = {})
+        : model_(model), forcing_(std::move(forcing)), sizes_(std::move(sizes)), dt_(dt), skin_(std::abs(skin)), max_overlap_(max_overlap), tc_si_(tc_si), dt_si_(dt_si),
+          n_(st.size()), box_{st.box_side}, list_(st.box_side, reach() + std::abs(skin), st.size()),
           adaptive_(skin < 0), max_skin_(std::abs(skin)), threads_(std::max(1, threads)) {
         (void)sc;
         x_ = std::move(st.position);
@@ -85,6 +89,14 @@ public:
         s.velocity = by_id(v_);
         s.image = by_id(image_);
         s.angular_velocity = by_id(spins());
+        if constexpr (Sizes::kActive) {
+            s.diameter.resize(n_);
+            s.mass.resize(n_);
+            for (std::size_t i = 0; i < n_; ++i) {
+                s.diameter[i] = 2.0 * sizes_.user_radius[i];
+                s.mass[i] = 1.0 / sizes_.user_inv_mass[i];
+            }
+        }
         return s;
     }
 
@@ -182,6 +194,7 @@ public:
             w.put("softdem.forcing", f);
             w.put("softdem.forcing_rng", forcing_.rng.save());
         }
+        if constexpr (Sizes::kActive) w.put_vector("softdem.pair_contacts", sizes_.pair_contacts);
     }
     void load(const CheckpointReader& r) override {
         x_ = r.get_vector<Vec3>("softdem.x", n_);
@@ -220,6 +233,10 @@ public:
             r.require(finite, fmt::format("particle {} has a non-finite position, velocity or force", i));
         }
         list_.restore(std::move(start), std::move(partners), std::move(history));
+        if constexpr (Sizes::kActive) {
+            sizes_.arrange(id_); // a valid permutation (checked above)
+            sizes_.pair_contacts = r.get_vector<std::uint64_t>("softdem.pair_contacts", sizes_.table.pairs());
+        }
         const auto s = r.get<std::array<double, 8>>("softdem.scalars");
         energy0_ = s[0], tr0_ = s[1], virial_interval_ = s[2], step_max_overlap_ = s[3], drift_bound_ = s[4];
         skin_ = s[5], step_drift_ = s[6], pair_density_ = s[7];
@@ -227,7 +244,7 @@ public:
         for (double x : s) finite = finite && std::isfinite(x);
         r.require(finite && energy0_ > 0.0 && skin_ > 0.0 && skin_ <= 2.0,
                   "softdem scalars out of range (non-finite, non-positive energy or skin outside (0, 2])");
-        list_.set_cutoff(1.0 + skin_);
+        list_.set_cutoff(reach() + skin_);
         stats_ = r.get<Stats>("softdem.stats");
         if constexpr (Forcing::kActive) {
             const auto f = r.get<std::array<double, 3>>("softdem.forcing");
@@ -244,8 +261,17 @@ public:
 private:
     double translational() const {
         double e = 0;
-        for (const auto& v : v_) e += norm2(v);
+        if constexpr (Sizes::kActive) {
+            for (std::size_t i = 0; i < n_; ++i) e += norm2(v_[i]) / sizes_.inv_mass[i];
+        } else {
+            for (const auto& v : v_) e += norm2(v);
+        }
         return 0.5 * e;
+    }
+    /// The contact distance the list must cover: one diameter, or a mixture's largest.
+    double reach() const {
+        if constexpr (Sizes::kActive) return sizes_.reach;
+        else return 1.0;
     }
     double kinetic() const {
         double e = translational();
@@ -288,7 +314,8 @@ private:
         const double half_i = half / ParticleState::kInertia;
         for (const int i : forced_) {
             Vec3& v = v_[i];
-            const Vec3 f = f_[i];
+            Vec3 f = f_[i];
+            if constexpr (Sizes::kActive) f *= sizes_.inv_mass[i]; // F dt/(2 m_i)
             if (finish_previous) v += f * half;
             v += f * half;
             f_[i] = Vec3{};
@@ -327,13 +354,13 @@ private:
     void rebuild(bool reorder) {
         if (adaptive_) skin_ = choose_skin();
         if (reorder) renumber();
-        list_.build(x_, 1.0 + skin_);
+        list_.build(x_, reach() + skin_);
         ++stats_.rebuilds;
         stats_.skin = skin_;
         drift_bound_ = 0.0;
         // Pairs per particle in the shell between contact and the cutoff, per unit of
         // (cutoff^3 - 1): what a skin of another width would list.
-        const double shell = std::pow(1.0 + skin_, 3) - 1.0;
+        const double shell = std::pow(reach() + skin_, 3) - reach() * reach() * reach();
         pair_density_ = static_cast<double>(list_.pairs() - list_.touching()) / (static_cast<double>(n_) * shell);
     }
 
@@ -351,8 +378,9 @@ private:
         const double rho = std::max(pair_density_, density * 2.0 * std::numbers::pi / 3.0);
         double best = max_skin_, best_cost = std::numeric_limits<double>::infinity();
         for (double s = std::min(kMinSkin, max_skin_);; s = std::min(s * 1.05, max_skin_)) {
-            const double c3 = std::pow(1.0 + s, 3);
-            const double cost = rho * (c3 - 1.0) + (kBuildFixed + 13.5 * density * c3) * 2.0 * step_drift_ / s;
+            const double c3 = std::pow(reach() + s, 3);
+            const double cost = rho * (c3 - reach() * reach() * reach()) +
+                                (kBuildFixed + 13.5 * density * c3) * 2.0 * step_drift_ / s;
             if (cost < best_cost) best_cost = cost, best = s;
             if (s >= max_skin_) break;
         }
@@ -386,7 +414,8 @@ private:
     void finish_kick() {
         const double half = 0.5 * dt_;
         for (const int i : forced_) {
-            v_[i] += f_[i] * half;
+            if constexpr (Sizes::kActive) v_[i] += f_[i] * (half * sizes_.inv_mass[i]);
+            else v_[i] += f_[i] * half;
             if constexpr (kFriction) w_[i] += torque_[i] * (half / ParticleState::kInertia);
         }
     }
@@ -448,7 +477,7 @@ private:
             const int i = owner[k];
             const Vec3 d = box_.minimum_image(x_[j] - x_[i]);
             const double r2 = norm2(d);
-            if (r2 < 1.0) touching(k, i, j, d, r2);
+            if (r2 < contact2(i, j)) touching(k, i, j, d, r2);
             else if (List::live(entry)) {
                 partner[k] = j;
                 list_.history()[k] = History{};
@@ -488,13 +517,28 @@ private:
             }
     }
 
+    /// The squared contact distance of (i, j): 1, or (r_i + r_j)^2 in a mixture.
+    double contact2(int i, int j) const {
+        if constexpr (Sizes::kActive) {
+            const double s = sizes_.radius[i] + sizes_.radius[j];
+            return s * s;
+        } else {
+            (void)i, (void)j;
+            return 1.0;
+        }
+    }
+    double contact_distance(int i, int j) const {
+        if constexpr (Sizes::kActive) return sizes_.radius[i] + sizes_.radius[j];
+        else return (void)i, (void)j, 1.0;
+    }
+
     /// Forces and torques of one pair in contact (list entry k, i < j, d = r_j - r_i).
     void contact(std::size_t k, int i, int j, const Vec3& d, double r2, Sums& sums) {
         using List = NeighborList<History>;
         auto& partner = list_.partners();
         History& h = list_.history()[k];
         const double r = std::sqrt(r2);
-        const double overlap = 1.0 - r;
+        const double overlap = contact_distance(i, j) - r;
         const Vec3 n = d * (-1.0 / r); // from j to i
         // The tangential spring of a new contact stretches only for the part of this step since
         // the spheres touched, overlap / (approach speed): a full dt made beta converge at first
@@ -503,6 +547,7 @@ private:
         if (!List::live(partner[k])) {
             partner[k] |= List::kLive;
             ++sums.begun;
+            if constexpr (Sizes::kActive) ++sizes_.pair_contacts[sizes_.pair(i, j)];
             if constexpr (kFriction) {
                 const double approach = -dot(v_[i] - v_[j], n);
                 if (approach * dt_ > overlap) spring_dt = overlap / approach;
@@ -540,7 +585,9 @@ private:
         f_[i] += force;
         f_[j] -= force;
         sums.virial += r * nf.force;
-        sums.max_overlap = std::max(sums.max_overlap, overlap);
+        // In diameters of the reference species, or (mixtures) of the pair's contact distance.
+        if constexpr (Sizes::kActive) sums.max_overlap = std::max(sums.max_overlap, overlap / contact_distance(i, j));
+        else sums.max_overlap = std::max(sums.max_overlap, overlap);
     }
 
     /// The normal force and its energy terms; `sums.stored` gets the recoverable energy.
@@ -550,6 +597,12 @@ private:
             // one number holds the contact's previous force (hertz_viscoelastic.hpp).
             const auto nf = model_.normal.force(overlap, -dot(v_[i] - v_[j], n), h.normal.max_overlap, dt_);
             sums.stored += model_.normal.recoverable(overlap);
+            return nf;
+        } else if constexpr (Sizes::kActive) { // each pair of species its own spring (theory.md 11.5)
+            (void)n;
+            const WaltonBraun& model = sizes_.pair_model[sizes_.pair(i, j)];
+            const auto nf = model.force(overlap, h.normal.max_overlap);
+            sums.stored += model.recoverable(overlap, h.normal.max_overlap);
             return nf;
         } else {
             (void)i, (void)j, (void)n;
@@ -609,12 +662,13 @@ private:
     /// Renumbers the particles in cell order so that neighbours are close in memory (large
     /// systems are otherwise bound by cache misses); contact history follows its pairs.
     void renumber() {
-        CellList cells(box_.side, n_, 1.0 + skin_);
+        CellList cells(box_.side, n_, reach() + skin_);
         std::vector<int> key(n_), new_index(n_);
         for (std::size_t i = 0; i < n_; ++i) key[i] = cells.cell_index(x_[i]);
         const auto order = order_by_key(key);
         for (std::size_t k = 0; k < n_; ++k) new_index[order[k]] = static_cast<int>(k);
         permute(order, x_, v_, w_, f_, torque_, fixed_spin_, image_, id_);
+        if constexpr (Sizes::kActive) sizes_.arrange(id_);
         list_.renumber(new_index);
     }
 
@@ -633,6 +687,7 @@ private:
         if constexpr (Forcing::kActive) c.injected_energy = forcing_.injected;
         c.contact_energy = stats_.contact_energy;
         c.virial = virial_interval_;
+        if constexpr (Sizes::kActive) c.pair_collisions = sizes_.pair_contacts;
         if (setup.sampler.take(t, out_x_, out_v_, out_w_, out_img_, box_.side, c, final_sample))
             virial_interval_ = 0.0; // a tally between samples leaves the interval running
     }
@@ -642,6 +697,7 @@ private:
     static constexpr std::uint64_t kReorderEvery = 10;       // every 10th list rebuild
     ContactModelOf<Normal, Tangential> model_;
     [[no_unique_address]] Forcing forcing_;
+    [[no_unique_address]] Sizes sizes_;
     double dt_, skin_, max_overlap_, tc_si_, dt_si_;
     std::size_t n_;
     PeriodicBox box_;

@@ -59,8 +59,9 @@ public:
         sink.scalar("temperature_translational", c.step, t, sums.total / (3.0 * n) * e_unit, "J");
         sink.scalar("temperature_rotational", c.step, t, 0.0, "J");
         sink.scalar("dissipated_energy", c.step, t, diss, "J");
-        sink.scalar("contact_energy", c.step, t, 0.0, "J");
-        sink.scalar("energy_balance", c.step, t, e_tr + diss, "J");
+        const double stored = c.counters.contact_energy * e_unit; // softdem's springs (0 in edmd)
+        sink.scalar("contact_energy", c.step, t, stored, "J");
+        sink.scalar("energy_balance", c.step, t, e_tr + stored + diss, "J");
         std::vector<double> temp(table_.size());
         for (std::size_t k = 0; k < table_.size(); ++k)
             temp[k] = sums.sum_m_u2[k] / (3.0 * static_cast<double>(table_.count[k])) * e_unit;

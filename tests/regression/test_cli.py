@@ -217,19 +217,17 @@ with h5py.File(out, "r") as f:
     tol = 1e-10 if name == "edmd" else 5e-3
     check("energy balance", np.max(np.abs(b / b[0] - 1)) < tol, str(np.max(np.abs(b / b[0] - 1))))
 
-# Mixtures ([[species]]): edmd runs them and writes each sphere's species, radius and mass;
-# softdem refuses them (exit 2, naming the reason); the species' keys are checked by name.
+# Mixtures ([[species]]): both engines run them and write each sphere's species, radius and mass;
+# the species' keys are checked by name.
 mix = os.path.join(tmp, "mix.toml")
 with open(mix, "w") as fh:
-    fh.write("[box]\nsolid_fraction = 0.1\n[contact]\nrestitution = 0.9\n[run]\ncollisions_per_particle = 20\n"
+    fh.write("[box]\nsolid_fraction = 0.1\n[contact]\nrestitution = 0.9\n[run]\ncollisions_per_particle = "
+             + ("20" if name == "edmd" else "4") + "\n"
              "[[species]]\nname = \"small\"\ncount = 200\ndiameter = 1e-3\ndensity = 2500\n"
              "[[species]]\nname = \"large\"\ncount = 100\ndiameter = 2e-3\ndensity = 2500\n")
 mix_out = os.path.join(tmp, "mix.h5")
 r = run("run", mix, "--output", mix_out, "--summary", os.path.join(tmp, "mix.json"))
-if name == "softdem":
-    check("softdem refuses a mixture", r.returncode == 2 and "[[species]]" in r.stderr and "edmd" in r.stderr, r.stderr)
-    check("softdem mixture runs nothing", not os.path.exists(mix_out))
-else:
+if True:
     check("mixture run exit 0", r.returncode == 0, r.stderr)
     with h5py.File(mix_out, "r") as f:
         sp = f["particles/all/species"][:]
@@ -247,17 +245,23 @@ else:
         check("no one-mass observers", "sonine_a2" not in f["observables"]
               and "velocity_distribution_speed" not in f["observables"])
         b = f["observables/energy_balance/value"][:]
-        check("mixture energy balance", np.max(np.abs(b / b[0] - 1)) < 1e-10, str(np.max(np.abs(b / b[0] - 1))))
+        # edmd: round-off; softdem: the integration error at t_c/50 of the shortest pair contact
+        check("mixture energy balance", np.max(np.abs(b / b[0] - 1)) < (1e-10 if name == "edmd" else 1e-3),
+              str(np.max(np.abs(b / b[0] - 1))))
     summary = json.load(open(os.path.join(tmp, "mix.json")))
     check("mixture theory named", "Garzo & Dufty" in summary.get("theory", ""), summary.get("theory"))
     mx = summary.get("mixture", {})
-    check("summary's mixture ratio beside its theory", mx.get("ratio") == "T_large/T_small" and mx.get("samples", 0) > 0
-          and 0.9 < mx.get("temperature_ratio", 0) / mx.get("theory", 1) < 1.1, str(mx))
+    if name == "edmd":
+        check("summary's mixture ratio beside its theory", mx.get("ratio") == "T_large/T_small" and mx.get("samples", 0) > 0
+              and 0.9 < mx.get("temperature_ratio", 0) / mx.get("theory", 1) < 1.1, str(mx))
+    else:  # 4 collisions per particle: no samples from 20 on, said as null
+        check("summary's mixture ratio without samples is null", mx.get("samples") == 0 and mx.get("temperature_ratio") is None,
+              str(mx))
     check("mixture energies weigh the masses", abs(summary["energy_initial"] - 1.5 * 300 * 2500 * 3.14159265 / 6 * 1e-9
                                                    ) < 1e-6 * summary["energy_initial"], str(summary["energy_initial"]))
     r = run("check", mix)
     check("check prints the species' theory", r.returncode == 0 and "HCS temperature ratio T_large/T_small" in r.stdout
-          and "pair 'small'-'large'" in r.stdout, r.stdout[-1500:])
+          and "pair 'small'-'large'" in r.stdout and "t_c = " in r.stdout, r.stdout[-1500:])
     r = run("export", mix_out, "--output", os.path.join(tmp, "mix.xyz"))
     lines = open(os.path.join(tmp, "mix.xyz")).read().splitlines() if r.returncode == 0 else []
     check("export names the species", len(lines) > 2 and lines[2].startswith("small ") and lines[-1].startswith("large "),

@@ -19,6 +19,7 @@
 #include "reference_edmd.hpp"
 #include "rng.hpp"
 #include "rules/smooth.hpp"
+#include "softdem/engine.hpp"
 #include "species.hpp"
 #include "test_support.hpp"
 
@@ -312,4 +313,64 @@ TEST(MixtureScene, OverridesChangeOneSpeciesField) {
     } catch (const ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("has 0 [[species]]"), std::string::npos) << e.what();
     }
+}
+
+// ---------------------------------------------------------------------------------- softdem
+namespace {
+double weighted_kinetic(const ParticleState& st) {
+    double e = 0;
+    for (std::size_t i = 0; i < st.size(); ++i) e += 0.5 * st.mass[i] * norm2(st.velocity[i]);
+    return e;
+}
+} // namespace
+
+TEST(MixtureSoftdem, ElasticMixtureConservesMomentumAndEnergy) {
+    // 200 spheres of 1 and 100 of 2 diameters (mass ratio 8) at phi 0.2, e = 1: each pair's
+    // Walton-Braun spring (K2 = K1) and the masses conserve momentum exactly and E_kin + E_contact up
+    // to velocity Verlet's O(dt^2) error; at 50 steps per shortest contact over 1 time unit d/v0
+    // (~240 contacts) that is below 1e-3 (measured: 2e-5).
+    const Scene sc = test::scene(binary(200, 100, 2.0, 0.2, 1.0));
+    auto sim = softdem::make_simulation(sc, make_initial_state(sc));
+    const double e0 = weighted_kinetic(sim->state());
+    double worst = 0;
+    const auto steps = static_cast<std::uint64_t>(1.0 / sim->time_step());
+    for (std::uint64_t k = 0; k < steps; k += 10) {
+        sim->advance_steps(10);
+        worst = std::max(worst, std::abs(weighted_kinetic(sim->state()) + sim->stats().contact_energy - e0) / e0);
+    }
+    const ParticleState st = sim->state();
+    Vec3 p{};
+    for (std::size_t i = 0; i < st.size(); ++i) p += st.velocity[i] * st.mass[i];
+    std::printf("softdem mixture: %llu contacts, worst energy error %.3g\n",
+                static_cast<unsigned long long>(sim->stats().contacts), worst);
+    EXPECT_GT(sim->stats().contacts, 100u);
+    EXPECT_LT(norm(p), 1e-11);
+    EXPECT_LT(worst, 1e-3);
+    EXPECT_GT(minimum_pair_distance(st), 0.9); // soft overlaps stay small
+}
+
+TEST(MixtureSoftdem, SplitRunsEqualContinuous) {
+    const Scene sc = test::scene(binary(300, 100, 2.0, 0.2, 0.7));
+    const ParticleState init = make_initial_state(sc);
+    auto continuous = softdem::make_simulation(sc, init);
+    continuous->advance_steps(6000);
+    auto split = softdem::make_simulation(sc, init);
+    const std::string path = test::temp_path("mix_softdem.ckpt").string();
+    for (int c = 0; c < 3; ++c) {
+        split->advance_steps(2000);
+        CheckpointWriter w;
+        split->save(w);
+        w.commit(path);
+        split = softdem::make_simulation(sc, init);
+        split->load(CheckpointReader(path));
+    }
+    std::filesystem::remove(path);
+    EXPECT_GT(continuous->stats().contacts, 50u);
+    EXPECT_EQ(continuous->stats().dissipated, split->stats().dissipated);
+    const ParticleState a = continuous->state(), b = split->state();
+    for (std::size_t i = 0; i < a.size(); ++i)
+        for (int d = 0; d < 3; ++d) {
+            ASSERT_EQ(a.position[i][d], b.position[i][d]) << i;
+            ASSERT_EQ(a.velocity[i][d], b.velocity[i][d]) << i;
+        }
 }

@@ -212,3 +212,75 @@ TEST(DrivenEngines, SameSteadyTemperature) {
     EXPECT_GT(soft->injected_energy(), 0.0);
 }
 
+
+namespace {
+// T_1/T_0 of a mixture's state, T_k = m_k <|v - U|^2>_k / 3 (both engines' states carry each
+// sphere's mass).
+double species_ratio(const ParticleState& st, long n0) {
+    Vec3 p{};
+    double m = 0;
+    for (std::size_t i = 0; i < st.size(); ++i) {
+        p += st.velocity[i] * st.mass[i];
+        m += st.mass[i];
+    }
+    const Vec3 u = p * (1.0 / m);
+    double t[2] = {0, 0};
+    for (std::size_t i = 0; i < st.size(); ++i) t[static_cast<long>(i) < n0 ? 0 : 1] += st.mass[i] * norm2(st.velocity[i] - u);
+    return (t[1] / static_cast<double>(st.size() - static_cast<std::size_t>(n0))) / (t[0] / static_cast<double>(n0));
+}
+double kinetic(const ParticleState& st) {
+    double e = 0;
+    for (std::size_t i = 0; i < st.size(); ++i) e += 0.5 * st.mass[i] * norm2(st.velocity[i]);
+    return e;
+}
+} // namespace
+
+// The bidisperse gas of issue 17 (size ratio 2, mass ratio 8, 500 + 500 spheres, e = 0.8) at phi =
+// 0.05, cooling in both engines from one initial state for 0.5 s (~35 collisions per particle;
+// softdem at dt = t_c/50 of the shortest pair contact, theory.md 11.5): the same energy at the end
+// and the same temperature ratio T_large/T_small over 0.15-0.5 s (after ~20 collisions per
+// particle, where the ratio has relaxed from 1), three seeds. Tolerances: 4 standard errors of the
+// seeds' means (the runs decorrelate within the window) plus the soft contacts' own effect, ~t_c w_E
+// (3e-3 here, theory.md 5.6) on the energy, taken as 1 %; for the ratio 1 % besides the errors.
+TEST(MixtureEngines, SameCoolingAndTemperatureRatio) {
+    std::vector<double> d_ratio, d_energy;
+    for (unsigned seed = 1; seed <= 3; ++seed) {
+        const auto sc = test::scene(fmt::format(
+            "[box]\nsolid_fraction = 0.05\n[contact]\nrestitution = 0.8\n[initial]\nseed = {}\n"
+            "[[species]]\nname = \"small\"\ncount = 500\ndiameter = 1e-3\ndensity = 2500\n"
+            "[[species]]\nname = \"large\"\ncount = 500\ndiameter = 2e-3\ndensity = 2500\n", seed));
+        const double unit_t = sc.units().time();
+        const auto init = make_initial_state(sc);
+        auto hard = edmd::make_simulation(sc, init);
+        auto soft = softdem::make_simulation(sc, init);
+        const double dt = soft->time_step();
+        double rh = 0, rs = 0;
+        int k = 0;
+        for (int s = 1; s <= 100; ++s) {
+            const double tk = 0.5 * s / 100;
+            hard->advance_to(tk / unit_t);
+            const auto steps = static_cast<std::uint64_t>(std::max(0.0, std::round((tk / unit_t - soft->time()) / dt)));
+            if (steps > 0) soft->advance_steps(steps);
+            if (tk >= 0.15) {
+                rh += species_ratio(hard->state(), 500);
+                rs += species_ratio(soft->state(), 500);
+                ++k;
+            }
+        }
+        d_ratio.push_back((rs / k) / (rh / k));
+        d_energy.push_back(kinetic(soft->state()) / kinetic(hard->state()));
+        std::printf("seed %u: T_large/T_small edmd %.4f softdem %.4f (theory %.4f); E softdem/edmd at 0.5 s %.4f\n", seed,
+                    rh / k, rs / k, sc.derived.temperature_ratio, d_energy.back());
+    }
+    auto mean_se = [](const std::vector<double>& x) {
+        double m = 0, s2 = 0;
+        for (double v : x) m += v / static_cast<double>(x.size());
+        for (double v : x) s2 += (v - m) * (v - m);
+        return std::pair{m, std::sqrt(s2 / static_cast<double>(x.size() - 1) / static_cast<double>(x.size()))};
+    };
+    const auto [r, r_se] = mean_se(d_ratio);
+    const auto [e, e_se] = mean_se(d_energy);
+    std::printf("softdem/edmd: ratio %.4f +- %.4f, energy %.4f +- %.4f\n", r, r_se, e, e_se);
+    EXPECT_NEAR(r, 1.0, 4 * r_se + 0.01);
+    EXPECT_NEAR(e, 1.0, 4 * e_se + 0.01);
+}
