@@ -185,6 +185,9 @@ void remove_overlaps(std::vector<Vec3>& pos, const std::vector<double>& diam, do
     const double dmax = *std::max_element(diam.begin(), diam.end()) * kInflation;
     const PeriodicBox box{side};
     std::vector<Vec3> shift(pos.size());
+    // Stuck: the fewest overlaps seen has not fallen for 500 sweeps (a packing at or beyond jamming).
+    std::size_t fewest = std::numeric_limits<std::size_t>::max();
+    int since_fewest = 0;
     for (int sweep = 0; sweep < 20000; ++sweep) {
         if (stop_requested())
             throw Interrupted(fmt::format("interrupted by signal {} while building the initial state (overlap "
@@ -207,6 +210,12 @@ void remove_overlaps(std::vector<Vec3>& pos, const std::vector<double>& diam, do
                 shift[i] -= n * ((kOvershoot * s - r) * vj / (vi + vj));
             });
         if (overlaps == 0) return;
+        if (overlaps < fewest) {
+            fewest = overlaps;
+            since_fewest = 0;
+        } else if (++since_fewest > 500) {
+            break;
+        }
         for (std::size_t i = 0; i < pos.size(); ++i) {
             pos[i] += shift[i];
             for (int d = 0; d < 3; ++d) box.wrap(pos[i][d]);
@@ -214,8 +223,9 @@ void remove_overlaps(std::vector<Vec3>& pos, const std::vector<double>& diam, do
     }
     throw ConfigError(fmt::format(
         "box.solid_fraction: this mixture of {} spheres cannot be placed without overlap at this solid fraction "
-        "(20000 sweeps of overlap relaxation left overlaps: the packing is near jamming); lower box.solid_fraction",
-        pos.size()));
+        "(the overlap relaxation stopped making progress with {} overlapping pairs: the packing is near jamming); "
+        "lower box.solid_fraction",
+        pos.size(), fewest / 2));
 }
 
 ParticleState make_mixture_state(const Scene& scene) {
@@ -266,6 +276,16 @@ ParticleState make_mixture_state(const Scene& scene) {
 } // namespace
 
 void validate_placement(const Scene& scene) {
+    if (scene.is_mixture()) {
+        // Random close packing of binary mixtures lies near 0.64-0.66; beyond kMaxMixtureFraction the
+        // relaxation of the lattice start is not tried (below it, it may still fail: its own error).
+        if (scene.box.solid_fraction > kMaxMixtureFraction)
+            throw ConfigError(fmt::format(
+                "box.solid_fraction = {} with [[species]]: mixtures are placed by relaxing the overlaps of a "
+                "disordered start, which reaches at most about {} (random close packing of mixtures lies near "
+                "0.64); lower box.solid_fraction", scene.box.solid_fraction, kMaxMixtureFraction));
+        return;
+    }
     const auto n = static_cast<std::size_t>(scene.particles.count);
     const double side = scene.derived.box_side / scene.particles.diameter;
     const double nn = choose_lattice(n, side).nn;

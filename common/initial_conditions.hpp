@@ -20,6 +20,8 @@ ParticleState make_initial_state(const Scene& scene);
 /// Above this solid fraction the Monte Carlo growth from a lattice whose sites are closer than a
 /// diameter does not reach one diameter (measured: docs/decisions.md 28).
 inline constexpr double kMaxGrowthFraction = 0.6;
+/// Mixtures: the overlap relaxation of the lattice start is not tried above this solid fraction.
+inline constexpr double kMaxMixtureFraction = 0.6;
 /// Refuses (ConfigError) a solid fraction that placement cannot reach for this count: called by
 /// `check` and `run` before anything runs, so that a hopeless placement is not tried for seconds.
 void validate_placement(const Scene& scene);

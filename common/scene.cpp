@@ -321,7 +321,7 @@ const KeySpec* find_key(std::string_view name) {
 void check_known(const toml::table& tbl, const std::string& prefix) {
     for (const auto& [k, node] : tbl) {
         const std::string path = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
-        if (path == "species") continue; // [[species]]: read_species()
+        if (path == "species" || path == "species_pairs") continue; // read_species()
         if (const auto* sub = node.as_table()) {
             bool is_section = false;
             for (const auto& spec : key_table())
@@ -463,13 +463,71 @@ void apply_override(toml::table& root, const std::string& assignment,
     doc.get("v")->visit([&](const auto& node) { tbl->insert_or_assign(leaf, node); });
 }
 
+// [[species_pairs]]: per unordered pair of species (named by `species = ["a", "b"]`), the normal
+// restitution; pairs not listed keep contact.restitution.
+void read_species_pairs(const toml::table& root, Scene& s) {
+    const std::size_t k = s.species.size();
+    s.pair_restitution.assign(k * (k + 1) / 2, s.contact.restitution);
+    const toml::node* node = root.get("species_pairs");
+    if (!node) return;
+    const toml::array* arr = node->as_array();
+    if (!arr || !arr->is_array_of_tables())
+        throw ConfigError("scene: species_pairs must be an array of tables ([[species_pairs]] with species = [\"a\", "
+                          "\"b\"] and restitution)");
+    std::vector<char> seen(s.pair_restitution.size(), 0);
+    for (std::size_t q = 0; q < arr->size(); ++q) {
+        const toml::table& t = *arr->get(q)->as_table();
+        const std::string where = fmt::format("species_pairs[{}]", q);
+        for (const auto& [key, value] : t)
+            if (key.str() != "species" && key.str() != "restitution")
+                throw ConfigError(fmt::format("scene: unknown key '{}.{}'; a species pair has species = [\"a\", \"b\"] "
+                                              "and restitution", where, key.str()));
+        const toml::array* names = t.get("species") ? t.get("species")->as_array() : nullptr;
+        if (!names || names->size() != 2 || !names->get(0)->is_string() || !names->get(1)->is_string())
+            throw ConfigError(fmt::format("scene: {}.species must be two species names, e.g. [\"small\", \"large\"]",
+                                          where));
+        int idx[2];
+        for (int e = 0; e < 2; ++e) {
+            const std::string name = names->get(static_cast<std::size_t>(e))->value_or(std::string());
+            idx[e] = -1;
+            for (std::size_t m = 0; m < k; ++m)
+                if (s.species[m].name == name) idx[e] = static_cast<int>(m);
+            if (idx[e] < 0) {
+                std::string known;
+                for (const auto& sp : s.species) known += (known.empty() ? "'" : ", '") + sp.name + "'";
+                throw ConfigError(fmt::format("scene: {}.species names '{}', which is not a species (they are {})",
+                                              where, name, known));
+            }
+        }
+        const toml::node* e = t.get("restitution");
+        const auto val = e ? (e->value_exact<double>() ? e->value_exact<double>()
+                                                        : (e->value_exact<std::int64_t>()
+                                                               ? std::optional<double>(static_cast<double>(*e->value_exact<std::int64_t>()))
+                                                               : std::nullopt))
+                           : std::nullopt;
+        if (!val || !(*val > 0.0 && *val <= 1.0))
+            throw ConfigError(fmt::format("scene: {}.restitution must be given in (0, 1]{}", where,
+                                          val ? fmt::format(" (got {})", format_double(*val)) : std::string()));
+        const std::size_t p = theory::mixture_pair(idx[0], idx[1], static_cast<int>(k));
+        if (seen[p])
+            throw ConfigError(fmt::format("scene: {} repeats the pair '{}'-'{}'", where, s.species[idx[0]].name,
+                                          s.species[idx[1]].name));
+        seen[p] = 1;
+        s.pair_restitution[p] = *val;
+    }
+}
+
 // [[species]] (theory.md 11): an array of tables, each with count, diameter and mass or density
 // (and an optional name). Read here rather than through the key table: the table's keys are
 // single values. With species, particles.count, .diameter and .mass are the mixture's total and
 // the reference species' values and may not be given.
 void read_species(const toml::table& root, Scene& s) {
     const toml::node* node = root.get("species");
-    if (!node) return;
+    if (!node) {
+        if (root.get("species_pairs"))
+            throw ConfigError("scene: [[species_pairs]] without [[species]]: pair properties need a mixture");
+        return;
+    }
     const toml::array* arr = node->as_array();
     if (!arr || !arr->is_array_of_tables())
         throw ConfigError("scene: species must be an array of tables ([[species]] with count, diameter and mass or "
@@ -547,6 +605,7 @@ void read_species(const toml::table& root, Scene& s) {
     }
     if (total > 100000000)
         throw ConfigError(fmt::format("scene: the species' counts add up to {}; at most 1e8 spheres", total));
+    read_species_pairs(root, s);
     s.particles.count = total;
     s.particles.diameter = s.species[0].diameter;
     s.particles.mass = s.species[0].mass;
@@ -585,8 +644,8 @@ void derive_mixture(Scene& s) {
     d.chi = theory::bmcsl_contact(mix, 0, 0);
     d.enskog_rate = theory::mixture_collision_rate(mix, d.temperature0);
     d.mean_free_time = 1.0 / d.enskog_rate;
-    d.temperature_ratio = mix.size() == 2 ? theory::hcs_temperature_ratio(mix, e) : 0.0;
-    const double zeta = theory::mixture_hcs_cooling_rate(mix, e, d.temperature0);
+    d.temperature_ratio = mix.size() == 2 ? theory::hcs_temperature_ratio(mix, s.pair_restitution) : 0.0;
+    const double zeta = theory::mixture_hcs_cooling_rate(mix, s.pair_restitution, d.temperature0);
     d.haff_tau = zeta > 0.0 ? 2.0 / zeta : kInf;
     d.haff_tau_sonine = d.haff_tau; // no Sonine correction for mixtures here
     d.sonine_a2 = 0.0;
@@ -720,7 +779,8 @@ void derive(Scene& s) {
                     const double w = std::numbers::pi / (2.943 * dmax / v);
                     k1 = mr * w * w;
                 }
-                const double tc = 0.5 * std::numbers::pi * (1.0 + e) * std::sqrt(mr / k1);
+                const double eij = s.pair_restitution[d.pair_loading_stiffness.size()];
+                const double tc = 0.5 * std::numbers::pi * (1.0 + eij) * std::sqrt(mr / k1);
                 d.pair_loading_stiffness.push_back(k1);
                 d.pair_contact_duration.push_back(tc);
                 d.contact_duration = std::min(d.contact_duration, tc);
@@ -1016,6 +1076,12 @@ std::string Scene::resolved_toml() const {
     for (const auto& sp : species)
         out += fmt::format("\n[[species]]\nname = \"{}\"\ncount = {}\ndiameter = {}   # [m]\nmass = {}   # [kg]\n",
                            sp.name, sp.count, format_double(sp.diameter), format_double(sp.mass));
+    for (std::size_t i = 0; i < species.size(); ++i)
+        for (std::size_t j = i; j < species.size(); ++j)
+            out += fmt::format("\n[[species_pairs]]\nspecies = [\"{}\", \"{}\"]\nrestitution = {}\n", species[i].name,
+                               species[j].name,
+                               format_double(pair_restitution[theory::mixture_pair(static_cast<int>(i), static_cast<int>(j),
+                                                                                   static_cast<int>(species.size()))]));
     return out;
 }
 
@@ -1060,16 +1126,16 @@ std::string Scene::derived_report() const {
                              "cooling rate zeta = {:.6g} 1/s (Garzo-Dufty, Maxwellian)\n",
                              species[i].name, species[i].count,
                              static_cast<double>(species[i].count) / static_cast<double>(particles.count),
-                             mix[i].diameter, mix[i].mass, phi_i, theory::mixture_cooling_rate(mix, i, t0, contact.restitution));
+                             mix[i].diameter, mix[i].mass, phi_i, theory::mixture_cooling_rate(mix, i, t0, pair_restitution));
         }
         for (int i = 0; i < k; ++i)
             for (int j = i; j < k; ++j) {
                 const double chi = theory::bmcsl_contact(mix, i, j);
                 const double rate = theory::pair_collision_rate(mix, i, j, chi, d.temperature0, d.temperature0);
                 const auto p = static_cast<std::size_t>(i * k - i * (i - 1) / 2 + (j - i)); // SpeciesTable::pair_index
-                r += fmt::format("  pair '{}'-'{}': contact value g_ij (BMCSL) = {:.6g}; collisions {:.6g} 1/s per "
-                                 "particle (Enskog); softdem Walton-Braun K1 = {:.6g} N/m ({}), t_c = {:.6g} s\n",
-                                 species[i].name, species[j].name, chi,
+                r += fmt::format("  pair '{}'-'{}': restitution {}; contact value g_ij (BMCSL) = {:.6g}; collisions {:.6g} "
+                                 "1/s per particle (Enskog); softdem Walton-Braun K1 = {:.6g} N/m ({}), t_c = {:.6g} s\n",
+                                 species[i].name, species[j].name, format_double(pair_restitution[p]), chi,
                                  rate * std::pow(d.box_side, 3) / static_cast<double>(particles.count),
                                  d.pair_loading_stiffness[p], softdem.loading_stiffness ? "given" : "matched to Hertz " + softdem.match,
                                  d.pair_contact_duration[p]);

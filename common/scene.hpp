@@ -137,6 +137,9 @@ struct Scene {
     /// given out in species order (the first species' count, then the next's); species 0 is the
     /// reference of the reduced units (particles.diameter and particles.mass are its values).
     std::vector<Species> species;
+    /// Mixtures: the normal restitution of each unordered pair of species, in the pair order (0,0),
+    /// (0,1), ..., (1,1), ... (SpeciesTable::pair_index): [[species_pairs]], else contact.restitution.
+    std::vector<double> pair_restitution;
 
     DerivedQuantities derived;
     std::string source_path;

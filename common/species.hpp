@@ -16,6 +16,7 @@ struct SpeciesTable {
     std::vector<double> diameter, mass; // per species, reduced
     std::vector<std::int64_t> count;
     std::vector<std::int32_t> of;       // per sphere (user id): its species
+    std::vector<double> restitution;    // per unordered pair (pair_index)
 
     std::size_t size() const { return names.size(); }
     bool empty() const { return names.empty(); }
@@ -41,6 +42,7 @@ inline SpeciesTable species_table(const Scene& s) {
         t.count.push_back(sp.count);
         t.of.insert(t.of.end(), static_cast<std::size_t>(sp.count), static_cast<std::int32_t>(k));
     }
+    t.restitution = s.pair_restitution;
     return t;
 }
 

@@ -19,13 +19,17 @@ struct Outcome {
 };
 
 /// Masses of an unequal pair, for the rules of mixtures (docs/theory.md 11.4): the fractions
-/// m_j/(m_i + m_j) and m_i/(m_i + m_j) of the impulse's velocity change, and the reduced mass.
+/// m_j/(m_i + m_j) and m_i/(m_i + m_j) of the impulse's velocity change, the reduced mass, and the
+/// pair's restitution.
 /// A rule that supports mixtures also has
 ///   Outcome collide(Vec3& vi, Vec3& vj, const Vec3& n, const PairMasses& m) const;
 /// whose virial is per unit contact distance (the engine multiplies by sigma_ij).
 struct PairMasses {
     double frac_i, frac_j, reduced;
-    static PairMasses of(double mi, double mj) { return {mj / (mi + mj), mi / (mi + mj), mi * mj / (mi + mj)}; }
+    double restitution; // the pair's normal restitution ([[species_pairs]])
+    static PairMasses of(double mi, double mj, double e) {
+        return {mj / (mi + mj), mi / (mi + mj), mi * mj / (mi + mj), e};
+    }
 };
 
 /// Kinetic energy of a pair (translation and, where present, rotation), reduced units.

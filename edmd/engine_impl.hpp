@@ -781,7 +781,8 @@ private:
         Outcome o;
         if constexpr (Sizes::kActive) {
             // Unequal spheres (collision_rule.hpp): the rule's virial is per unit contact distance.
-            const PairMasses pm = PairMasses::of(sizes_.mass[i], sizes_.mass[j]);
+            const std::size_t pair = sizes_.table.pair_index(sizes_.species[i], sizes_.species[j]);
+            const PairMasses pm = PairMasses::of(sizes_.mass[i], sizes_.mass[j], sizes_.table.restitution[pair]);
             if constexpr (Rule::kTc) {
                 const bool recent = now_ - last_[i] < tc_int_ || now_ - last_[j] < tc_int_;
                 o = rule_.collide(body_[i].v, body_[j].v, n, pm, recent);
@@ -791,7 +792,7 @@ private:
                 o = rule_.collide(body_[i].v, body_[j].v, n, pm);
             }
             o.virial *= sizes_.radius[i] + sizes_.radius[j];
-            ++sizes_.pair_collisions[sizes_.table.pair_index(sizes_.species[i], sizes_.species[j])];
+            ++sizes_.pair_collisions[pair];
         } else if constexpr (Rule::kTc) {
             const bool recent = now_ - last_[i] < tc_int_ || now_ - last_[j] < tc_int_;
             o = rule_.collide(body_[i].v, body_[j].v, wi, wj, n, recent);

@@ -46,10 +46,9 @@ WhiteNoise white_noise(const Scene& s, double dt) {
 
 // Mixtures (theory.md 11.5): each pair of species' Walton-Braun spring in reduced units.
 Mixture mixture_of(const Scene& s, const ParticleState& st) {
-    const double e = s.contact.restitution;
     std::vector<WaltonBraun> models;
-    for (double k : s.derived.pair_loading_stiffness) {
-        const double k1 = k / s.units().stiffness();
+    for (std::size_t p = 0; p < s.derived.pair_loading_stiffness.size(); ++p) {
+        const double k1 = s.derived.pair_loading_stiffness[p] / s.units().stiffness(), e = s.pair_restitution[p];
         models.push_back({k1, k1 / (e * e), 1.0 - e * e});
     }
     return Mixture(species_table(s), std::move(models), st);
@@ -237,6 +236,12 @@ template <class Normal> BinaryCollision integrate_binary(const Normal& model, do
 } // namespace
 
 double binary_collision_target(const Scene& s) {
+    if (s.is_mixture()) { // the shortest pair contact's restitution (binary_collision)
+        std::size_t p = 0;
+        for (std::size_t q = 0; q < s.derived.pair_contact_duration.size(); ++q)
+            if (s.derived.pair_contact_duration[q] < s.derived.pair_contact_duration[p]) p = q;
+        return s.pair_restitution[p];
+    }
     return s.is_viscoelastic() ? s.restitution_at(s.derived.reference_speed) : s.contact.restitution;
 }
 
@@ -251,9 +256,12 @@ BinaryCollision binary_collision(const Scene& s) {
     if (s.is_mixture()) {
         // The shortest pair contact: Walton-Braun is linear, so a reference pair (m* = 1/2) with the
         // stiffness that gives it that duration has the same realised restitution at this dt.
-        const double tc = s.derived.contact_duration / s.units().time();
-        const double w = 0.5 * std::numbers::pi * (1.0 + s.contact.restitution) / tc;
-        const double k1 = 0.5 * w * w, e = s.contact.restitution;
+        std::size_t p = 0; // the shortest pair contact, and its restitution
+        for (std::size_t q = 0; q < s.derived.pair_contact_duration.size(); ++q)
+            if (s.derived.pair_contact_duration[q] < s.derived.pair_contact_duration[p]) p = q;
+        const double tc = s.derived.pair_contact_duration[p] / s.units().time(), e = s.pair_restitution[p];
+        const double w = 0.5 * std::numbers::pi * (1.0 + e) / tc;
+        const double k1 = 0.5 * w * w;
         return integrate_binary(WaltonBraun{k1, k1 / (e * e), 1.0 - e * e}, dt, 1.0, e, steps);
     }
     return integrate_binary(model_of(s).normal, dt, 1.0, s.contact.restitution, steps);

@@ -44,10 +44,13 @@ double pair_collision_rate(const std::vector<MixtureSpecies>& s, int i, int j, d
     return i == j ? 0.5 * r : r;
 }
 
-double mixture_cooling_rate(const std::vector<MixtureSpecies>& s, int i, const std::vector<double>& t, double e) {
+double mixture_cooling_rate(const std::vector<MixtureSpecies>& s, int i, const std::vector<double>& t,
+                            const std::vector<double>& e_pairs) {
     double z = 0.0;
     const double mi = s[i].mass;
-    for (int j = 0; j < static_cast<int>(s.size()); ++j) {
+    const int k = static_cast<int>(s.size());
+    for (int j = 0; j < k; ++j) {
+        const double e = e_pairs[mixture_pair(i, j, k)];
         const double mj = s[j].mass, mu_ji = mj / (mi + mj), sij = sigma_ij(s, i, j);
         const double g = std::sqrt(2.0 * t[i] / mi + 2.0 * t[j] / mj);
         z += s[j].number_density * mu_ji * bmcsl_contact(s, i, j) * sij * sij * g * (1.0 + e) *
@@ -55,10 +58,15 @@ double mixture_cooling_rate(const std::vector<MixtureSpecies>& s, int i, const s
     }
     return 8.0 * std::sqrt(std::numbers::pi) / 3.0 * z;
 }
+double mixture_cooling_rate(const std::vector<MixtureSpecies>& s, int i, const std::vector<double>& t, double e) {
+    return mixture_cooling_rate(s, i, t, std::vector<double>(s.size() * (s.size() + 1) / 2, e));
+}
 
-double hcs_temperature_ratio(const std::vector<MixtureSpecies>& s, double e) {
+double hcs_temperature_ratio(const std::vector<MixtureSpecies>& s, const std::vector<double>& e) {
     if (s.size() != 2) throw std::invalid_argument("hcs_temperature_ratio: a binary mixture is needed");
-    if (e >= 1.0) return 1.0;
+    bool elastic = true;
+    for (double x : e) elastic = elastic && x >= 1.0;
+    if (elastic) return 1.0;
     // f(g) = zeta_0 - zeta_1 at T_0 = 1, T_1 = g: as g -> 0 the cold species 1 is heated by the
     // hot one (zeta_1 -> -inf, f > 0), as g -> inf it heats species 0 (zeta_0 < 0 < zeta_1, f < 0);
     // bisection in log g.
@@ -75,8 +83,11 @@ double hcs_temperature_ratio(const std::vector<MixtureSpecies>& s, double e) {
     }
     return std::sqrt(lo * hi);
 }
+double hcs_temperature_ratio(const std::vector<MixtureSpecies>& s, double e) {
+    return hcs_temperature_ratio(s, std::vector<double>(s.size() * (s.size() + 1) / 2, e));
+}
 
-double mixture_hcs_cooling_rate(const std::vector<MixtureSpecies>& s, double e, double temperature) {
+double mixture_hcs_cooling_rate(const std::vector<MixtureSpecies>& s, const std::vector<double>& e, double temperature) {
     double n = 0.0;
     for (const auto& a : s) n += a.number_density;
     std::vector<double> t(s.size(), temperature);
@@ -92,6 +103,9 @@ double mixture_hcs_cooling_rate(const std::vector<MixtureSpecies>& s, double e, 
     for (std::size_t i = 0; i < s.size(); ++i)
         z += s[i].number_density / n * mixture_cooling_rate(s, static_cast<int>(i), t, e) * t[i] / temperature;
     return z;
+}
+double mixture_hcs_cooling_rate(const std::vector<MixtureSpecies>& s, double e, double temperature) {
+    return mixture_hcs_cooling_rate(s, std::vector<double>(s.size() * (s.size() + 1) / 2, e), temperature);
 }
 
 double mixture_collision_rate(const std::vector<MixtureSpecies>& s, double temperature) {

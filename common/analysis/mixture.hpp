@@ -4,6 +4,8 @@
 // cooling rates and temperature ratio of the inelastic mixture's homogeneous cooling state in
 // the Maxwellian approximation of Garzo & Dufty, PRE 60, 5706 (1999). Any consistent units;
 // T is a temperature in energy units, T_i = m_i <v_x^2>_i.
+#include <cstddef>
+#include <utility>
 #include <vector>
 
 namespace gg::theory {
@@ -33,12 +35,23 @@ double pair_collision_rate(const std::vector<MixtureSpecies>& s, int i, int j, d
 /// zeta_i = (8 sqrt(pi)/3) sum_j n_j mu_ji chi_ij sigma_ij^2 (2 T_i/m_i + 2 T_j/m_j)^{1/2} (1 + e)
 ///          [1 - (mu_ji/2)(1 + e)(1 + m_i T_j/(m_j T_i))],   mu_ji = m_j/(m_i + m_j).
 double mixture_cooling_rate(const std::vector<MixtureSpecies>& s, int i, const std::vector<double>& t, double e);
-/// HCS temperature ratio T_1/T_0 of a binary mixture (two species) with restitution e: the root
-/// of zeta_0 = zeta_1 (theory.md 11.3); 1 for e = 1.
+/// The same with a restitution e_ij per unordered pair of species, `e` in the pair order (0,0), (0,1),
+/// ..., (1,1), ... (species.hpp).
+double mixture_cooling_rate(const std::vector<MixtureSpecies>& s, int i, const std::vector<double>& t,
+                            const std::vector<double>& e);
+/// HCS temperature ratio T_1/T_0 of a binary mixture (two species) with restitution e (or e_ij per
+/// pair): the root of zeta_0 = zeta_1 (theory.md 11.3); 1 for e = 1.
 double hcs_temperature_ratio(const std::vector<MixtureSpecies>& s, double e);
+double hcs_temperature_ratio(const std::vector<MixtureSpecies>& s, const std::vector<double>& e);
 /// The mixture's HCS cooling rate at mixture temperature T = x_0 T_0 + x_1 T_1 with the HCS ratio
 /// (binary), or with equal temperatures (more species: the ratios are not solved for).
 double mixture_hcs_cooling_rate(const std::vector<MixtureSpecies>& s, double e, double temperature);
+double mixture_hcs_cooling_rate(const std::vector<MixtureSpecies>& s, const std::vector<double>& e, double temperature);
+/// Index of the unordered pair (i, j) of k species in the pair order above.
+inline std::size_t mixture_pair(int i, int j, int k) {
+    if (i > j) std::swap(i, j);
+    return static_cast<std::size_t>(i * k - i * (i - 1) / 2 + (j - i));
+}
 /// Collisions per particle per unit time at a common temperature T (BMCSL contact values).
 double mixture_collision_rate(const std::vector<MixtureSpecies>& s, double temperature);
 

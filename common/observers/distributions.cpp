@@ -357,6 +357,7 @@ std::unique_ptr<Observer> make_velocity_distribution(const Scene& s) {
     return std::make_unique<VelocityDistribution>(s);
 }
 std::unique_ptr<Observer> make_pair_correlation(const Scene& s) {
+    if (s.is_mixture()) return make_mixture_pair_correlation(s); // mixture.cpp
     return std::make_unique<PairCorrelation>(s);
 }
 std::unique_ptr<Observer> make_structure(const Scene& s) { return std::make_unique<Structure>(s); }

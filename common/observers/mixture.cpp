@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "analysis/mixture.hpp"
+#include "cell_list.hpp"
 #include "species.hpp"
 
 namespace gg::observers {
@@ -175,8 +176,91 @@ private:
     SpeciesTable table_;
 };
 
+/// The total g(r) (`pair_distribution`, as for equal spheres) and each pair of species' partial
+/// g_ab(r) (`pair_distribution_species`: rows in SpeciesTable::pair_index order, each over the same
+/// r grid), at every observers.every-th sample. A reference sphere of species a counts its
+/// neighbours of species b within the range; g_ab = counts / (references of a x n_b x shell), the
+/// two orders of an unlike pair pooled. Above 20000 spheres every k-th is a reference, as for equal
+/// spheres (distributions.cpp). The range is in reference diameters (observers.pair_range).
+class MixturePairCorrelation final : public Observer {
+public:
+    static constexpr std::size_t kMaxReferences = 20000;
+    explicit MixturePairCorrelation(const Scene& s)
+        : units_(s.units()), table_(species_table(s)), every_(static_cast<std::size_t>(s.observers.every)),
+          bins_(static_cast<std::size_t>(s.observers.pair_bins)),
+          range_(std::min(s.observers.pair_range, 0.5 * s.derived.box_side / s.particles.diameter)) {}
+    std::string_view name() const override { return "pair_correlation"; }
+    void sample(const SampleContext& c, ObservableSink& sink) override {
+        if (c.index % every_ != 0) return;
+        const double width = range_ / static_cast<double>(bins_);
+        if (!r_written_) {
+            std::vector<double> r(bins_);
+            for (std::size_t b = 0; b < bins_; ++b) r[b] = (static_cast<double>(b) + 0.5) * width * units_.length;
+            sink.fixed("pair_distribution_r", r, "m");
+            r_written_ = true;
+        }
+        const std::size_t n = c.position.size(), k = table_.size();
+        pos_.assign(c.position.begin(), c.position.end());
+        std::vector<double> hist(k * k * bins_, 0.0); // ordered (a, b)
+        std::vector<double> refs(k, 0.0);
+        const double r2max = range_ * range_;
+        const std::size_t stride = (n + kMaxReferences - 1) / kMaxReferences;
+        CellList cells(c.box_side, n, range_);
+        cells.insert_all(pos_);
+        for (std::size_t i = 0; i < n; i += stride) {
+            const auto a = static_cast<std::size_t>(table_.of[i]);
+            refs[a] += 1.0;
+            cells.for_neighbors(pos_[i], static_cast<int>(i), pos_, [&](int j, const Vec3& d) {
+                const double r2 = norm2(d);
+                if (r2 < r2max) {
+                    const auto b = static_cast<std::size_t>(table_.of[static_cast<std::size_t>(j)]);
+                    hist[(a * k + b) * bins_ + static_cast<std::size_t>(std::sqrt(r2) / width)] += 1.0;
+                }
+            });
+        }
+        const double volume = c.box_side * c.box_side * c.box_side;
+        std::vector<double> total(bins_, 0.0), partial(table_.pairs() * bins_, 0.0);
+        double all_refs = 0.0;
+        for (double r : refs) all_refs += r;
+        for (std::size_t bin = 0; bin < bins_; ++bin) {
+            const double r0 = static_cast<double>(bin) * width, r1 = r0 + width;
+            const double shell = 4.0 / 3.0 * std::numbers::pi * (r1 * r1 * r1 - r0 * r0 * r0);
+            double sum = 0.0;
+            for (std::size_t a = 0; a < k; ++a)
+                for (std::size_t b = 0; b < k; ++b) sum += hist[(a * k + b) * bins_ + bin];
+            total[bin] = sum / (all_refs * static_cast<double>(n) / volume * shell);
+            for (std::size_t a = 0; a < k; ++a)
+                for (std::size_t b = a; b < k; ++b) {
+                    const double na = static_cast<double>(table_.count[a]) / volume;
+                    const double nb = static_cast<double>(table_.count[b]) / volume;
+                    double counts = hist[(a * k + b) * bins_ + bin], ideal = refs[a] * nb * shell;
+                    if (b != a) {
+                        counts += hist[(b * k + a) * bins_ + bin];
+                        ideal += refs[b] * na * shell;
+                    }
+                    partial[table_.pair_index(static_cast<int>(a), static_cast<int>(b)) * bins_ + bin] =
+                        ideal > 0.0 ? counts / ideal : 0.0;
+                }
+        }
+        const double t = c.time * units_.time();
+        sink.vector("pair_distribution", c.step, t, total, "");
+        sink.vector("pair_distribution_species", c.step, t, partial, "");
+    }
+
+private:
+    Units units_;
+    SpeciesTable table_;
+    std::size_t every_, bins_;
+    double range_;
+    bool r_written_ = false;
+    std::vector<Vec3> pos_;
+};
+
 } // namespace
 
+std::unique_ptr<Observer> make_mixture_pair_correlation(const Scene& s) {
+    return std::make_unique<MixturePairCorrelation>(s);
+}
 std::unique_ptr<Observer> make_mixture_energy(const Scene& s) { return std::make_unique<MixtureEnergy>(s); }
 std::unique_ptr<Observer> make_mixture_collisions(const Scene& s) { return std::make_unique<MixtureCollisions>(s); }
 std::unique_ptr<Observer> make_mixture_pressure(const Scene& s) { return std::make_unique<MixturePressure>(s); }

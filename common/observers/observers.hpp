@@ -52,5 +52,8 @@ std::unique_ptr<Observer> make_velocity_tails(const Scene& scene);
 std::unique_ptr<Observer> make_mixture_energy(const Scene& scene);
 std::unique_ptr<Observer> make_mixture_collisions(const Scene& scene);
 std::unique_ptr<Observer> make_mixture_pressure(const Scene& scene);
+/// Mixtures (chosen by make_pair_correlation): the total g(r) and each pair of species' partial
+/// g_ab(r), `pair_distribution_species` (rows in pair order over the r grid pair_distribution_r).
+std::unique_ptr<Observer> make_mixture_pair_correlation(const Scene& scene);
 
 } // namespace gg::observers

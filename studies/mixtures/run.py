@@ -6,13 +6,16 @@ ratio and the size ratio, for two restitutions, with Garzo & Dufty's prediction 
 particle from equipartition; T_1/T_0 averaged over the samples from 50 collisions per particle on
 (the ratio relaxes within ~20), three seeds per point, the error the seeds' scatter. (a) equal
 sizes, mass ratio m_1/m_0 = 0.25-16; (b) one material, size ratio d_1/d_0 = 1.25-3 (mass ratio its
-cube). e = 0.7 and 0.9. The curves: the Garzo-Dufty root of zeta_0 = zeta_1 (Maxwellian, BMCSL
-contact values), from the Python module (gg.theory), at every point of a fine grid.
-
-softdem does not run mixtures yet (docs/decisions.md 40): edmd only.
+cube). e = 0.7 and 0.9. softdem (Walton-Braun springs matched per pair of species, dt = t_c/50 of
+the shortest pair contact; docs/theory.md 11.5) runs every point once, to 45 collisions per particle
+(its fixed step cannot follow the energy over 400: the simulated time grows exponentially in the
+collision count), its ratio averaged from 20 on, its error the scatter of that window's samples
+over sqrt(their number / 5) (samples ~5 apart decorrelate). The curves: the Garzo-Dufty root of
+zeta_0 = zeta_1 (Maxwellian, BMCSL contact values), from the Python module (gg.theory), at every
+point of a fine grid.
 
 Usage: /usr/bin/python3 studies/mixtures/run.py [--jobs N | --analyse-only] [--out DIR | --update-reference]
-Cost on 2 cores: ~1 min.
+Cost on 2 cores: ~10 min (the softdem runs; edmd's take ~1 min).
 """
 import csv
 import json
@@ -33,12 +36,16 @@ RESTITUTIONS = [0.7, 0.9]
 MASS_RATIOS = [0.25, 0.5, 2.0, 4.0, 8.0, 16.0]  # equal sizes
 SIZE_RATIOS = [1.25, 1.5, 2.0, 2.5, 3.0]  # one material
 SEEDS = [1, 2, 3]
-FROM = 50.0  # collisions per particle
+FROM = {"edmd": 50.0, "softdem": 20.0}  # collisions per particle
+SOFTDEM_COLLISIONS = 45
 
 
-def point(e, size_ratio, mass_ratio, seed):
-    return {"engine": "edmd", "contact.restitution": e, "species[1].diameter": f"{size_ratio * D0:.6g}",
-            "species[1].mass": f"{mass_ratio * M0:.6g}", "initial.seed": seed}
+def point(e, size_ratio, mass_ratio, seed, engine="edmd"):
+    p = {"engine": engine, "contact.restitution": e, "species[1].diameter": f"{size_ratio * D0:.6g}",
+         "species[1].mass": f"{mass_ratio * M0:.6g}", "initial.seed": seed}
+    if engine == "softdem":
+        p["run.collisions_per_particle"] = SOFTDEM_COLLISIONS
+    return p
 
 
 def cases():
@@ -49,7 +56,8 @@ def cases():
     return out
 
 
-POINTS = [point(e, r, m, s) for _, e, r, m in cases() for s in SEEDS]
+POINTS = ([point(e, r, m, 1, "softdem") for _, e, r, m in cases()] +  # the longest first
+          [point(e, r, m, s) for _, e, r, m in cases() for s in SEEDS])
 
 
 def measured(outdir, p):
@@ -67,8 +75,9 @@ def measured(outdir, p):
         ratio = o["temperature_ratio/value"][:]
         cpp = o["collisions_per_particle/value"][:]
         chi = o["contact_value_species_pairs/value"][:]
-    keep = cpp >= FROM
-    return {"ratio": float(ratio[keep].mean()), "chi": chi[keep].mean(axis=0), "wall": s["wall_seconds"]}
+    keep = cpp >= FROM[p["engine"]]
+    return {"ratio": float(ratio[keep].mean()), "sd": float(ratio[keep].std(ddof=1)), "samples": int(keep.sum()),
+            "chi": chi[keep].mean(axis=0), "wall": s["wall_seconds"]}
 
 
 def theory_module():
@@ -96,10 +105,16 @@ def analyse(rows, outdir=HERE):
         ratios = np.array([x["ratio"] for x in runs])
         th, chi_th = theory_ratio(gg, e, r, m)
         chi = np.mean([x["chi"] for x in runs], axis=0)
+        soft = measured(outdir, point(e, r, m, 1, "softdem"))
         table.append({"series": kind, "restitution": e, "size_ratio": r, "mass_ratio": m, "runs": len(runs),
                       "ratio": ratios.mean(), "error": ratios.std(ddof=1) / np.sqrt(len(runs)) if len(runs) > 1 else
                       float("nan"), "theory": th, "ratio_over_theory": ratios.mean() / th,
-                      "chi_01_over_bmcsl": chi[1] / chi_th[1], "wall_seconds": sum(x["wall"] for x in runs)})
+                      "chi_01_over_bmcsl": chi[1] / chi_th[1],
+                      "softdem_ratio": soft["ratio"] if soft else float("nan"),
+                      "softdem_error": soft["sd"] / np.sqrt(soft["samples"] / 5.0) if soft else float("nan"),
+                      "softdem_over_theory": soft["ratio"] / th if soft else float("nan"),
+                      "wall_seconds": sum(x["wall"] for x in runs),
+                      "softdem_wall_seconds": soft["wall"] if soft else float("nan")})
     if not table:
         print(f"mixtures: no finished runs in {outdir}/runs to analyse (run the study first)")
         return
@@ -115,6 +130,11 @@ def analyse(rows, outdir=HERE):
             ax.plot(grid, curve, color=colours[e], lw=1.2, label=f"Garzo-Dufty, e = {e}")
             ax.errorbar([t[xkey] for t in rows_e], [t["ratio"] for t in rows_e], yerr=[t["error"] for t in rows_e],
                         fmt="o", color=colours[e], ms=4, capsize=2, label=f"edmd, e = {e}")
+            soft = [t for t in rows_e if np.isfinite(t["softdem_ratio"])]
+            if soft:
+                ax.errorbar([t[xkey] * 1.03 for t in soft], [t["softdem_ratio"] for t in soft],
+                            yerr=[t["softdem_error"] for t in soft], fmt="s", mfc="none", color=colours[e], ms=5,
+                            capsize=2, label=f"softdem, e = {e}")
         ax.axhline(1.0, color="0.5", lw=0.6)
         if kind == "mass":
             ax.set_xscale("log")
@@ -123,7 +143,8 @@ def analyse(rows, outdir=HERE):
         ax.legend()
     axes[0].set_title("(a) mass ratio")
     axes[1].set_title("(b) size ratio")
-    fig.suptitle("Binary mixtures cooling freely: 500 + 500 spheres, phi = 0.05, 50-400 collisions per particle")
+    fig.suptitle("Binary mixtures cooling freely: 500 + 500 spheres, phi = 0.05 (edmd: 50-400 collisions per particle, "
+                 "softdem: 20-45; softdem points shifted right by 3 %)")
     fig.savefig(os.path.join(outdir, "temperature_ratio.png"))
     plt.close(fig)
     with open(os.path.join(outdir, "table.csv"), "w", newline="") as f:
@@ -134,20 +155,34 @@ def analyse(rows, outdir=HERE):
     dev = [abs(t["ratio_over_theory"] - 1) for t in table]
     worst = max(table, key=lambda t: abs(t["ratio_over_theory"] - 1))
     with open(os.path.join(outdir, "report.md"), "w") as f:
-        f.write("# Temperature ratio of cooling binary mixtures (edmd)\n\n")
+        f.write("# Temperature ratio of cooling binary mixtures (edmd and softdem)\n\n")
         f.write(__doc__.split("Usage:")[0].strip() + "\n\n")
-        f.write("| series | e | d_1/d_0 | m_1/m_0 | T_1/T_0 measured | Garzo-Dufty | measured/theory | chi_01/BMCSL |\n")
-        f.write("|---|---|---|---|---|---|---|---|\n")
+        f.write("| series | e | d_1/d_0 | m_1/m_0 | T_1/T_0 edmd | softdem | Garzo-Dufty | edmd/theory | "
+                "softdem/theory | chi_01/BMCSL (edmd) |\n")
+        f.write("|---|---|---|---|---|---|---|---|---|---|\n")
         for t in table:
             f.write(f"| {t['series']} | {t['restitution']} | {t['size_ratio']:g} | {t['mass_ratio']:.4g} | "
-                    f"{t['ratio']:.4f} +- {t['error']:.4f} | {t['theory']:.4f} | {t['ratio_over_theory']:.4f} | "
+                    f"{t['ratio']:.4f} +- {t['error']:.4f} | {t['softdem_ratio']:.4f} +- {t['softdem_error']:.4f} | "
+                    f"{t['theory']:.4f} | {t['ratio_over_theory']:.4f} | {t['softdem_over_theory']:.4f} | "
                     f"{t['chi_01_over_bmcsl']:.4f} |\n")
         f.write(f"\nAcross the {len(table)} points the measured ratio differs from the Maxwellian theory by "
                 f"{100 * np.mean(dev):.1f} % on average and by {100 * max(dev):.1f} % at most (e = "
                 f"{worst['restitution']}, d_1/d_0 = {worst['size_ratio']:g}, m_1/m_0 = {worst['mass_ratio']:.4g}). "
                 "chi_01/BMCSL is the small-large contact value that the collisions imply (docs/theory.md 11.2) over "
                 "BMCSL's, a check that the collision rates are those of kinetic theory.\n")
-        f.write(f"\nWall time of all runs: {sum(t['wall_seconds'] for t in table):.1f} s.\n")
+        soft = [t for t in table if np.isfinite(t["softdem_ratio"])]
+        if soft:
+            d = np.array([t["softdem_ratio"] / t["ratio"] - 1 for t in soft])
+            z = np.array([(t["softdem_ratio"] - t["ratio"]) / np.hypot(t["softdem_error"], t["error"]) for t in soft])
+            f.write(f"\nsoftdem against edmd over {len(soft)} points: the ratios differ by {100 * d.mean():+.1f} % on "
+                    f"average ({100 * np.abs(d).mean():.1f} % in magnitude, at most {100 * np.abs(d).max():.1f} %); in "
+                    f"units of the combined error the differences have mean {z.mean():+.2f} and rms "
+                    f"{np.sqrt((z ** 2).mean()):.2f}. A mean near 0 says the engines agree without a bias; an rms "
+                    "above 1 says the softdem error bars (one run each, its samples taken as independent 5 apart) are "
+                    "too small by about that factor: the ratio's fluctuations are correlated over more samples in the "
+                    "short softdem window.\n")
+        f.write(f"\nWall time of all runs: edmd {sum(t['wall_seconds'] for t in table):.1f} s, softdem "
+                f"{np.nansum([t['softdem_wall_seconds'] for t in table]):.0f} s.\n")
     print(json.dumps({"points": len(table), "mean_deviation": float(np.mean(dev)), "max_deviation": float(max(dev))}))
 
 

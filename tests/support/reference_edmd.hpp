@@ -51,8 +51,10 @@ public:
         Vec3* wj = Rule::kRotation ? &s_.angular_velocity[best.j] : nullptr;
         if constexpr (requires { rule_.collide(s_.velocity[0], s_.velocity[0], nrm, edmd::PairMasses{}); }) {
             if (!s_.mass.empty()) {
+                const double e = pair_restitution_.empty() ? rule_.restitution
+                                                           : pair_restitution_[species_[best.i] * 2 + species_[best.j]];
                 rule_.collide(s_.velocity[best.i], s_.velocity[best.j], nrm,
-                              edmd::PairMasses::of(s_.mass[best.i], s_.mass[best.j]));
+                              edmd::PairMasses::of(s_.mass[best.i], s_.mass[best.j], e));
             } else {
                 rule_.collide(s_.velocity[best.i], s_.velocity[best.j], wi, wj, nrm);
             }
@@ -64,10 +66,18 @@ public:
         return {now_, best.i, best.j};
     }
     const ParticleState& state() const { return s_; }
+    /// Binary mixtures: each sphere's species (0 or 1) and the restitution of each ordered pair of
+    /// species, e[a * 2 + b] (empty: the rule's restitution for every pair).
+    void set_pair_restitution(std::vector<int> species, std::vector<double> e) {
+        species_ = std::move(species);
+        pair_restitution_ = std::move(e);
+    }
 
 private:
     ParticleState s_;
     Rule rule_;
+    std::vector<int> species_;
+    std::vector<double> pair_restitution_;
     double now_ = 0;
 };
 

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <numbers>
 
 #include <fmt/format.h>
@@ -15,6 +16,7 @@
 #include "edmd/engine.hpp"
 #include "error.hpp"
 #include "initial_conditions.hpp"
+#include "observers/observers.hpp"
 #include "io/checkpoint.hpp"
 #include "reference_edmd.hpp"
 #include "rng.hpp"
@@ -185,6 +187,13 @@ TEST(MixtureScene, BadSpeciesAreRefusedByName) {
     expect_error("[observers]\nvelocity_distribution = true\n" + two, {"observers.velocity_distribution", "true"});
     expect_error("[observers]\nvelocity_tails = true\n" + two, {"observers.velocity_tails"});
     expect_error("[edmd]\nelastic_below = 0.01\n" + two, {"edmd.elastic_below"});
+    // A solid fraction beyond the mixtures' random close packing is refused before anything runs.
+    try {
+        validate_placement(test::scene(binary(300, 100, 2.0, 0.65, 0.9)));
+        ADD_FAILURE() << "phi = 0.65 placed";
+    } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("box.solid_fraction = 0.65"), std::string::npos) << e.what();
+    }
     // Ten spheres of 1 mm and five of 2 mm at phi 0.4: a box under three large diameters.
     expect_error("[box]\nsolid_fraction = 0.4\n" + two, {"box side", "3 of the largest diameters"});
 }
@@ -229,6 +238,31 @@ TEST(MixtureEdmd, CollisionsMatchTheAllPairsReference) {
     sim->advance_collisions(collisions);
     ASSERT_EQ(log.size(), static_cast<std::size_t>(collisions));
     for (int k = 0; k < collisions; ++k) {
+        const auto hit = ref.step();
+        ASSERT_EQ(std::min(log[k].i, log[k].j), hit.i) << "collision " << k;
+        ASSERT_EQ(std::max(log[k].i, log[k].j), hit.j) << "collision " << k;
+        ASSERT_NEAR(log[k].time, hit.t, 1e-9 * (1 + hit.t)) << "collision " << k;
+    }
+}
+
+TEST(MixtureEdmd, PairRestitutionMatchesTheAllPairsReference) {
+    // The same with each pair of species its own e (0.9, 0.6, 0.75), with and without TC.
+    const std::string pairs = "[[species_pairs]]\nspecies = [\"a\", \"a\"]\nrestitution = 0.9\n"
+                              "[[species_pairs]]\nspecies = [\"a\", \"b\"]\nrestitution = 0.6\n";
+    const Scene sc = test::scene(binary(40, 20, 2.0, 0.2, 0.75) + pairs);
+    const ParticleState init = make_initial_state(sc);
+    test::ReferenceEdmd<edmd::SmoothRule> ref(init, edmd::SmoothRule{0.75});
+    std::vector<int> species(60, 0);
+    for (int i = 40; i < 60; ++i) species[i] = 1;
+    ref.set_pair_restitution(species, {0.9, 0.6, 0.6, 0.75});
+    edmd::Options opt;
+    opt.rescale_threshold = 0;
+    auto sim = edmd::make_simulation(sc, init, opt);
+    std::vector<edmd::CollisionRecord> log;
+    sim->record_collisions(&log);
+    sim->advance_collisions(300);
+    ASSERT_EQ(log.size(), 300u);
+    for (int k = 0; k < 300; ++k) {
         const auto hit = ref.step();
         ASSERT_EQ(std::min(log[k].i, log[k].j), hit.i) << "collision " << k;
         ASSERT_EQ(std::max(log[k].i, log[k].j), hit.j) << "collision " << k;
@@ -285,6 +319,31 @@ TEST(MixtureEdmd, SplitRunsEqualContinuousAcrossRescalingsAndRenumbering) {
             for (int d = 0; d < 3; ++d) ASSERT_EQ(a.position[i][d], b.position[i][d]) << i;
         EXPECT_GE(min_scaled_distance(a), 1.0 - 1e-9);
     }
+}
+
+TEST(MixtureScene, PairRestitutionDefaultsToTheScalarAndIsCheckedByName) {
+    const Scene plain = test::scene(binary(300, 100, 2.0, 0.2, 0.9));
+    EXPECT_EQ(plain.pair_restitution, (std::vector<double>{0.9, 0.9, 0.9}));
+    const std::string pairs = "[[species_pairs]]\nspecies = [\"b\", \"a\"]\nrestitution = 0.7\n"
+                              "[[species_pairs]]\nspecies = [\"b\", \"b\"]\nrestitution = 1\n";
+    const Scene s = test::scene(binary(300, 100, 2.0, 0.2, 0.9) + pairs);
+    EXPECT_EQ(s.pair_restitution, (std::vector<double>{0.9, 0.7, 1.0}));
+    EXPECT_EQ(species_table(s).restitution, s.pair_restitution);
+    // The theory takes each pair's e: the ratio differs from the scalar scene's, and the resolved
+    // scene keeps the pairs.
+    EXPECT_NE(s.derived.temperature_ratio, plain.derived.temperature_ratio);
+    EXPECT_EQ(test::scene(s.resolved_toml()).pair_restitution, s.pair_restitution);
+    EXPECT_NE(s.derived_report().find("pair 'a'-'b': restitution 0.7"), std::string::npos);
+    const std::string base = binary(300, 100, 2.0, 0.2, 0.9);
+    expect_error(base + "[[species_pairs]]\nspecies = [\"a\", \"c\"]\nrestitution = 0.7\n",
+                 {"species_pairs[0].species", "'c'", "'a', 'b'"});
+    expect_error(base + "[[species_pairs]]\nspecies = [\"a\", \"b\"]\nrestitution = 1.5\n",
+                 {"species_pairs[0].restitution", "(0, 1]", "1.5"});
+    expect_error(base + "[[species_pairs]]\nspecies = [\"a\"]\nrestitution = 0.5\n", {"species_pairs[0].species", "two"});
+    expect_error(base + pairs + "[[species_pairs]]\nspecies = [\"a\", \"b\"]\nrestitution = 0.5\n",
+                 {"species_pairs[2]", "repeats the pair 'a'-'b'"});
+    expect_error(base + "[[species_pairs]]\nspecies = [\"a\", \"b\"]\nfriction = 0.5\n", {"species_pairs[0].friction"});
+    expect_error("[[species_pairs]]\nspecies = [\"a\", \"b\"]\nrestitution = 0.5\n", {"without [[species]]"});
 }
 
 TEST(MixtureScene, OverridesChangeOneSpeciesField) {
@@ -373,4 +432,53 @@ TEST(MixtureSoftdem, SplitRunsEqualContinuous) {
             ASSERT_EQ(a.position[i][d], b.position[i][d]) << i;
             ASSERT_EQ(a.velocity[i][d], b.velocity[i][d]) << i;
         }
+}
+
+// ------------------------------------------------------------------------------- observers
+namespace {
+struct VectorSink : ObservableSink {
+    std::map<std::string, std::vector<double>, std::less<>> vectors, fixeds;
+    void scalar(std::string_view, std::int64_t, double, double, std::string_view) override {}
+    void vector(std::string_view n, std::int64_t, double, std::span<const double> v, std::string_view) override {
+        vectors[std::string(n)].assign(v.begin(), v.end());
+    }
+    void fixed(std::string_view n, std::span<const double> v, std::string_view) override {
+        fixeds[std::string(n)].assign(v.begin(), v.end());
+    }
+};
+} // namespace
+
+TEST(MixtureObservers, PartialPairDistributionsOfAnIdealGasAreOne) {
+    // Uniform random positions (an ideal gas, overlaps allowed) of 3000 + 1000 spheres: every partial
+    // g_ab(r) is 1 up to Poisson noise. chi^2 over the 3 pairs x 40 bins, each bin's variance twice
+    // its ideal count (every sphere is a reference, so each pair is counted from both ends):
+    // chi^2/dof has mean 1 and, for 120 terms, a standard deviation of sqrt(2/120) = 0.13;
+    // tolerance 1 +- 0.5 (4 of them).
+    const Scene sc = test::scene(binary(3000, 1000, 2.0, 0.1, 0.9, "[observers]\npair_range = 4.0\npair_bins = 40\n"));
+    const double L = sc.derived.box_side / sc.particles.diameter;
+    Rng rng(11, 0);
+    std::vector<Vec3> r(4000), v(4000);
+    for (auto& x : r) x = {rng.uniform(0.0, L), rng.uniform(0.0, L), rng.uniform(0.0, L)};
+    SampleContext c;
+    c.position = r;
+    c.velocity = v;
+    c.box_side = L;
+    VectorSink sink;
+    observers::make_pair_correlation(sc)->sample(c, sink);
+    const auto& g = sink.vectors["pair_distribution_species"];
+    ASSERT_EQ(g.size(), 3u * 40u);
+    const double width = 4.0 / 40, volume = L * L * L;
+    const double n_ref[3][2] = {{3000, 3000}, {3000, 1000}, {1000, 1000}}; // (refs of a, count of b) per pair
+    double chi2 = 0;
+    for (int p = 0; p < 3; ++p)
+        for (int b = 0; b < 40; ++b) {
+            const double r0 = b * width, r1 = r0 + width;
+            const double shell = 4.0 / 3.0 * std::numbers::pi * (r1 * r1 * r1 - r0 * r0 * r0);
+            double ideal = n_ref[p][0] * n_ref[p][1] / volume * shell;
+            if (p == 1) ideal *= 2; // both orders pooled
+            chi2 += (g[p * 40 + b] - 1.0) * (g[p * 40 + b] - 1.0) * ideal / 2.0;
+        }
+    std::printf("ideal-gas partial g: chi^2/dof = %.3f\n", chi2 / 120);
+    EXPECT_NEAR(chi2 / 120, 1.0, 0.5);
+    EXPECT_EQ(sink.vectors["pair_distribution"].size(), 40u);
 }

@@ -30,11 +30,11 @@ Moments moments(const std::vector<double>& x) {
     return m;
 }
 /// Size ratio 2 and mass ratio 8 (one material), n0 small and n1 large spheres.
-Scene bidisperse(long n0, long n1, double phi, double e, unsigned seed) {
+Scene bidisperse(long n0, long n1, double phi, double e, unsigned seed, const std::string& extra = "") {
     return test::scene(fmt::format("[box]\nsolid_fraction = {}\n[contact]\nrestitution = {}\n[initial]\nseed = {}\n"
                                    "[[species]]\nname = \"small\"\ncount = {}\ndiameter = 1e-3\ndensity = 2500\n"
-                                   "[[species]]\nname = \"large\"\ncount = {}\ndiameter = 2e-3\ndensity = 2500\n",
-                                   phi, e, seed, n0, n1));
+                                   "[[species]]\nname = \"large\"\ncount = {}\ndiameter = 2e-3\ndensity = 2500\n{}",
+                                   phi, e, seed, n0, n1, extra));
 }
 /// The species in reduced units at the scene's densities.
 std::vector<theory::MixtureSpecies> reduced_mixture(const Scene& sc) {
@@ -116,16 +116,19 @@ TEST(MixtureEquilibrium, PressureAndContactValuesFollowBmcslWithEquipartition) {
 // The homogeneous cooling state of the same mixture at e = 0.8, phi = 0.05 (N = 1000, L/L_c = 0.57 by
 // the equal-sphere estimate, so the gas stays homogeneous): the temperature ratio T_large/T_small
 // against the Garzo-Dufty root of zeta_small = zeta_large (Maxwellian approximation, BMCSL contact
-// values; theory.md 11.3), 1.370 here. Six seeds, each averaged from 50 to 400 collisions per
+// values; theory.md 11.3), 1.370 here; and again with e_small-small = 0.9 and e_large-large = 0.7
+// ([[species_pairs]]; the unlike pair keeps 0.8). Six seeds, each averaged from 50 to 400 collisions per
 // particle (the ratio relaxes from 1 within ~20). Tolerance: 4 standard errors of the seeds' means
 // plus 2 %, the size of the Sonine corrections that the Maxwellian approximation leaves out (in
 // runs of this scene the ratio sits 1 % below it; at phi = 0.1 in a larger box, near the shear
 // instability, 2-4 % above it).
 TEST(MixtureCooling, TemperatureRatioFollowsGarzoDufty) {
+    for (const char* pairs : {"", "[[species_pairs]]\nspecies = [\"small\", \"small\"]\nrestitution = 0.9\n"
+                                  "[[species_pairs]]\nspecies = [\"large\", \"large\"]\nrestitution = 0.7\n"}) {
     std::vector<double> means;
     double theory_ratio = 0;
     for (unsigned seed = 1; seed <= 6; ++seed) {
-        const auto sc = bidisperse(500, 500, 0.05, 0.8, seed);
+        const auto sc = bidisperse(500, 500, 0.05, 0.8, seed, pairs);
         theory_ratio = sc.derived.temperature_ratio;
         const SpeciesTable table = species_table(sc);
         auto sim = edmd::make_simulation(sc, make_initial_state(sc));
@@ -140,7 +143,11 @@ TEST(MixtureCooling, TemperatureRatioFollowsGarzoDufty) {
         means.push_back(sum / k);
     }
     const auto m = moments(means);
-    std::printf("HCS mixture, e = 0.8: T_large/T_small = %.4f +- %.4f, Garzo-Dufty %.4f\n", m.mean, m.se, theory_ratio);
-    EXPECT_NEAR(theory_ratio, 1.3705, 5e-4); // the theory value quoted above
+    std::printf("HCS mixture, e = 0.8%s: T_large/T_small = %.4f +- %.4f, Garzo-Dufty %.4f\n",
+                *pairs ? " (e_ss = 0.9, e_ll = 0.7)" : "", m.mean, m.se, theory_ratio);
+    if (!*pairs) {
+        EXPECT_NEAR(theory_ratio, 1.3705, 5e-4); // the theory value quoted above
+    }
     EXPECT_NEAR(m.mean / theory_ratio, 1.0, 4 * m.se / theory_ratio + 0.02);
+    }
 }
