@@ -8,6 +8,18 @@
 #include "observers/observers.hpp"
 
 namespace gg::observers {
+
+void write_pressure(const SampleContext& c, ObservableSink& sink, const Units& units, double sum_mv2, double sum_mu2,
+                    double n) {
+    const double volume = c.box_side * c.box_side * c.box_side;
+    const double virial_rate = c.interval > 0.0 ? c.counters.virial / c.interval : 0.0;
+    const double p = (sum_mv2 + virial_rate) / (3.0 * volume);
+    const double temp = sum_mu2 / (3.0 * n);
+    const double t = c.time * units.time();
+    sink.scalar("pressure", c.step, t, p * units.pressure(), "Pa");
+    sink.scalar("compressibility", c.step, t, temp > 0.0 ? p * volume / (n * temp) : 0.0, "");
+}
+
 namespace {
 
 class Pressure final : public Observer {
@@ -18,13 +30,7 @@ public:
     void sample(const SampleContext& c, ObservableSink& sink) override {
         double sum2 = 0.0;
         for (const auto& v : c.velocity) sum2 += norm2(v);
-        const double volume = c.box_side * c.box_side * c.box_side;
-        const double virial_rate = c.interval > 0.0 ? c.counters.virial / c.interval : 0.0;
-        const double p = (sum2 + virial_rate) / (3.0 * volume);
-        const double temp = sum2 / (3.0 * n_);
-        const double t = c.time * units_.time();
-        sink.scalar("pressure", c.step, t, p * units_.pressure(), "Pa");
-        sink.scalar("compressibility", c.step, t, temp > 0.0 ? p * volume / (n_ * temp) : 0.0, "");
+        write_pressure(c, sink, units_, sum2, sum2, n_);
     }
 
 private:

@@ -162,13 +162,7 @@ public:
     void sample(const SampleContext& c, ObservableSink& sink) override {
         const SpeciesSums sums = species_sums(table_, c.velocity);
         const double n = static_cast<double>(c.velocity.size());
-        const double volume = c.box_side * c.box_side * c.box_side;
-        const double virial_rate = c.interval > 0.0 ? c.counters.virial / c.interval : 0.0;
-        const double p = (sums.raw + virial_rate) / (3.0 * volume);
-        const double temp = sums.total / (3.0 * n);
-        const double t = c.time * units_.time();
-        sink.scalar("pressure", c.step, t, p * units_.pressure(), "Pa");
-        sink.scalar("compressibility", c.step, t, temp > 0.0 ? p * volume / (n * temp) : 0.0, "");
+        write_pressure(c, sink, units_, sums.raw, sums.total, n);
     }
 
 private:

@@ -43,6 +43,10 @@ std::unique_ptr<Observer> make_correlations(const Scene& scene);
 /// 1 over all of velocity space (so a Maxwellian is pi^{-3/2} exp(-c^2)), and tail_tallies.
 std::unique_ptr<Observer> make_velocity_tails(const Scene& scene);
 
+/// The pressure's two series, for both pressure observers: p = (sum m v^2 + W/dt)/(3V) and
+/// Z = p V/(n T), T = sum m |v - u|^2/(3 n) (sum_mu2; equal spheres pass sum m v^2 again).
+void write_pressure(const SampleContext& c, ObservableSink& sink, const Units& units, double sum_mv2, double sum_mu2,
+                    double n);
 /// Mixtures ([[species]], docs/theory.md 11; chosen by make_energy, make_collisions and
 /// make_pressure): the same series with each sphere's mass (T is the mixture's, from the
 /// centre-of-mass velocity), plus temperature_species (T_k per species), temperature_ratio
