@@ -611,10 +611,9 @@ void read_species(const toml::table& root, Scene& s) {
     s.particles.mass = s.species[0].mass;
     // Mixtures are smooth spheres (edmd's rule of unequal spheres, theory.md 11), so contact.friction
     // defaults to 0 there, and the observers that assume one mass are off unless asked for (then
-    // validate_cross refuses them by name).
+    // validate_cross refuses them by name); the velocity distributions are per species.
     if (!root.at_path("contact.friction").node()) s.contact.friction = 0.0;
-    for (const auto& [key, flag] : {std::pair{"observers.velocity_distribution", &s.observers.velocity_distribution},
-                                    std::pair{"observers.structure", &s.observers.structure},
+    for (const auto& [key, flag] : {std::pair{"observers.structure", &s.observers.structure},
                                     std::pair{"observers.correlations", &s.observers.correlations},
                                     std::pair{"observers.velocity_tails", &s.observers.velocity_tails}})
         if (!root.at_path(key).node()) *flag = false;
@@ -806,8 +805,7 @@ void validate_mixture(const Scene& s) {
         refuse("edmd.elastic_below", format_double(s.edmd.elastic_below), "the elastic-below guard (use edmd.tc)");
     if (s.initial.angular_velocity_std > 0.0)
         refuse("initial.angular_velocity_std", format_double(s.initial.angular_velocity_std), "rotation");
-    for (const auto& [key, on] : {std::pair{"observers.velocity_distribution", s.observers.velocity_distribution},
-                                  std::pair{"observers.structure", s.observers.structure},
+    for (const auto& [key, on] : {std::pair{"observers.structure", s.observers.structure},
                                   std::pair{"observers.correlations", s.observers.correlations},
                                   std::pair{"observers.velocity_tails", s.observers.velocity_tails}})
         if (on) refuse(key, "true", "this observer (it assumes one mass; the species observers replace it)");

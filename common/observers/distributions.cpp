@@ -360,6 +360,7 @@ std::unique_ptr<Observer> make_pressure(const Scene& s) {
     return std::make_unique<Pressure>(s);
 }
 std::unique_ptr<Observer> make_velocity_distribution(const Scene& s) {
+    if (s.is_mixture()) return make_mixture_velocity_distribution(s); // mixture.cpp
     return std::make_unique<VelocityDistribution>(s);
 }
 std::unique_ptr<Observer> make_pair_correlation(const Scene& s) {

@@ -59,5 +59,9 @@ std::unique_ptr<Observer> make_mixture_pressure(const Scene& scene);
 /// Mixtures (chosen by make_pair_correlation): the total g(r) and each pair of species' partial
 /// g_ab(r), `pair_distribution_species` (rows in pair order over the r grid pair_distribution_r).
 std::unique_ptr<Observer> make_mixture_pair_correlation(const Scene& scene);
+/// Mixtures (chosen by make_velocity_distribution): per species, the velocity-component and speed
+/// densities scaled by sqrt(T_k/m_k) (`velocity_component_distribution_species`,
+/// `speed_distribution_species`, one row per species) and each species' a2 (`sonine_a2_species`).
+std::unique_ptr<Observer> make_mixture_velocity_distribution(const Scene& scene);
 
 } // namespace gg::observers

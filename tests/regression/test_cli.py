@@ -242,8 +242,9 @@ if True:
         check("temperature ratio series", "temperature_ratio" in f["observables"])
         check("pair collisions add up", abs(f["observables/collisions_species_pairs/value"][-1].sum()
                                            - f["observables/collisions/value"][-1]) < 0.5)
-        check("no one-mass observers", "sonine_a2" not in f["observables"]
-              and "velocity_distribution_speed" not in f["observables"])
+        check("no one-mass observers, per-species distributions instead", "sonine_a2" not in f["observables"]
+              and "speed_distribution" not in f["observables"] and "speed_distribution_species" in f["observables"]
+              and f["observables/sonine_a2_species/value"].shape[1] == 2)
         b = f["observables/energy_balance/value"][:]
         # edmd: round-off; softdem: the integration error at t_c/50 of the shortest pair contact
         check("mixture energy balance", np.max(np.abs(b / b[0] - 1)) < (1e-10 if name == "edmd" else 1e-3),

@@ -137,7 +137,8 @@ TEST(MixtureScene, SpeciesDefineTheParticlesAndTheReducedUnits) {
     EXPECT_NEAR(s.particles.mass, 2500 * std::numbers::pi * 1e-9 / 6.0, 1e-20);
     EXPECT_NEAR(s.species[1].mass / s.species[0].mass, 8.0, 1e-12);
     EXPECT_EQ(s.contact.friction, 0.0); // mixtures default to smooth spheres
-    EXPECT_FALSE(s.observers.velocity_distribution);
+    EXPECT_TRUE(s.observers.velocity_distribution); // per species (mixture.cpp)
+    EXPECT_FALSE(s.observers.structure);
     // The box holds the species' volume at the solid fraction.
     const double v = (300 + 100 * 8.0) * std::numbers::pi * 1e-9 / 6.0;
     EXPECT_NEAR(std::pow(s.derived.box_side, 3) * 0.2, v, 1e-12 * v);
@@ -184,7 +185,7 @@ TEST(MixtureScene, BadSpeciesAreRefusedByName) {
     expect_error("[contact]\nfriction = 0.1\n" + two, {"contact.friction", "0.1", "[[species]]"});
     expect_error("[contact]\nfriction = 0\nmodel = \"viscoelastic\"\n" + two, {"contact.model", "viscoelastic"});
     expect_error("[thermostat]\nkind = \"white_noise\"\n" + two, {"thermostat.kind", "white_noise"});
-    expect_error("[observers]\nvelocity_distribution = true\n" + two, {"observers.velocity_distribution", "true"});
+    expect_error("[observers]\nstructure = true\n" + two, {"observers.structure", "true"});
     expect_error("[observers]\nvelocity_tails = true\n" + two, {"observers.velocity_tails"});
     expect_error("[edmd]\nelastic_below = 0.01\n" + two, {"edmd.elastic_below"});
     // A solid fraction beyond the mixtures' random close packing is refused before anything runs.
@@ -481,4 +482,39 @@ TEST(MixtureObservers, PartialPairDistributionsOfAnIdealGasAreOne) {
     std::printf("ideal-gas partial g: chi^2/dof = %.3f\n", chi2 / 120);
     EXPECT_NEAR(chi2 / 120, 1.0, 0.5);
     EXPECT_EQ(sink.vectors["pair_distribution"].size(), 40u);
+}
+
+TEST(MixtureObservers, PerSpeciesVelocityDistributionsOfMaxwelliansHaveZeroA2) {
+    // Two Maxwellians at one temperature (components of std 1/sqrt(m_k)): each species' a2 is 0 up to
+    // its standard error sqrt(8/(3 N_k))... for N_k = 60000 and 20000, 0.007 and 0.012 (4 of them:
+    // 0.03, 0.05), and the scaled speed density is the Maxwellian 4 pi c^2 (2 pi)^{-3/2} exp(-c^2/2)
+    // (here checked at its peak bins, c = 1.35-1.5: 4 % Poisson error per bin at 20000 spheres, 80 bins
+    // over 6, tolerance 15 %).
+    const Scene sc = test::scene(binary(60000, 20000, 2.0, 0.05, 0.9, "[observers]\nvelocity_bins = 80\n"));
+    const SpeciesTable t = species_table(sc);
+    Rng rng(5, 0);
+    std::vector<Vec3> v(80000), r(80000);
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        const double sd = 1.0 / std::sqrt(t.mass[static_cast<std::size_t>(t.of[i])]);
+        v[i] = {rng.normal() * sd, rng.normal() * sd, rng.normal() * sd};
+    }
+    SampleContext c;
+    c.velocity = v;
+    c.position = r;
+    c.box_side = sc.derived.box_side / sc.particles.diameter;
+    VectorSink sink;
+    observers::make_velocity_distribution(sc)->sample(c, sink);
+    const auto& a2 = sink.vectors["sonine_a2_species"];
+    ASSERT_EQ(a2.size(), 2u);
+    EXPECT_NEAR(a2[0], 0.0, 0.03);
+    EXPECT_NEAR(a2[1], 0.0, 0.05);
+    const auto& speed = sink.vectors["speed_distribution_species"];
+    ASSERT_EQ(speed.size(), 2u * 80u);
+    for (int k = 0; k < 2; ++k)
+        for (int b = 18; b < 20; ++b) {
+            const double c_mid = (b + 0.5) * 6.0 / 80;
+            const double maxwell = 4.0 * std::numbers::pi * c_mid * c_mid * std::pow(2.0 * std::numbers::pi, -1.5) *
+                                   std::exp(-0.5 * c_mid * c_mid);
+            EXPECT_NEAR(speed[k * 80 + b] / maxwell, 1.0, 0.15) << k << " " << b;
+        }
 }
