@@ -321,7 +321,7 @@ const KeySpec* find_key(std::string_view name) {
 void check_known(const toml::table& tbl, const std::string& prefix) {
     for (const auto& [k, node] : tbl) {
         const std::string path = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
-        if (path == "species" || path == "species_pairs") continue; // read_species()
+        if (path == "species" || path == "species_pairs" || path == "polydisperse") continue; // read_mixture()
         if (const auto* sub = node.as_table()) {
             bool is_section = false;
             for (const auto& spec : key_table())
@@ -438,7 +438,8 @@ void apply_override(toml::table& root, const std::string& assignment,
         record.emplace_back(key, text);
         return;
     }
-    if (!find_key(key)) unknown_key(key);
+    const bool poly = key.starts_with("polydisperse.") && key.find('.', 13) == std::string::npos && key.size() > 13;
+    if (!poly && !find_key(key)) unknown_key(key); // [polydisperse] checks its own keys (expand_polydisperse)
     record.emplace_back(key, text);
     // Walk/create the sections, then set the leaf.
     toml::table* tbl = &root;
@@ -617,6 +618,87 @@ void read_species(const toml::table& root, Scene& s) {
                                     std::pair{"observers.correlations", &s.observers.correlations},
                                     std::pair{"observers.velocity_tails", &s.observers.velocity_tails}})
         if (!root.at_path(key).node()) *flag = false;
+}
+
+// [polydisperse]: a size distribution split into `classes` species of equal count (docs/scene.md):
+// class k holds the spheres between the distribution's quantiles k/K and (k + 1)/K and has the
+// diameter of the quantile (k + 1/2)/K, all of one material density. Lognormal: ln d normal with
+// the given number-mean diameter and relative standard deviation `width` (sigma^2 = ln(1 + w^2)); uniform:
+// d uniform in mean (1 -+ width). The classes become [[species]] tables, so everything downstream
+// (validation, the resolved scene, the engines) sees an ordinary mixture.
+toml::table expand_polydisperse(const toml::table& root) {
+    const toml::table* t = root.get("polydisperse")->as_table();
+    if (!t) throw ConfigError("scene: polydisperse must be a table ([polydisperse] with count, mean_diameter, width, ...)");
+    if (root.get("species"))
+        throw ConfigError("scene: [polydisperse] and [[species]] are both given; give one (the distribution's classes "
+                          "are species)");
+    for (const auto& [key, value] : *t) {
+        const std::string_view k = key.str();
+        if (k != "count" && k != "distribution" && k != "mean_diameter" && k != "width" && k != "classes" &&
+            k != "density")
+            throw ConfigError(fmt::format("scene: unknown key 'polydisperse.{}'; [polydisperse] has count, distribution, "
+                                          "mean_diameter, width, classes and density", k));
+    }
+    auto number = [&](const char* key, double lo, double hi, const char* range) {
+        const toml::node* v = t->get(key);
+        std::optional<double> x;
+        if (v && v->value_exact<double>()) x = *v->value_exact<double>();
+        else if (v && v->value_exact<std::int64_t>()) x = static_cast<double>(*v->value_exact<std::int64_t>());
+        if (!x || !(*x > lo && *x <= hi))
+            throw ConfigError(fmt::format("scene: polydisperse.{} must be given in {}{}", key, range,
+                                          x ? fmt::format(" (got {})", format_double(*x)) : std::string()));
+        return *x;
+    };
+    auto integer = [&](const char* key, std::int64_t lo, std::int64_t hi, std::int64_t fallback) {
+        const toml::node* v = t->get(key);
+        if (!v) return fallback;
+        const auto x = v->value_exact<std::int64_t>();
+        if (!x || *x < lo || *x > hi)
+            throw ConfigError(fmt::format("scene: polydisperse.{} must be an integer in [{}, {}]", key, lo, hi));
+        return *x;
+    };
+    const std::string kind = t->get("distribution") ? t->get("distribution")->value_or(std::string()) : "lognormal";
+    if (kind != "lognormal" && kind != "uniform")
+        throw ConfigError(fmt::format("scene: polydisperse.distribution must be \"lognormal\" or \"uniform\" (got \"{}\")",
+                                      kind));
+    const std::int64_t classes = integer("classes", 2, 16, 8);
+    const std::int64_t count = integer("count", classes, 100000000, -1);
+    if (count < 0) throw ConfigError("scene: polydisperse.count must be given (the number of spheres)");
+    const double mean = number("mean_diameter", 0.0, kInf, "(0, inf) m");
+    const double width = kind == "uniform" ? number("width", 0.0, 0.99, "(0, 0.99] (half-width over mean)")
+                                           : number("width", 0.0, 2.0, "(0, 2] (relative standard deviation)");
+    const double density = number("density", 0.0, kInf, "(0, inf) kg/m^3");
+    auto quantile = [&](double q) { // the diameter below which a fraction q of the spheres lie
+        if (kind == "uniform") return mean * (1.0 - width + 2.0 * width * q);
+        double lo = -40.0, hi = 40.0; // the standard normal's quantile, by bisection
+        for (int k = 0; k < 200; ++k) {
+            const double mid = 0.5 * (lo + hi);
+            (0.5 * std::erfc(-mid / std::sqrt(2.0)) < q ? lo : hi) = mid;
+        }
+        const double s2 = std::log1p(width * width);
+        return mean * std::exp(std::sqrt(s2) * 0.5 * (lo + hi) - 0.5 * s2);
+    };
+    toml::table out = root;
+    out.erase("polydisperse");
+    toml::array species;
+    for (std::int64_t k = 0; k < classes; ++k) {
+        toml::table sp;
+        sp.insert("name", fmt::format("d{}", k));
+        sp.insert("count", count / classes + (k < count % classes ? 1 : 0));
+        sp.insert("diameter", quantile((static_cast<double>(k) + 0.5) / static_cast<double>(classes)));
+        sp.insert("density", density);
+        species.push_back(std::move(sp));
+    }
+    out.insert("species", std::move(species));
+    return out;
+}
+
+void read_mixture(const toml::table& root, Scene& s) {
+    if (root.get("polydisperse")) {
+        read_species(expand_polydisperse(root), s);
+        return;
+    }
+    read_species(root, s);
 }
 
 /// The mixture's species in SI (number densities in the scene's box).
@@ -1027,7 +1109,7 @@ Scene parse_scene(std::string_view text, std::string_view source_path,
             spec.set(s, *spec.fallback);
         }
     }
-    read_species(root, s);
+    read_mixture(root, s);
     validate_cross(s);
     s.source_path = std::string(source_path);
     s.source_text = std::string(text);

@@ -518,3 +518,54 @@ TEST(MixtureObservers, PerSpeciesVelocityDistributionsOfMaxwelliansHaveZeroA2) {
             EXPECT_NEAR(speed[k * 80 + b] / maxwell, 1.0, 0.15) << k << " " << b;
         }
 }
+
+TEST(MixtureScene, PolydisperseSplitsADistributionIntoClasses) {
+    // Lognormal, number mean 1 mm, relative std 0.2, 8 classes of 250: the classes' diameters are the
+    // quantiles (k + 1/2)/8, rising; their number mean lies within the discretisation's error of the
+    // distribution's (the classes' spread misses the tails: 2 % here) and their relative spread
+    // below the distribution's 0.2.
+    const std::string poly = "[box]\nsolid_fraction = 0.2\n[polydisperse]\ncount = 2001\nmean_diameter = 1e-3\n"
+                             "width = 0.2\nclasses = 8\ndensity = 2500\n";
+    const Scene s = test::scene(poly);
+    ASSERT_EQ(s.species.size(), 8u);
+    EXPECT_EQ(s.particles.count, 2001);
+    EXPECT_EQ(s.species[0].count, 251); // the remainder goes to the first classes
+    EXPECT_EQ(s.species[7].count, 250);
+    double mean = 0, m2 = 0;
+    for (std::size_t k = 0; k < 8; ++k) {
+        if (k > 0) {
+            EXPECT_GT(s.species[k].diameter, s.species[k - 1].diameter);
+        }
+        EXPECT_NEAR(s.species[k].mass, 2500 * std::numbers::pi * std::pow(s.species[k].diameter, 3) / 6, 1e-18);
+        mean += s.species[k].diameter / 8;
+        m2 += s.species[k].diameter * s.species[k].diameter / 8;
+    }
+    EXPECT_NEAR(mean, 1e-3, 0.02e-3);
+    const double spread = std::sqrt(m2 - mean * mean) / mean;
+    EXPECT_GT(spread, 0.15);
+    EXPECT_LT(spread, 0.2);
+    // Uniform: d in [0.7, 1.3] mm, class k at 0.7 + 0.6 (k + 1/2)/4 mm; an override reaches the keys.
+    const Scene u = test::scene(poly, {"polydisperse.distribution=uniform", "polydisperse.width=0.3",
+                                       "polydisperse.classes=4"});
+    ASSERT_EQ(u.species.size(), 4u);
+    EXPECT_NEAR(u.species[0].diameter, 0.775e-3, 1e-12);
+    EXPECT_NEAR(u.species[3].diameter, 1.225e-3, 1e-12);
+    // The resolved scene lists the classes as species and parses to the same mixture.
+    EXPECT_EQ(test::scene(s.resolved_toml()).species[5].diameter, s.species[5].diameter);
+    expect_error(poly + "[[species]]\ncount = 1\ndiameter = 1e-3\nmass = 1e-6\n", {"[polydisperse] and [[species]]"});
+    expect_error("[polydisperse]\ncount = 100\nmean_diameter = 1e-3\nwidth = 3\ndensity = 2500\n",
+                 {"polydisperse.width", "(0, 2]", "3"});
+    expect_error("[polydisperse]\ncount = 100\nmean_diameter = 1e-3\nwidth = 0.2\ndensity = 2500\nclasses = 40\n",
+                 {"polydisperse.classes", "[2, 16]"});
+    expect_error("[polydisperse]\ncount = 100\nmean_diameter = 1e-3\nwidth = 0.2\ndensity = 2500\ndistribution = \"gauss\"\n",
+                 {"polydisperse.distribution", "gauss"});
+    expect_error("[polydisperse]\ncount = 100\nwidth = 0.2\ndensity = 2500\n", {"polydisperse.mean_diameter"});
+    expect_error("[polydisperse]\ncount = 100\nmean_diameter = 1e-3\nwidth = 0.2\ndensity = 2500\nshape = 1\n",
+                 {"unknown key 'polydisperse.shape'"});
+    // And it runs: 200 collisions in edmd without overlap.
+    const Scene small = test::scene("[box]\nsolid_fraction = 0.3\n[polydisperse]\ncount = 400\nmean_diameter = 1e-3\n"
+                                    "width = 0.3\ndensity = 2500\n");
+    auto sim = edmd::make_simulation(small, make_initial_state(small));
+    sim->advance_collisions(2000);
+    EXPECT_GE(minimum_pair_distance(sim->state()), 1.0 - 1e-9);
+}
