@@ -106,9 +106,9 @@ public:
         s.box_side = L_;
         fill_scratch(now_, s.position, s.velocity, s.angular_velocity, s.image);
         if constexpr (Sizes::kActive) {
-            s.mass = sizes_.user_mass;
+            s.mass.resize(n_);
             s.diameter.resize(n_);
-            for (std::size_t i = 0; i < n_; ++i) s.diameter[i] = 2.0 * sizes_.user_radius[i];
+            for (std::size_t i = 0; i < n_; ++i) s.diameter[i] = sizes_.user_diameter(i), s.mass[i] = sizes_.user_mass(i);
         }
         return s;
     }

@@ -45,13 +45,13 @@ WhiteNoise white_noise(const Scene& s, double dt) {
 }
 
 // Mixtures (theory.md 11.5): each pair of species' Walton-Braun spring in reduced units.
-Mixture mixture_of(const Scene& s, const ParticleState& st) {
+Mixture mixture_of(const Scene& s) {
     std::vector<WaltonBraun> models;
     for (std::size_t p = 0; p < s.derived.pair_loading_stiffness.size(); ++p) {
         const double k1 = s.derived.pair_loading_stiffness[p] / s.units().stiffness(), e = s.pair_restitution[p];
         models.push_back({k1, k1 / (e * e), 1.0 - e * e});
     }
-    return Mixture(species_table(s), std::move(models), st);
+    return Mixture(species_table(s), std::move(models));
 }
 
 ContactModel model_of(const Scene& s) {
@@ -344,8 +344,8 @@ std::unique_ptr<Simulation> make_simulation(const Scene& s, ParticleState initia
     const ContactModel model = model_of(s);
     if (s.is_mixture()) // smooth constant-e spheres cooling freely (scene validation)
         return std::make_unique<Loop<false, WaltonBraun, CundallStrack, NoForcing, Mixture>>(
-            s, initial, model, dt, skin, max_ov, s.derived.contact_duration, dt_si, o.threads, NoForcing{},
-            mixture_of(s, initial));
+            s, std::move(initial), model, dt, skin, max_ov, s.derived.contact_duration, dt_si, o.threads, NoForcing{},
+            mixture_of(s));
     if (s.is_driven() && s.rough()) // constant-e spheres only (scene validation); kicks on the translations
         return std::make_unique<Loop<true, WaltonBraun, CundallStrack, WhiteNoise>>(
             s, std::move(initial), model, dt, skin, max_ov, s.derived.contact_duration, dt_si, o.threads,

@@ -92,10 +92,7 @@ public:
         if constexpr (Sizes::kActive) {
             s.diameter.resize(n_);
             s.mass.resize(n_);
-            for (std::size_t i = 0; i < n_; ++i) {
-                s.diameter[i] = 2.0 * sizes_.user_radius[i];
-                s.mass[i] = 1.0 / sizes_.user_inv_mass[i];
-            }
+            for (std::size_t i = 0; i < n_; ++i) s.diameter[i] = sizes_.user_diameter(i), s.mass[i] = sizes_.user_mass(i);
         }
         return s;
     }

@@ -6,6 +6,7 @@
 
 #include "cell_list.hpp"
 #include "observers/observers.hpp"
+#include "observers/velocity_block.hpp"
 
 namespace gg::observers {
 
@@ -45,16 +46,7 @@ public:
           bins_(static_cast<std::size_t>(s.observers.velocity_bins)) {}
     std::string_view name() const override { return "velocity_distribution"; }
     void sample(const SampleContext& c, ObservableSink& sink) override {
-        if (!edges_written_) {
-            std::vector<double> ce(bins_ + 1), se(bins_ + 1);
-            for (std::size_t b = 0; b <= bins_; ++b) {
-                ce[b] = -kRange + 2.0 * kRange * static_cast<double>(b) / static_cast<double>(bins_);
-                se[b] = kRange * static_cast<double>(b) / static_cast<double>(bins_);
-            }
-            sink.fixed("velocity_component_edges", ce, "");
-            sink.fixed("speed_edges", se, "");
-            edges_written_ = true;
-        }
+        block_.write_edges(sink, bins_);
         const double n = static_cast<double>(c.velocity.size());
         double sum2 = 0.0;
         for (const auto& v : c.velocity) sum2 += norm2(v);
@@ -71,48 +63,27 @@ public:
                 if (sp < kRange) speed[static_cast<std::size_t>(sp / ws)] += 1.0;
             }
         }
-        // Block average, like the paper's Figs. 1-3: every sample adds to the block, and every
-        // observers.every-th sample writes the block's mean and starts a new one.
-        acc_comp_.resize(bins_, 0.0);
-        acc_speed_.resize(bins_, 0.0);
+        // Block average, like the paper's Figs. 1-3 (velocity_block.hpp).
+        block_.comp.resize(bins_, 0.0);
+        block_.speed.resize(bins_, 0.0);
         for (std::size_t b = 0; b < bins_; ++b) {
-            acc_comp_[b] += comp[b] / (3.0 * n * wc);
-            acc_speed_[b] += speed[b] / (n * ws);
+            block_.comp[b] += comp[b] / (3.0 * n * wc);
+            block_.speed[b] += speed[b] / (n * ws);
         }
-        ++in_block_;
+        ++block_.count;
         if (c.index % every_ != 0) return;
-        for (std::size_t b = 0; b < bins_; ++b) {
-            comp[b] = acc_comp_[b] / in_block_;
-            speed[b] = acc_speed_[b] / in_block_;
-        }
-        const double t = c.time * units_.time();
-        sink.vector("velocity_component_distribution", c.step, t, comp, "");
-        sink.vector("speed_distribution", c.step, t, speed, "");
-        sink.scalar("velocity_distribution_block", c.step, t, static_cast<double>(in_block_), "");
-        std::fill(acc_comp_.begin(), acc_comp_.end(), 0.0);
-        std::fill(acc_speed_.begin(), acc_speed_.end(), 0.0);
-        in_block_ = 0;
+        block_.write(c, sink, c.time * units_.time(), "velocity_component_distribution", "speed_distribution");
     }
-    void save(CheckpointWriter& w) const override {
-        w.put_vector("observer.vdist.comp", acc_comp_);
-        w.put_vector("observer.vdist.speed", acc_speed_);
-        w.put("observer.vdist.count", in_block_);
-    }
+    void save(CheckpointWriter& w) const override { block_.save(w, "observer.vdist"); }
     void load(const CheckpointReader& r) override {
-        acc_comp_ = r.get_vector<double>("observer.vdist.comp");
-        acc_speed_ = r.get_vector<double>("observer.vdist.speed");
-        r.require((acc_comp_.empty() || acc_comp_.size() == bins_) && acc_speed_.size() == acc_comp_.size(),
-                  "velocity-distribution accumulators do not have observers.velocity_bins bins");
-        in_block_ = r.get<std::uint64_t>("observer.vdist.count");
+        block_.load(r, "observer.vdist", bins_, "velocity-distribution accumulators do not have observers.velocity_bins bins");
     }
 
 private:
-    static constexpr double kRange = 6.0; // in units of sqrt(T/m)
+    static constexpr double kRange = VelocityBlock::kRange; // in units of sqrt(T/m)
     Units units_;
     std::size_t every_, bins_;
-    bool edges_written_ = false;
-    std::vector<double> acc_comp_, acc_speed_;
-    std::uint64_t in_block_ = 0;
+    VelocityBlock block_;
 };
 
 class PairCorrelation final : public Observer {

@@ -9,6 +9,7 @@
 
 #include "analysis/mixture.hpp"
 #include "cell_list.hpp"
+#include "observers/velocity_block.hpp"
 #include "species.hpp"
 
 namespace gg::observers {
@@ -263,16 +264,7 @@ public:
     std::string_view name() const override { return "velocity_distribution"; }
     void sample(const SampleContext& c, ObservableSink& sink) override {
         const std::size_t k = table_.size();
-        if (!edges_written_) {
-            std::vector<double> ce(bins_ + 1), se(bins_ + 1);
-            for (std::size_t b = 0; b <= bins_; ++b) {
-                ce[b] = -kRange + 2.0 * kRange * static_cast<double>(b) / static_cast<double>(bins_);
-                se[b] = kRange * static_cast<double>(b) / static_cast<double>(bins_);
-            }
-            sink.fixed("velocity_component_edges", ce, "");
-            sink.fixed("speed_edges", se, "");
-            edges_written_ = true;
-        }
+        block_.write_edges(sink, bins_);
         // The centre-of-mass velocity, each species' <|v - U|^2> and <|v - U|^4>.
         Vec3 p{};
         double mass = 0.0;
@@ -298,8 +290,8 @@ public:
         const double t = c.time * units_.time();
         sink.vector("sonine_a2_species", c.step, t, a2, "");
         const double wc = 2.0 * kRange / static_cast<double>(bins_), ws = kRange / static_cast<double>(bins_);
-        acc_comp_.resize(k * bins_, 0.0);
-        acc_speed_.resize(k * bins_, 0.0);
+        block_.comp.resize(k * bins_, 0.0);
+        block_.speed.resize(k * bins_, 0.0);
         for (std::size_t i = 0; i < c.velocity.size(); ++i) {
             const auto a = static_cast<std::size_t>(table_.of[i]);
             if (!(scale[a] > 0.0)) continue;
@@ -308,46 +300,27 @@ public:
             for (int d = 0; d < 3; ++d) {
                 const double x = w[d] / scale[a];
                 if (x >= -kRange && x < kRange)
-                    acc_comp_[a * bins_ + static_cast<std::size_t>((x + kRange) / wc)] += 1.0 / (3.0 * n * wc);
+                    block_.comp[a * bins_ + static_cast<std::size_t>((x + kRange) / wc)] += 1.0 / (3.0 * n * wc);
             }
             const double sp = norm(w) / scale[a];
-            if (sp < kRange) acc_speed_[a * bins_ + static_cast<std::size_t>(sp / ws)] += 1.0 / (n * ws);
+            if (sp < kRange) block_.speed[a * bins_ + static_cast<std::size_t>(sp / ws)] += 1.0 / (n * ws);
         }
-        ++in_block_;
+        ++block_.count;
         if (c.index % every_ != 0) return;
-        std::vector<double> comp(k * bins_), speed(k * bins_);
-        for (std::size_t b = 0; b < k * bins_; ++b) {
-            comp[b] = acc_comp_[b] / static_cast<double>(in_block_);
-            speed[b] = acc_speed_[b] / static_cast<double>(in_block_);
-        }
-        sink.vector("velocity_component_distribution_species", c.step, t, comp, "");
-        sink.vector("speed_distribution_species", c.step, t, speed, "");
-        sink.scalar("velocity_distribution_block", c.step, t, static_cast<double>(in_block_), "");
-        std::fill(acc_comp_.begin(), acc_comp_.end(), 0.0);
-        std::fill(acc_speed_.begin(), acc_speed_.end(), 0.0);
-        in_block_ = 0;
+        block_.write(c, sink, t, "velocity_component_distribution_species", "speed_distribution_species");
     }
-    void save(CheckpointWriter& w) const override {
-        w.put_vector("observer.vdist_species.comp", acc_comp_);
-        w.put_vector("observer.vdist_species.speed", acc_speed_);
-        w.put("observer.vdist_species.count", in_block_);
-    }
+    void save(CheckpointWriter& w) const override { block_.save(w, "observer.vdist_species"); }
     void load(const CheckpointReader& r) override {
-        acc_comp_ = r.get_vector<double>("observer.vdist_species.comp");
-        acc_speed_ = r.get_vector<double>("observer.vdist_species.speed");
-        r.require((acc_comp_.empty() || acc_comp_.size() == table_.size() * bins_) && acc_speed_.size() == acc_comp_.size(),
-                  "per-species velocity-distribution accumulators do not have species x observers.velocity_bins bins");
-        in_block_ = r.get<std::uint64_t>("observer.vdist_species.count");
+        block_.load(r, "observer.vdist_species", table_.size() * bins_,
+                    "per-species velocity-distribution accumulators do not have species x observers.velocity_bins bins");
     }
 
 private:
-    static constexpr double kRange = 6.0; // in units of sqrt(T_k/m_k), as for equal spheres
+    static constexpr double kRange = VelocityBlock::kRange; // in units of sqrt(T_k/m_k), as for equal spheres
     Units units_;
     SpeciesTable table_;
     std::size_t every_, bins_;
-    bool edges_written_ = false;
-    std::vector<double> acc_comp_, acc_speed_;
-    std::uint64_t in_block_ = 0;
+    VelocityBlock block_;
 };
 
 } // namespace
