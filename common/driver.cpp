@@ -410,6 +410,9 @@ RunSummary summarize(const Scene& scene, std::string_view engine, const EngineRe
             s.mixture = true;
             s.species_ratio_name = "T_" + scene.species[1].name + "/T_" + scene.species[0].name;
             s.mixture_ratio_theory = scene.derived.temperature_ratio;
+            s.mixture_theory = scene.rough() ? "Walton's rule per pair of species, Maxwellian T_tr and T_rot per species, "
+                                               "BMCSL (docs/theory.md 11.6)"
+                                             : "Garzo & Dufty 1999, Maxwellian, BMCSL (docs/theory.md 11.3)";
             const auto& coll = obs.collisions_per_particle();
             double sum = 0, sum2 = 0;
             std::size_t k = 0;
@@ -746,9 +749,10 @@ int do_run(const Options& o, const EngineInfo& engine) {
                    summary.cooling_exponent_theory, tau, summary.haff_tau_theory, summary.theory, files.output);
         if (summary.mixture)
             fmt::print(stderr, "{}: mixture: {} = {:.4g} (sd {:.2g} over {} samples from {:g} collisions per particle) vs "
-                               "theory {:.4g} (Garzo & Dufty, Maxwellian, BMCSL; docs/theory.md 11.3)\n",
+                               "theory {:.4g} ({})\n",
                        engine.name, summary.species_ratio_name, summary.mixture_ratio, summary.mixture_ratio_sd,
-                       summary.mixture_samples, RunSummary::kMixtureFrom, summary.mixture_ratio_theory);
+                       summary.mixture_samples, RunSummary::kMixtureFrom, summary.mixture_ratio_theory,
+                       summary.mixture_theory);
         for (const auto& w : summary.warnings) fmt::print(stderr, "{}: warning: {}\n", engine.name, w);
     }
     return kExitOk;

@@ -270,6 +270,14 @@ ParticleState make_mixture_state(const Scene& scene) {
         }
         first += count;
     }
+    // Rough mixtures: every sphere's spin components of std initial.angular_velocity_std (the
+    // same angular velocity for all species, as for equal spheres; T_rot,k = I_k w^2 then differs).
+    if (scene.has_rotation()) {
+        const double w_std = scene.initial.angular_velocity_std / scene.units().angular_velocity();
+        st.angular_velocity.assign(n, Vec3{});
+        if (w_std > 0.0)
+            for (auto& w : st.angular_velocity) w = {vel_rng.normal() * w_std, vel_rng.normal() * w_std, vel_rng.normal() * w_std};
+    }
     return st;
 }
 

@@ -115,6 +115,7 @@ private:
     std::vector<double> times_, e_tr_, e_rot_, coll_;
     bool driven_ = false;
     std::vector<double> mass_; // mixtures: each sphere's reduced mass (empty: all 1)
+    std::vector<double> inertia_; // mixtures: each sphere's reduced moment of inertia (empty: all 1/10)
     std::vector<std::vector<double>> steady_; // one per kSteadySeries (driven scenes and mixtures)
     std::vector<char> steady_seen_;
 };

@@ -66,6 +66,8 @@ ObserverSet::ObserverSet(const Scene& scene)
         const SpeciesTable t = species_table(scene);
         mass_.resize(t.of.size());
         for (std::size_t i = 0; i < mass_.size(); ++i) mass_[i] = t.mass[static_cast<std::size_t>(t.of[i])];
+        inertia_.resize(t.of.size());
+        for (std::size_t i = 0; i < inertia_.size(); ++i) inertia_[i] = t.inertia(static_cast<std::size_t>(t.of[i]));
     }
     steady_seen_.assign(steady_.size(), 0);
     for (const auto& e : kObservers) {
@@ -99,10 +101,16 @@ void ObserverSet::sample(const SampleContext& ctx, ObservableSink& sink) {
     } else {
         for (std::size_t i = 0; i < ctx.velocity.size(); ++i) tr += mass_[i] * norm2(ctx.velocity[i]);
     }
-    for (const auto& w : ctx.angular_velocity) rot += norm2(w);
+    if (inertia_.empty()) {
+        for (const auto& w : ctx.angular_velocity) rot += norm2(w);
+        rot *= 0.05; // I/2 with I = 1/10 in reduced units
+    } else {
+        for (std::size_t i = 0; i < ctx.angular_velocity.size(); ++i) rot += inertia_[i] * norm2(ctx.angular_velocity[i]);
+        rot *= 0.5;
+    }
     times_.push_back(ctx.time * units_.time());
     e_tr_.push_back(0.5 * tr * units_.energy());
-    e_rot_.push_back(0.05 * rot * units_.energy()); // I = 1/10 in reduced units
+    e_rot_.push_back(rot * units_.energy());
     coll_.push_back(2.0 * static_cast<double>(ctx.counters.collisions) / n_);
     sink.flush();
 }

@@ -14,6 +14,7 @@
 
 #include "analysis/theory.hpp"
 #include "analysis/mixture.hpp"
+#include "analysis/rough_mixture.hpp"
 #include "analysis/viscoelastic.hpp"
 #include "error.hpp"
 
@@ -465,24 +466,26 @@ void apply_override(toml::table& root, const std::string& assignment,
 }
 
 // [[species_pairs]]: per unordered pair of species (named by `species = ["a", "b"]`), the normal
-// restitution; pairs not listed keep contact.restitution.
+// restitution and the Coulomb friction (either or both); pairs not listed, and what a listed pair
+// leaves out, keep contact.restitution and contact.friction.
 void read_species_pairs(const toml::table& root, Scene& s) {
     const std::size_t k = s.species.size();
     s.pair_restitution.assign(k * (k + 1) / 2, s.contact.restitution);
+    s.pair_friction.assign(k * (k + 1) / 2, s.contact.friction);
     const toml::node* node = root.get("species_pairs");
     if (!node) return;
     const toml::array* arr = node->as_array();
     if (!arr || !arr->is_array_of_tables())
         throw ConfigError("scene: species_pairs must be an array of tables ([[species_pairs]] with species = [\"a\", "
-                          "\"b\"] and restitution)");
+                          "\"b\"] and restitution and/or friction)");
     std::vector<char> seen(s.pair_restitution.size(), 0);
     for (std::size_t q = 0; q < arr->size(); ++q) {
         const toml::table& t = *arr->get(q)->as_table();
         const std::string where = fmt::format("species_pairs[{}]", q);
         for (const auto& [key, value] : t)
-            if (key.str() != "species" && key.str() != "restitution")
-                throw ConfigError(fmt::format("scene: unknown key '{}.{}'; a species pair has species = [\"a\", \"b\"] "
-                                              "and restitution", where, key.str()));
+            if (key.str() != "species" && key.str() != "restitution" && key.str() != "friction")
+                throw ConfigError(fmt::format("scene: unknown key '{}.{}'; a species pair has species = [\"a\", \"b\"], "
+                                              "restitution and friction", where, key.str()));
         const toml::array* names = t.get("species") ? t.get("species")->as_array() : nullptr;
         if (!names || names->size() != 2 || !names->get(0)->is_string() || !names->get(1)->is_string())
             throw ConfigError(fmt::format("scene: {}.species must be two species names, e.g. [\"small\", \"large\"]",
@@ -500,21 +503,28 @@ void read_species_pairs(const toml::table& root, Scene& s) {
                                               where, name, known));
             }
         }
-        const toml::node* e = t.get("restitution");
-        const auto val = e ? (e->value_exact<double>() ? e->value_exact<double>()
-                                                        : (e->value_exact<std::int64_t>()
-                                                               ? std::optional<double>(static_cast<double>(*e->value_exact<std::int64_t>()))
-                                                               : std::nullopt))
-                           : std::nullopt;
-        if (!val || !(*val > 0.0 && *val <= 1.0))
-            throw ConfigError(fmt::format("scene: {}.restitution must be given in (0, 1]{}", where,
-                                          val ? fmt::format(" (got {})", format_double(*val)) : std::string()));
+        auto number = [&](const char* key) -> std::optional<double> {
+            const toml::node* v = t.get(key);
+            if (!v) return std::nullopt;
+            if (auto d = v->value_exact<double>()) return d;
+            if (auto i = v->value_exact<std::int64_t>()) return static_cast<double>(*i);
+            throw ConfigError(fmt::format("scene: {}.{} must be a number", where, key));
+        };
+        const auto e = number("restitution"), mu = number("friction");
+        if (!e && !mu)
+            throw ConfigError(fmt::format("scene: {} gives neither restitution (in (0, 1]) nor friction (in [0, 10]); "
+                                          "give one or both", where));
+        if (e && !(*e > 0.0 && *e <= 1.0))
+            throw ConfigError(fmt::format("scene: {}.restitution = {} is outside (0, 1]", where, format_double(*e)));
+        if (mu && !(*mu >= 0.0 && *mu <= 10.0))
+            throw ConfigError(fmt::format("scene: {}.friction = {} is outside [0, 10]", where, format_double(*mu)));
         const std::size_t p = theory::mixture_pair(idx[0], idx[1], static_cast<int>(k));
         if (seen[p])
             throw ConfigError(fmt::format("scene: {} repeats the pair '{}'-'{}'", where, s.species[idx[0]].name,
                                           s.species[idx[1]].name));
         seen[p] = 1;
-        s.pair_restitution[p] = *val;
+        if (e) s.pair_restitution[p] = *e;
+        if (mu) s.pair_friction[p] = *mu;
     }
 }
 
@@ -606,14 +616,15 @@ void read_species(const toml::table& root, Scene& s) {
     }
     if (total > 100000000)
         throw ConfigError(fmt::format("scene: the species' counts add up to {}; at most 1e8 spheres", total));
+    // Mixtures are smooth spheres unless friction is asked for (contact.friction or a pair's), so
+    // contact.friction defaults to 0 there (before the pairs take it as their default), and the
+    // observers that assume one mass are off unless asked for (then validate_cross refuses them
+    // by name); the velocity distributions are per species.
+    if (!root.at_path("contact.friction").node()) s.contact.friction = 0.0;
     read_species_pairs(root, s);
     s.particles.count = total;
     s.particles.diameter = s.species[0].diameter;
     s.particles.mass = s.species[0].mass;
-    // Mixtures are smooth spheres (edmd's rule of unequal spheres, theory.md 11), so contact.friction
-    // defaults to 0 there, and the observers that assume one mass are off unless asked for (then
-    // validate_cross refuses them by name); the velocity distributions are per species.
-    if (!root.at_path("contact.friction").node()) s.contact.friction = 0.0;
     for (const auto& [key, flag] : {std::pair{"observers.structure", &s.observers.structure},
                                     std::pair{"observers.correlations", &s.observers.correlations},
                                     std::pair{"observers.velocity_tails", &s.observers.velocity_tails}})
@@ -725,8 +736,23 @@ void derive_mixture(Scene& s) {
     d.chi = theory::bmcsl_contact(mix, 0, 0);
     d.enskog_rate = theory::mixture_collision_rate(mix, d.temperature0);
     d.mean_free_time = 1.0 / d.enskog_rate;
-    d.temperature_ratio = mix.size() == 2 ? theory::hcs_temperature_ratio(mix, s.pair_restitution) : 0.0;
-    const double zeta = theory::mixture_hcs_cooling_rate(mix, s.pair_restitution, d.temperature0);
+    double zeta;
+    if (s.rough()) { // Walton's rule per pair (theory.md 11.6): the HCS of all the temperatures
+        const theory::RoughMixtureCooling rough(mix, s.pair_restitution, s.pair_friction,
+                                                s.contact.tangential_restitution);
+        const auto hcs = rough.hcs(d.temperature0);
+        d.temperature_ratio = mix.size() == 2 ? hcs.ratio.tr[1] : 0.0;
+        d.rotation_ratio.resize(mix.size());
+        for (std::size_t k = 0; k < mix.size(); ++k) d.rotation_ratio[k] = hcs.ratio.rot[k] / hcs.ratio.tr[k];
+        // The mixture temperature T = sum x_k T_k at T0: zeta is homogeneous of degree 1/2.
+        double t_mix = 0.0;
+        for (std::size_t k = 0; k < mix.size(); ++k)
+            t_mix += static_cast<double>(s.species[k].count) / static_cast<double>(s.particles.count) * hcs.ratio.tr[k];
+        zeta = hcs.cooling_rate / std::sqrt(t_mix);
+    } else {
+        d.temperature_ratio = mix.size() == 2 ? theory::hcs_temperature_ratio(mix, s.pair_restitution) : 0.0;
+        zeta = theory::mixture_hcs_cooling_rate(mix, s.pair_restitution, d.temperature0);
+    }
     d.haff_tau = zeta > 0.0 ? 2.0 / zeta : kInf;
     d.haff_tau_sonine = d.haff_tau; // no Sonine correction for mixtures here
     d.sonine_a2 = 0.0;
@@ -872,21 +898,19 @@ void derive(Scene& s) {
 }
 
 // What a mixture ([[species]]) supports in this version (theory.md 11, decisions.md 40): smooth
-// constant-e spheres in edmd, with or without TC, cooling freely.
+// or rough (Walton / Cundall-Strack) constant-e spheres in both engines, edmd with or without TC,
+// cooling freely.
 void validate_mixture(const Scene& s) {
     if (!s.is_mixture()) return;
     auto refuse = [](std::string_view key, std::string value, std::string_view what) {
         throw ConfigError(fmt::format("scene: {} = {} with [[species]]: {} is not available for mixtures (they are "
-                                      "smooth, constant-e spheres cooling freely in edmd); {}",
+                                      "smooth or rough constant-e spheres cooling freely); {}",
                                       key, value, what, "remove it or set it to its default"));
     };
-    if (s.contact.friction > 0.0) refuse("contact.friction", format_double(s.contact.friction), "friction (rough spheres)");
     if (s.is_viscoelastic()) refuse("contact.model", "\"viscoelastic\"", "velocity-dependent restitution");
     if (s.is_driven()) refuse("thermostat.kind", "\"" + s.thermostat.kind + "\"", "the white-noise thermostat");
     if (s.edmd.elastic_below > 0.0)
         refuse("edmd.elastic_below", format_double(s.edmd.elastic_below), "the elastic-below guard (use edmd.tc)");
-    if (s.initial.angular_velocity_std > 0.0)
-        refuse("initial.angular_velocity_std", format_double(s.initial.angular_velocity_std), "rotation");
     for (const auto& [key, on] : {std::pair{"observers.structure", s.observers.structure},
                                   std::pair{"observers.correlations", s.observers.correlations},
                                   std::pair{"observers.velocity_tails", s.observers.velocity_tails}})
@@ -1157,11 +1181,12 @@ std::string Scene::resolved_toml() const {
         out += fmt::format("\n[[species]]\nname = \"{}\"\ncount = {}\ndiameter = {}   # [m]\nmass = {}   # [kg]\n",
                            sp.name, sp.count, format_double(sp.diameter), format_double(sp.mass));
     for (std::size_t i = 0; i < species.size(); ++i)
-        for (std::size_t j = i; j < species.size(); ++j)
-            out += fmt::format("\n[[species_pairs]]\nspecies = [\"{}\", \"{}\"]\nrestitution = {}\n", species[i].name,
-                               species[j].name,
-                               format_double(pair_restitution[theory::mixture_pair(static_cast<int>(i), static_cast<int>(j),
-                                                                                   static_cast<int>(species.size()))]));
+        for (std::size_t j = i; j < species.size(); ++j) {
+            const auto p = theory::mixture_pair(static_cast<int>(i), static_cast<int>(j), static_cast<int>(species.size()));
+            out += fmt::format("\n[[species_pairs]]\nspecies = [\"{}\", \"{}\"]\nrestitution = {}\nfriction = {}\n",
+                               species[i].name, species[j].name, format_double(pair_restitution[p]),
+                               format_double(pair_friction[p]));
+        }
     return out;
 }
 
@@ -1200,22 +1225,36 @@ std::string Scene::derived_report() const {
         const std::vector<double> t0(mix.size(), d.temperature0);
         r += fmt::format("mixture of {} species (reference for the reduced units: '{}'); at the common T0:\n", k,
                          species[0].name);
+        // Rough mixtures: the translational cooling rate at the start (T_rot from initial.angular_velocity_std).
+        std::vector<double> rough_zeta;
+        if (rough()) {
+            const theory::RoughMixtureCooling th(mix, pair_restitution, pair_friction, contact.tangential_restitution);
+            theory::RoughMixtureCooling::Temperatures t{t0, {}};
+            const double w = initial.angular_velocity_std;
+            for (const auto& m : mix) t.rot.push_back(0.1 * m.mass * m.diameter * m.diameter * w * w);
+            const auto rates = th.rates(t);
+            for (int i = 0; i < k; ++i) rough_zeta.push_back(-rates.tr[i] / d.temperature0);
+        }
         for (int i = 0; i < k; ++i) {
             const double phi_i = mix[i].number_density * std::numbers::pi * std::pow(mix[i].diameter, 3) / 6.0;
             r += fmt::format("  species '{}': N = {}, x = {:.4g}, d = {:.6g} m, m = {:.6g} kg, solid fraction {:.4g}; "
-                             "cooling rate zeta = {:.6g} 1/s (Garzo-Dufty, Maxwellian)\n",
+                             "cooling rate zeta = {:.6g} 1/s ({})\n",
                              species[i].name, species[i].count,
                              static_cast<double>(species[i].count) / static_cast<double>(particles.count),
-                             mix[i].diameter, mix[i].mass, phi_i, theory::mixture_cooling_rate(mix, i, t0, pair_restitution));
+                             mix[i].diameter, mix[i].mass, phi_i,
+                             rough() ? rough_zeta[i] : theory::mixture_cooling_rate(mix, i, t0, pair_restitution),
+                             rough() ? "of T_tr at the start, Walton's rule per pair, Maxwellian, theory.md 11.6"
+                                     : "Garzo-Dufty, Maxwellian");
         }
         for (int i = 0; i < k; ++i)
             for (int j = i; j < k; ++j) {
                 const double chi = theory::bmcsl_contact(mix, i, j);
                 const double rate = theory::pair_collision_rate(mix, i, j, chi, d.temperature0, d.temperature0);
                 const auto p = static_cast<std::size_t>(i * k - i * (i - 1) / 2 + (j - i)); // SpeciesTable::pair_index
-                r += fmt::format("  pair '{}'-'{}': restitution {}; contact value g_ij (BMCSL) = {:.6g}; collisions {:.6g} "
+                r += fmt::format("  pair '{}'-'{}': restitution {}{}; contact value g_ij (BMCSL) = {:.6g}; collisions {:.6g} "
                                  "1/s per particle (Enskog); softdem Walton-Braun K1 = {:.6g} N/m ({}), t_c = {:.6g} s\n",
-                                 species[i].name, species[j].name, format_double(pair_restitution[p]), chi,
+                                 species[i].name, species[j].name, format_double(pair_restitution[p]),
+                                 rough() ? ", friction " + format_double(pair_friction[p]) : std::string(), chi,
                                  rate * std::pow(d.box_side, 3) / static_cast<double>(particles.count),
                                  d.pair_loading_stiffness[p], softdem.loading_stiffness ? "given" : "matched to Hertz " + softdem.match,
                                  d.pair_contact_duration[p]);
@@ -1223,11 +1262,21 @@ std::string Scene::derived_report() const {
         r += fmt::format("  pressure at T0 (BMCSL)        p     = {:.6g} Pa (Z = {:.6g})\n",
                          theory::bmcsl_pressure(mix, d.temperature0),
                          theory::bmcsl_pressure(mix, d.temperature0) / (d.number_density * d.temperature0));
-        if (k == 2)
+        if (rough()) {
+            const theory::RoughMixtureCooling th(mix, pair_restitution, pair_friction, contact.tangential_restitution);
+            const auto hcs = th.hcs(d.temperature0);
+            r += fmt::format("  rough spheres: Walton's rule per pair (beta0 = {}), Maxwellian (theory.md 11.6); the HCS "
+                             "temperatures relative to T_{} (translational){}:\n", format_double(contact.tangential_restitution),
+                             species[0].name, hcs.converged ? "" : " [not converged]");
+            for (int i = 0; i < k; ++i)
+                r += fmt::format("    '{}': T_tr/T_tr,{} = {:.6g}, T_rot/T_tr = {:.6g}\n", species[i].name, species[0].name,
+                                 hcs.ratio.tr[i], d.rotation_ratio[i]);
+        } else if (k == 2) {
             r += fmt::format("  HCS temperature ratio T_{}/T_{} = {:.6g} (Garzo-Dufty 1999, Maxwellian, BMCSL contact "
                              "values)\n", species[1].name, species[0].name, d.temperature_ratio);
-        else
+        } else {
             r += "  HCS temperature ratios: no theory here for more than 2 species\n";
+        }
     }
     r += fmt::format("box side                 L     = {:.6g} m ({:.5g} mm) = {:.5g} diameters\n", d.box_side,
                      d.box_side * 1e3, d.box_side / sigma);
@@ -1237,7 +1286,9 @@ std::string Scene::derived_report() const {
     r += fmt::format("Enskog collision rate    w_E   = {:.6g} 1/s per particle (mean free time {:.6g} s){}\n",
                      d.enskog_rate, d.mean_free_time, is_mixture() ? " [mixture, BMCSL]" : "");
     // Smooth-sphere values; for rough scenes `check` adds the scene's own theory below them.
-    const std::string smooth = rough()        ? " [smooth spheres; not this scene's theory]"
+    const std::string smooth = is_mixture() && rough()
+                                   ? " [rough mixture: HCS cooling rate of Walton's rule per pair, Maxwellian (theory.md 11.6)]"
+                               : rough()      ? " [smooth spheres; not this scene's theory]"
                                : is_mixture() ? " [mixture: Garzo-Dufty HCS cooling rate; no Sonine correction]"
                                               : "";
     r += fmt::format("Haff time (Maxwellian)   tau   = {:.6g} s = {:.5g} t0 (t0 = d/v0){}\n", d.haff_tau,

@@ -46,8 +46,11 @@ struct DerivedQuantities {
     double thermostat_kick_rate = 0;   // 1/s, kicks per particle per second
     double thermostat_ratio = 0;       // rough spheres: the theory's steady T_rot/T_tr (theory.md 10.6)
     // Mixtures ([[species]]; theory.md 11): the Garzo-Dufty HCS temperature ratio T_1/T_0 of a
-    // binary mixture (0 with more species), and the largest diameter (m).
+    // binary mixture (0 with more species; rough mixtures: that of theory.md 11.6), and the largest
+    // diameter (m). Rough mixtures: each species' HCS ratio T_rot,k/T_tr,k (theory.md 11.6; inf
+    // where rotation freezes).
     double temperature_ratio = 0;
+    std::vector<double> rotation_ratio;
     double max_diameter = 0;
     // Mixtures in softdem (theory.md 11.5): each unordered pair of species' Walton-Braun K1 (N/m,
     // matched to Hertz for that pair as for equal spheres) and contact duration (s), in the order
@@ -140,13 +143,21 @@ struct Scene {
     /// Mixtures: the normal restitution of each unordered pair of species, in the pair order (0,0),
     /// (0,1), ..., (1,1), ... (SpeciesTable::pair_index): [[species_pairs]], else contact.restitution.
     std::vector<double> pair_restitution;
+    /// Mixtures: the Coulomb friction of each pair, in the same order: [[species_pairs]], else
+    /// contact.friction. A mixture is rough where any pair has friction.
+    std::vector<double> pair_friction;
 
     DerivedQuantities derived;
     std::string source_path;
     std::string source_text; // the scene file verbatim
     std::vector<std::pair<std::string, std::string>> overrides; // --set KEY=VALUE, in order
 
-    bool rough() const { return contact.friction > 0.0; }
+    bool rough() const {
+        if (contact.friction > 0.0) return true;
+        for (double mu : pair_friction)
+            if (mu > 0.0) return true;
+        return false;
+    }
     bool is_mixture() const { return !species.empty(); }
     bool is_viscoelastic() const { return contact.model == "viscoelastic"; }
     /// Driven by the white-noise thermostat (theory.md 10).

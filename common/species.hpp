@@ -17,6 +17,7 @@ struct SpeciesTable {
     std::vector<std::int64_t> count;
     std::vector<std::int32_t> of;       // per sphere (user id): its species
     std::vector<double> restitution;    // per unordered pair (pair_index)
+    std::vector<double> friction;       // per unordered pair: Coulomb friction (rough mixtures)
 
     std::size_t size() const { return names.size(); }
     bool empty() const { return names.empty(); }
@@ -27,6 +28,8 @@ struct SpeciesTable {
         return static_cast<std::size_t>(i * k - i * (i - 1) / 2 + (j - i));
     }
     std::size_t pairs() const { return size() * (size() + 1) / 2; }
+    /// Moment of inertia of species k, I = m d^2/10 (a solid sphere), reduced.
+    double inertia(std::size_t k) const { return 0.1 * mass[k] * diameter[k] * diameter[k]; }
 };
 
 /// The scene's species table; empty for equal spheres.
@@ -43,6 +46,7 @@ inline SpeciesTable species_table(const Scene& s) {
         t.of.insert(t.of.end(), static_cast<std::size_t>(sp.count), static_cast<std::int32_t>(k));
     }
     t.restitution = s.pair_restitution;
+    t.friction = s.pair_friction;
     return t;
 }
 

@@ -54,6 +54,8 @@ const LoopEntry kLoops[] = {
     {"smooth+viscoelastic+tc+elastic-below+white-noise", false, true, true, smooth_tc_ve_eb_wn, true, true},
     {"smooth+species", false, false, false, smooth_mix, false, false, true},
     {"smooth+tc+species", false, true, false, smooth_tc_mix, false, false, true},
+    {"rough-walton+species", true, false, false, rough_mix, false, false, true},
+    {"rough-walton+tc+species", true, true, false, rough_tc_mix, false, false, true},
 };
 #undef GG_LOOP
 

@@ -406,6 +406,13 @@ private:
         }
         return 0.5 * e;
     }
+    /// The translational energy of i and j (reduced; with each mass in a mixture).
+    double pair_translational(int i, int j) const {
+        if constexpr (Sizes::kActive)
+            return 0.5 * (sizes_.mass[i] * norm2(body_[i].v) + sizes_.mass[j] * norm2(body_[j].v));
+        else
+            return 0.5 * (norm2(body_[i].v) + norm2(body_[j].v));
+    }
     /// The smallest cell width: one diameter, or the largest one of a mixture.
     double cell_reach() const {
         if constexpr (Sizes::kActive) return sizes_.max_diameter;
@@ -777,19 +784,24 @@ private:
             wi = &w_[i];
             wj = &w_[j];
         }
-        [[maybe_unused]] const double tr_before = 0.5 * (norm2(body_[i].v) + norm2(body_[j].v));
+        [[maybe_unused]] const double tr_before = pair_translational(i, j);
         Outcome o;
         if constexpr (Sizes::kActive) {
             // Unequal spheres (collision_rule.hpp): the rule's virial is per unit contact distance.
             const std::size_t pair = sizes_.table.pair_index(sizes_.species[i], sizes_.species[j]);
-            const PairMasses pm = PairMasses::of(sizes_.mass[i], sizes_.mass[j], sizes_.table.restitution[pair]);
+            PairMasses pm;
+            if constexpr (Rule::kRotation)
+                pm = PairMasses::rough(sizes_.mass[i], sizes_.mass[j], sizes_.radius[i], sizes_.radius[j],
+                                       sizes_.table.restitution[pair], sizes_.table.friction[pair], kSolidSphereQ);
+            else
+                pm = PairMasses::of(sizes_.mass[i], sizes_.mass[j], sizes_.table.restitution[pair]);
             if constexpr (Rule::kTc) {
                 const bool recent = now_ - last_[i] < tc_int_ || now_ - last_[j] < tc_int_;
-                o = rule_.collide(body_[i].v, body_[j].v, n, pm, recent);
+                o = rule_.collide(body_[i].v, body_[j].v, wi, wj, n, pm, recent);
                 last_[i] = now_;
                 last_[j] = now_;
             } else {
-                o = rule_.collide(body_[i].v, body_[j].v, n, pm);
+                o = rule_.collide(body_[i].v, body_[j].v, wi, wj, n, pm);
             }
             o.virial *= sizes_.radius[i] + sizes_.radius[j];
             ++sizes_.pair_collisions[pair];
@@ -805,7 +817,7 @@ private:
         ++body_[j].count;
         ++stats_.collisions;
         // energy_ tracks the translational energy (it sets the time scale for rescaling).
-        if constexpr (Rule::kRotation) energy_ += 0.5 * (norm2(body_[i].v) + norm2(body_[j].v)) - tr_before;
+        if constexpr (Rule::kRotation) energy_ += pair_translational(i, j) - tr_before;
         else energy_ -= o.energy_loss;
         stats_.dissipated += o.energy_loss * inv_lambda_ * inv_lambda_;
         if (opt_.virial) {

@@ -78,9 +78,11 @@ std::unique_ptr<Simulation> smooth_tc_ve_wn(const Scene&, ParticleState, Options
 std::unique_ptr<Simulation> smooth_ve_eb_wn(const Scene&, ParticleState, Options);
 std::unique_ptr<Simulation> smooth_tc_ve_eb_wn(const Scene&, ParticleState, Options);
 
-// The loops of mixtures (sizes.hpp), in loops_mixture.cpp: smooth constant-e spheres of unequal
-// size and mass, with or without TC.
+// The loops of mixtures (sizes.hpp), in loops_mixture.cpp: smooth and rough (Walton) constant-e
+// spheres of unequal size and mass, with or without TC.
 std::unique_ptr<Simulation> smooth_mix(const Scene&, ParticleState, Options);
 std::unique_ptr<Simulation> smooth_tc_mix(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> rough_mix(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> rough_tc_mix(const Scene&, ParticleState, Options);
 
 } // namespace gg::edmd::loops

@@ -11,5 +11,13 @@ std::unique_ptr<Simulation> smooth_mix(const Scene& s, ParticleState st, Options
 std::unique_ptr<Simulation> smooth_tc_mix(const Scene& s, ParticleState st, Options o) {
     return std::make_unique<Loop<TcModel<SmoothRule>, NoForcing, Mixture>>(s, std::move(st), tc(smooth(s)), o);
 }
+// Rough mixtures (theory.md 11.6): Walton's rule with each pair's e and mu (PairMasses::rough); the
+// rule's beta0 is contact.tangential_restitution.
+std::unique_ptr<Simulation> rough_mix(const Scene& s, ParticleState st, Options o) {
+    return std::make_unique<Loop<RoughWaltonRule, NoForcing, Mixture>>(s, std::move(st), rough(s), o);
+}
+std::unique_ptr<Simulation> rough_tc_mix(const Scene& s, ParticleState st, Options o) {
+    return std::make_unique<Loop<TcModel<RoughWaltonRule>, NoForcing, Mixture>>(s, std::move(st), tc(rough(s)), o);
+}
 
 } // namespace gg::edmd::loops

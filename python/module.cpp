@@ -140,7 +140,8 @@ PYBIND11_MODULE(_core, m) {
                 out["pressure_steady"] = th.pressure_steady;
                 out["correlation_time"] = th.correlation_time;
             }
-            // Mixtures (theory.md 11): the Garzo-Dufty HCS ratio T_1/T_0 (two species; None with more), and
+            // Mixtures (theory.md 11): the HCS ratio T_1/T_0 (two species; None with more: Garzo-Dufty, or
+            // rough mixtures theory.md 11.6), and
             // per unordered pair (0,0), (0,1), ... the BMCSL contact value and the Enskog collisions per
             // particle per second at T0, and the BMCSL pressure at T0 (Pa).
             if (s.is_mixture()) {
@@ -160,6 +161,8 @@ PYBIND11_MODULE(_core, m) {
                 out["contact_values"] = chi;
                 out["pair_collision_rates"] = rate;
                 out["pressure_bmcsl"] = gg::theory::bmcsl_pressure(mix, t0);
+                // Rough mixtures (theory.md 11.6): each species' HCS T_rot/T_tr (inf where rotation freezes).
+                if (s.rough()) out["rotation_ratio"] = s.derived.rotation_ratio;
             }
             // The tail f(c) ~ exp(-A c^p) of smooth constant-e spheres (theory.md 10.5; None otherwise).
             out["tail_power"] = th.tail_power > 0 ? py::object(py::float_(th.tail_power)) : py::object(py::none());

@@ -51,7 +51,13 @@ Mixture mixture_of(const Scene& s) {
         const double k1 = s.derived.pair_loading_stiffness[p] / s.units().stiffness(), e = s.pair_restitution[p];
         models.push_back({k1, k1 / (e * e), 1.0 - e * e});
     }
-    return Mixture(species_table(s), std::move(models));
+    // Rough mixtures: k_t = ratio K1 per pair (so each pair's tangential and normal oscillations keep
+    // the ratio of equal spheres: the tangential mass of solid spheres is (2/7) m_ij for any pair).
+    std::vector<CundallStrack> tangential;
+    if (s.rough())
+        for (std::size_t p = 0; p < models.size(); ++p)
+            tangential.push_back({s.softdem.tangential_stiffness_ratio * models[p].k1, s.pair_friction[p]});
+    return Mixture(species_table(s), std::move(models), std::move(tangential));
 }
 
 ContactModel model_of(const Scene& s) {
@@ -293,6 +299,7 @@ std::string describe(const Scene& s) {
                                               : s.is_driven() ? "viscoelastic hertz, no rotation, white-noise kicks"
                                                               : "viscoelastic hertz, no rotation")
                        : s.rough() && s.is_driven() ? "walton-braun + cundall-strack, rotation, white-noise kicks"
+                       : s.rough() && s.is_mixture() ? "walton-braun + cundall-strack per pair of species, rotation"
                        : s.rough()          ? "walton-braun + cundall-strack, rotation"
                        : s.is_driven()      ? "walton-braun, no rotation, white-noise kicks"
                        : s.is_mixture()     ? "walton-braun per pair of species, no rotation"
@@ -342,7 +349,11 @@ std::unique_ptr<Simulation> make_simulation(const Scene& s, ParticleState initia
             o.threads);
     }
     const ContactModel model = model_of(s);
-    if (s.is_mixture()) // smooth constant-e spheres cooling freely (scene validation)
+    if (s.is_mixture() && s.rough()) // constant-e spheres cooling freely (scene validation)
+        return std::make_unique<Loop<true, WaltonBraun, CundallStrack, NoForcing, Mixture>>(
+            s, std::move(initial), model, dt, skin, max_ov, s.derived.contact_duration, dt_si, o.threads, NoForcing{},
+            mixture_of(s));
+    if (s.is_mixture())
         return std::make_unique<Loop<false, WaltonBraun, CundallStrack, NoForcing, Mixture>>(
             s, std::move(initial), model, dt, skin, max_ov, s.derived.contact_duration, dt_si, o.threads, NoForcing{},
             mixture_of(s));

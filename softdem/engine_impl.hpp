@@ -34,8 +34,9 @@ struct NoHistory {};
 template <bool kFriction, class Normal = WaltonBraun, class Tangential = CundallStrack, class Forcing = NoForcing,
           class Sizes = EqualSpheres>
 class Loop final : public Simulation {
-    static_assert(!Sizes::kActive || (!kFriction && !Forcing::kActive && std::is_same_v<Normal, WaltonBraun>),
-                  "mixtures: smooth Walton-Braun spheres cooling freely");
+    static_assert(!Sizes::kActive || (!Forcing::kActive && std::is_same_v<Normal, WaltonBraun> &&
+                                      std::is_same_v<Tangential, CundallStrack>),
+                  "mixtures: Walton-Braun (and Cundall-Strack) spheres cooling freely");
     struct History {
         NormalHistory normal;
         [[no_unique_address]] std::conditional_t<kFriction, typename Tangential::History, NoHistory> tangential;
@@ -272,8 +273,11 @@ private:
     }
     double kinetic() const {
         double e = translational();
-        if constexpr (kFriction)
+        if constexpr (kFriction && Sizes::kActive) {
+            for (std::size_t i = 0; i < n_; ++i) e += 0.5 * norm2(w_[i]) / sizes_.inv_inertia[i];
+        } else if constexpr (kFriction) {
             for (const auto& w : w_) e += 0.5 * ParticleState::kInertia * norm2(w);
+        }
         return e;
     }
     const std::vector<Vec3>& spins() const {
@@ -317,9 +321,11 @@ private:
             v += f * half;
             f_[i] = Vec3{};
             if constexpr (kFriction) {
-                const Vec3 t = torque_[i];
-                if (finish_previous) w_[i] += t * half_i;
-                w_[i] += t * half_i;
+                Vec3 t = torque_[i];
+                if constexpr (Sizes::kActive) t *= sizes_.inv_inertia[i] * half; // T dt/(2 I_i)
+                else t *= half_i;
+                if (finish_previous) w_[i] += t;
+                w_[i] += t;
                 torque_[i] = Vec3{};
             }
             is_forced_[i] = 0;
@@ -413,7 +419,8 @@ private:
         for (const int i : forced_) {
             if constexpr (Sizes::kActive) v_[i] += f_[i] * (half * sizes_.inv_mass[i]);
             else v_[i] += f_[i] * half;
-            if constexpr (kFriction) w_[i] += torque_[i] * (half / ParticleState::kInertia);
+            if constexpr (kFriction && Sizes::kActive) w_[i] += torque_[i] * (half * sizes_.inv_inertia[i]);
+            else if constexpr (kFriction) w_[i] += torque_[i] * (half / ParticleState::kInertia);
         }
     }
 
@@ -557,8 +564,10 @@ private:
         Vec3 force = n * nf.force;
         if constexpr (kFriction) {
             // Lever arm r/2 (the contact point halfway between the centres) makes the
-            // torques conserve angular momentum exactly, overlap or not.
-            const double arm = 0.5 * r;
+            // torques conserve angular momentum exactly, overlap or not. Unequal spheres: the
+            // contact point halfway through the overlap, arms a_i - delta/2 and a_j - delta/2,
+            // which also add up to r (theory.md 11.6).
+            [[maybe_unused]] const double arm = 0.5 * r;
             // The spring stretches by the contact-point slip over the step, g_t dt with the
             // velocities of mid-step (v_, w_ hold them here): taken in the mid-step geometry,
             // where the drift put the centres halfway, and carried into this step's tangent
@@ -568,16 +577,28 @@ private:
             const Vec3 dh = d - (v_[j] - v_[i]) * (0.5 * dt_);
             const double rh = std::sqrt(norm2(dh));
             const Vec3 nh = dh * (-1.0 / rh);
-            const Vec3 gc = v_[i] - v_[j] - cross((w_[i] + w_[j]) * (0.5 * rh), nh);
+            Vec3 gc;
+            if constexpr (Sizes::kActive) {
+                const double half_h = 0.5 * (contact_distance(i, j) - rh);
+                gc = v_[i] - v_[j] - cross(w_[i] * (sizes_.radius[i] - half_h) + w_[j] * (sizes_.radius[j] - half_h), nh);
+            } else {
+                gc = v_[i] - v_[j] - cross((w_[i] + w_[j]) * (0.5 * rh), nh);
+            }
             Vec3 gt = gc - nh * dot(gc, nh);
             gt -= n * dot(gt, n);
-            const auto tf = model_.tangential.force(h.tangential, n, gt, nf.force, overlap, spring_dt);
+            const Tangential& tangential = tangential_model(i, j);
+            const auto tf = tangential.force(h.tangential, n, gt, nf.force, overlap, spring_dt);
             sums.lost += tf.dissipated;
-            sums.stored += model_.tangential.energy(h.tangential);
+            sums.stored += tangential.energy(h.tangential);
             force += tf.force;
-            const Vec3 tq = cross(n * -arm, tf.force);
-            torque_[i] += tq;
-            torque_[j] += tq;
+            if constexpr (Sizes::kActive) {
+                torque_[i] += cross(n * -(sizes_.radius[i] - 0.5 * overlap), tf.force);
+                torque_[j] += cross(n * -(sizes_.radius[j] - 0.5 * overlap), tf.force);
+            } else {
+                const Vec3 tq = cross(n * -arm, tf.force);
+                torque_[i] += tq;
+                torque_[j] += tq;
+            }
         }
         f_[i] += force;
         f_[j] -= force;
@@ -585,6 +606,12 @@ private:
         // In diameters of the reference species, or (mixtures) of the pair's contact distance.
         if constexpr (Sizes::kActive) sums.max_overlap = std::max(sums.max_overlap, overlap / contact_distance(i, j));
         else sums.max_overlap = std::max(sums.max_overlap, overlap);
+    }
+
+    /// The tangential spring of (i, j): the scene's, or (mixtures) the pair of species' own.
+    const Tangential& tangential_model(int i, int j) const {
+        if constexpr (Sizes::kActive) return sizes_.pair_tangential[sizes_.pair(i, j)];
+        else return (void)i, (void)j, model_.tangential;
     }
 
     /// The normal force and its energy terms; `sums.stored` gets the recoverable energy.

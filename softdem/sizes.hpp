@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "models/cundall_strack.hpp"
 #include "models/walton_braun.hpp"
 #include "particle_state.hpp"
 #include "species.hpp"
@@ -22,13 +23,15 @@ struct Mixture {
     static constexpr bool kActive = true;
     SpeciesTable table;                  // each sphere's species (user order) and the species' sizes
     std::vector<WaltonBraun> pair_model; // per unordered pair of species (SpeciesTable::pair_index), reduced
-    std::vector<double> radius, inv_mass; // internal order
+    std::vector<CundallStrack> pair_tangential; // rough mixtures: each pair's k_t and mu (else empty)
+    std::vector<double> radius, inv_mass, inv_inertia; // internal order (inv_inertia: rough mixtures)
     std::vector<std::int32_t> species;
     std::vector<std::uint64_t> pair_contacts; // contacts begun, per pair of species
     double reach = 1.0;                       // the largest diameter (reduced)
 
     Mixture() = default;
-    Mixture(SpeciesTable t, std::vector<WaltonBraun> models) : table(std::move(t)), pair_model(std::move(models)) {
+    Mixture(SpeciesTable t, std::vector<WaltonBraun> models, std::vector<CundallStrack> tangential = {})
+        : table(std::move(t)), pair_model(std::move(models)), pair_tangential(std::move(tangential)) {
         reach = *std::max_element(table.diameter.begin(), table.diameter.end());
         pair_contacts.assign(table.pairs(), 0);
         std::vector<int> identity(table.of.size());
@@ -39,11 +42,13 @@ struct Mixture {
     void arrange(const std::vector<int>& id) {
         radius.resize(id.size());
         inv_mass.resize(id.size());
+        inv_inertia.resize(pair_tangential.empty() ? 0 : id.size());
         species.resize(id.size());
         for (std::size_t i = 0; i < id.size(); ++i) {
             const auto k = static_cast<std::size_t>(table.of[static_cast<std::size_t>(id[i])]);
             radius[i] = 0.5 * table.diameter[k];
             inv_mass[i] = 1.0 / table.mass[k];
+            if (!pair_tangential.empty()) inv_inertia[i] = 1.0 / table.inertia(k);
             species[i] = static_cast<std::int32_t>(k);
         }
     }

@@ -24,6 +24,43 @@ CoolingTheory cooling_theory(const Scene& s) {
     c.ratio_initial = c.t_tr0 > 0 ? c.t_rot0 / c.t_tr0 : 0.0;
     c.rough = s.rough();
     c.restitution = s.contact.restitution;
+    if (s.is_mixture() && c.rough) { // rough constant-e spheres, free cooling (scene validation)
+        std::vector<theory::MixtureSpecies> mix;
+        const double volume = std::pow(s.derived.box_side, 3);
+        theory::RoughMixtureCooling::Temperatures t0;
+        double n_rot = 0.0;
+        for (const auto& sp : s.species) {
+            mix.push_back({static_cast<double>(sp.count) / volume, sp.diameter, sp.mass});
+            c.species_count.push_back(static_cast<double>(sp.count));
+            c.species_t_tr0.push_back(c.t_tr0);
+            c.species_t_rot0.push_back(ParticleState::kInertia * sp.mass * sp.diameter * sp.diameter * w * w);
+            n_rot += static_cast<double>(sp.count) * c.species_t_rot0.back();
+        }
+        c.rough_mixture = std::make_shared<const theory::RoughMixtureCooling>(mix, s.pair_restitution, s.pair_friction,
+                                                                             s.contact.tangential_restitution);
+        c.ratio_initial = n_rot / (c.count * c.t_tr0);
+        const auto hcs = c.rough_mixture->hcs(c.t_tr0);
+        double tr = 0.0, rot = 0.0;
+        for (std::size_t k = 0; k < mix.size(); ++k) {
+            tr += c.species_count[k] * hcs.ratio.tr[k];
+            rot += c.species_count[k] * hcs.ratio.rot[k];
+        }
+        c.ratio_asymptotic = rot / tr;
+        c.name = fmt::format("rough mixture: Walton's rule per pair of species (beta0 = {}), Maxwellian translational "
+                             "and rotational temperatures per species, BMCSL contact values (theory.md 11.6), from "
+                             "T_rot/T_tr = {:.3g}",
+                             s.contact.tangential_restitution, c.ratio_initial);
+        // The Haff time of T_tr at the start, and in the HCS (derived.haff_tau, at the mixture's T0).
+        const auto rates = c.rough_mixture->rates({c.species_t_tr0, c.species_t_rot0});
+        double loss = 0.0;
+        for (std::size_t k = 0; k < mix.size(); ++k) loss -= c.species_count[k] * rates.tr[k];
+        const double zeta0 = loss / (c.count * c.t_tr0);
+        c.tau = zeta0 > 0.0 ? 2.0 / zeta0 : std::numeric_limits<double>::infinity();
+        c.tau_asymptotic = s.derived.haff_tau;
+        c.critical_box_size = s.derived.critical_box_size;
+        c.rate_coefficient = s.derived.enskog_rate / std::sqrt(c.t_tr0);
+        return c;
+    }
     if (s.is_mixture()) { // smooth constant-e spheres, free cooling (scene validation)
         c.name = s.species.size() == 2
                      ? "mixture of smooth spheres: Haff's law with the HCS cooling rate of Garzo & Dufty (Maxwellian, "
@@ -177,6 +214,17 @@ std::vector<std::pair<double, double>> CoolingTheory::energies(const std::vector
     std::vector<std::pair<double, double>> out;
     out.reserve(times.size());
     const double to_e = 1.5 * count; // E = (3/2) N T for each of translation and rotation
+    if (rough_mixture) { // each species' T_tr and T_rot (theory.md 11.6), summed
+        for (const auto& t : rough_mixture->temperatures({species_t_tr0, species_t_rot0}, times)) {
+            double tr = 0.0, rot = 0.0;
+            for (std::size_t k = 0; k < t.tr.size(); ++k) {
+                tr += 1.5 * species_count[k] * t.tr[k];
+                rot += 1.5 * species_count[k] * t.rot[k];
+            }
+            out.emplace_back(tr, rot);
+        }
+        return out;
+    }
     if (driven && viscoelastic) { // dT/dt = 2 m D - zeta(T) T by RK4, steps of 1 % of the fastest rate
         const double gain = 2.0 * mass * noise;
         auto f = [&](double T) { return gain - viscoelastic_rate(std::max(T, 1e-300)) * std::max(T, 0.0); };

@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "analysis/rough_mixture.hpp"
 #include "analysis/theory.hpp"
 #include "scene.hpp"
 
@@ -65,6 +66,9 @@ struct CoolingTheory {
     double nu = 0, sigma = 0, mass = 0, t_tr0 = 0, t_rot0 = 0, count = 0, beta = 0, restitution = 0;
     std::shared_ptr<const theory::WaltonCooling> walton; // rough scenes (viscoelastic: the late, e = 1 theory)
     std::shared_ptr<const theory::ViscoelasticWaltonCooling> walton_viscoelastic; // rough viscoelastic scenes
+    // Rough mixtures (theory.md 11.6): the per-species theory, each species' count and initial temperatures (J).
+    std::shared_ptr<const theory::RoughMixtureCooling> rough_mixture;
+    std::vector<double> species_count, species_t_tr0, species_t_rot0;
 };
 
 /// The theory of a scene. Rough scenes cost a quadrature of ~0.1 s, rough viscoelastic ones ~0.5 s

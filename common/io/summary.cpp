@@ -88,10 +88,9 @@ std::string RunSummary::to_json() const {
                                                     "viscoelastic spheres\"}"));
     if (mixture)
         field("mixture", fmt::format("{{\"ratio\": {}, \"temperature_ratio\": {}, \"sd\": {}, \"samples\": {}, \"from\": {}, "
-                                     "\"theory\": {}, \"theory_name\": \"Garzo & Dufty 1999, Maxwellian, BMCSL (docs/theory.md "
-                                     "11.3)\"}}",
+                                     "\"theory\": {}, \"theory_name\": {}}}",
                                      quote(species_ratio_name), num(mixture_ratio), num(mixture_ratio_sd), mixture_samples,
-                                     num(kMixtureFrom), num(mixture_ratio_theory)));
+                                     num(kMixtureFrom), num(mixture_ratio_theory), quote(mixture_theory)));
     field("output", quote(output), true);
     return j + "}";
 }

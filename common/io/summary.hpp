@@ -49,6 +49,7 @@ struct RunSummary {
     bool mixture = false;
     std::string species_ratio_name; // e.g. "T_large/T_small"
     double mixture_ratio = 0, mixture_ratio_theory = 0, mixture_ratio_sd = 0;
+    std::string mixture_theory; // the theory of mixture_ratio_theory, by name
     std::size_t mixture_samples = 0;
     static constexpr double kMixtureFrom = 20.0;
 

@@ -46,7 +46,7 @@ SpeciesSums species_sums(const SpeciesTable& t, std::span<const Vec3> velocity) 
 
 class MixtureEnergy final : public Observer {
 public:
-    explicit MixtureEnergy(const Scene& s) : units_(s.units()), table_(species_table(s)) {}
+    explicit MixtureEnergy(const Scene& s) : units_(s.units()), table_(species_table(s)), rough_(s.rough()) {}
     std::string_view name() const override { return "energy"; }
     void sample(const SampleContext& c, ObservableSink& sink) override {
         const SpeciesSums sums = species_sums(table_, c.velocity);
@@ -55,25 +55,40 @@ public:
         const double e_tr = 0.5 * sums.raw * e_unit;
         const double t = c.time * units_.time();
         const double diss = c.counters.dissipated_energy * e_unit;
+        // Rotation (rough mixtures): each species' sum of I_k |w|^2, I_k = m_k d_k^2/10.
+        std::vector<double> rot(table_.size(), 0.0);
+        double rot_total = 0.0;
+        for (std::size_t i = 0; i < c.angular_velocity.size(); ++i) {
+            const auto k = static_cast<std::size_t>(table_.of[i]);
+            rot[k] += table_.inertia(k) * norm2(c.angular_velocity[i]);
+        }
+        for (double x : rot) rot_total += x;
+        const double e_rot = 0.5 * rot_total * e_unit;
         sink.scalar("kinetic_energy_translational", c.step, t, e_tr, "J");
-        sink.scalar("kinetic_energy_rotational", c.step, t, 0.0, "J");
-        sink.scalar("kinetic_energy_total", c.step, t, e_tr, "J");
+        sink.scalar("kinetic_energy_rotational", c.step, t, e_rot, "J");
+        sink.scalar("kinetic_energy_total", c.step, t, e_tr + e_rot, "J");
         sink.scalar("temperature_translational", c.step, t, sums.total / (3.0 * n) * e_unit, "J");
-        sink.scalar("temperature_rotational", c.step, t, 0.0, "J");
+        sink.scalar("temperature_rotational", c.step, t, rot_total / (3.0 * n) * e_unit, "J");
         sink.scalar("dissipated_energy", c.step, t, diss, "J");
         const double stored = c.counters.contact_energy * e_unit; // softdem's springs (0 in edmd)
         sink.scalar("contact_energy", c.step, t, stored, "J");
-        sink.scalar("energy_balance", c.step, t, e_tr + stored + diss, "J");
+        sink.scalar("energy_balance", c.step, t, e_tr + e_rot + stored + diss, "J");
         std::vector<double> temp(table_.size());
         for (std::size_t k = 0; k < table_.size(); ++k)
             temp[k] = sums.sum_m_u2[k] / (3.0 * static_cast<double>(table_.count[k])) * e_unit;
         sink.vector("temperature_species", c.step, t, temp, "J");
         if (table_.size() == 2) sink.scalar("temperature_ratio", c.step, t, temp[0] > 0.0 ? temp[1] / temp[0] : 0.0, "");
+        if (rough_) {
+            for (std::size_t k = 0; k < table_.size(); ++k)
+                rot[k] *= e_unit / (3.0 * static_cast<double>(table_.count[k]));
+            sink.vector("temperature_rotational_species", c.step, t, rot, "J");
+        }
     }
 
 private:
     Units units_;
     SpeciesTable table_;
+    bool rough_;
 };
 
 /// Collisions, the rate per particle against the mixture's Enskog rate (BMCSL), and per pair of

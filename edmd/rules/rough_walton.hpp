@@ -21,7 +21,7 @@ struct RoughWaltonRule {
     double friction = 0.0;
     double beta0 = -1.0;
 
-    static constexpr double kQ = 0.4;          // I / (m a^2)
+    static constexpr double kQ = kSolidSphereQ; // I / (m a^2)
     static constexpr double kRadius = 0.5;     // a in diameters
     static constexpr double kSpin = kRadius / (kQ * kRadius * kRadius); // a / I with m = 1
 
@@ -49,6 +49,37 @@ struct RoughWaltonRule {
         *wi += dw;
         *wj += dw;
         return {before - pair_energy(vi, vj, wi, wj), -0.5 * (1.0 + restitution) * gn, -gn};
+    }
+
+    /// Unequal solid spheres (mixtures, docs/theory.md 11.6): the same rule with the pair's reduced
+    /// mass mu_ij, radii a_i, a_j, restitution and friction. The contact velocity is
+    /// g_c = g - (a_i w_i + a_j w_j) x n; with I_k = q m_k a_k^2 (q the same for all species) the
+    /// tangential impulse that sets g_t' = -beta g_t is -mu_ij q/(1 + q)(1 + beta) g_t, so the
+    /// sticking/sliding switch is the equal spheres' one with the pair's mu and e; the spins change
+    /// by dw_k = -(a_k/I_k) n x J (the same sign for both: J on i, -J on j at the opposite side).
+    /// The virial is per unit contact distance (collision_rule.hpp).
+    Outcome collide(Vec3& vi, Vec3& vj, Vec3* wi, Vec3* wj, const Vec3& n, const PairMasses& m) const {
+        auto energy = [&] {
+            return 0.5 * (m.mass_i * norm2(vi) + m.mass_j * norm2(vj)) +
+                   0.5 * kQ * (m.mass_i * m.radius_i * m.radius_i * norm2(*wi) + m.mass_j * m.radius_j * m.radius_j * norm2(*wj));
+        };
+        const double before = energy();
+        const double e = m.restitution;
+        const Vec3 g = vi - vj;
+        const double gn = dot(g, n);
+        const Vec3 gt = (g - n * gn) - cross(*wi * m.radius_i + *wj * m.radius_j, n);
+        const double gt_abs = norm(gt);
+        double b = beta0;
+        if (gt_abs > 0.0) b = std::min(beta0, -1.0 + m.friction * (1.0 + e) * (1.0 + 1.0 / kQ) * std::abs(gn) / gt_abs);
+        // The impulse per unit reduced mass, J/mu_ij: dv_i = frac_i J/mu, dv_j = -frac_j J/mu.
+        const Vec3 pt = gt * (-kQ / (1.0 + kQ) * (1.0 + b));
+        const Vec3 p = n * (-(1.0 + e) * gn) + pt;
+        vi += p * m.frac_i;
+        vj -= p * m.frac_j;
+        const Vec3 nxp = cross(n, pt);
+        *wi -= nxp * m.spin_i;
+        *wj -= nxp * m.spin_j;
+        return {before - energy(), -m.reduced * (1.0 + e) * gn, -gn};
     }
 };
 

@@ -26,7 +26,7 @@ struct SmoothRule {
     /// Unequal masses (mixtures): J = -mu_ij (1 + e)(g.n) n on i, dv_i = J/m_i, dv_j = -J/m_j; loss
     /// (1 - e^2)(mu_ij/2)(g.n)^2; virial per unit contact distance -mu_ij (1 + e)(g.n).
     /// (The pair's own restitution, m.restitution, replaces the rule's.)
-    Outcome collide(Vec3& vi, Vec3& vj, const Vec3& n, const PairMasses& m) const {
+    Outcome collide(Vec3& vi, Vec3& vj, Vec3*, Vec3*, const Vec3& n, const PairMasses& m) const {
         return apply(vi, vj, n, m.restitution, m);
     }
     static Outcome apply(Vec3& vi, Vec3& vj, const Vec3& n, double e, const PairMasses& m) {

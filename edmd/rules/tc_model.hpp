@@ -27,9 +27,9 @@ template <class Rule> struct TcModel {
         return rule.collide(vi, vj, wi, wj, n);
     }
     /// Mixtures (collision_rule.hpp): the same with unequal masses.
-    Outcome collide(Vec3& vi, Vec3& vj, const Vec3& n, const PairMasses& m, bool recent) const {
+    Outcome collide(Vec3& vi, Vec3& vj, Vec3* wi, Vec3* wj, const Vec3& n, const PairMasses& m, bool recent) const {
         if (recent) return SmoothRule::apply(vi, vj, n, 1.0, m);
-        return rule.collide(vi, vj, n, m);
+        return rule.collide(vi, vj, wi, wj, n, m);
     }
 };
 

@@ -267,9 +267,26 @@ if True:
     lines = open(os.path.join(tmp, "mix.xyz")).read().splitlines() if r.returncode == 0 else []
     check("export names the species", len(lines) > 2 and lines[2].startswith("small ") and lines[-1].startswith("large "),
           r.stderr + (lines[2] if len(lines) > 2 else ""))
+# Rough mixtures (theory.md 11.6): friction per pair (here contact.friction for all), rotation
+# per species in the output, the theory named in the summary.
+rough_out = os.path.join(tmp, "mix_rough.h5")
+r = run("run", mix, "--set", "contact.friction=0.2", "--output", rough_out, "--summary", os.path.join(tmp, "mix_rough.json"))
+check("rough mixture run exit 0", r.returncode == 0, r.stderr)
+if r.returncode == 0:
+    with h5py.File(rough_out, "r") as f:
+        rot = f["observables/temperature_rotational_species/value"][:]
+        check("rough mixture: per-species rotational temperatures", rot.shape[1] == 2 and np.all(rot[-1] > 0), str(rot[-1]))
+        b = f["observables/energy_balance/value"][:]
+        check("rough mixture energy balance", np.max(np.abs(b / b[0] - 1)) < (1e-10 if name == "edmd" else 1e-3),
+              str(np.max(np.abs(b / b[0] - 1))))
+    summary = json.load(open(os.path.join(tmp, "mix_rough.json")))
+    check("rough mixture theory named", "Walton's rule per pair" in summary.get("theory", ""), summary.get("theory"))
+r = run("check", mix, "--set", "contact.friction=0.2")
+check("check prints the rough mixture's theory", r.returncode == 0 and "T_rot/T_tr" in r.stdout
+      and "friction 0.2" in r.stdout, r.stdout[-1500:])
 for assignment, fragments in {"species[1].count=0": ["species[1].count", "[1, 1e8]"],
                               "species[2].mass=1": ["species[2]", "has 2 [[species]]"],
-                              "contact.friction=0.2": ["contact.friction", "[[species]]"]}.items():
+                              "contact.model=viscoelastic": ["contact.model", "[[species]]"]}.items():
     r = run("run", mix, "--set", assignment, "--output", os.path.join(tmp, "bad.h5"))
     check(f"mixture {assignment} exit 2", r.returncode == 2 and all(f in r.stderr for f in fragments), r.stderr)
 

@@ -49,15 +49,16 @@ public:
         const Vec3 nrm = dr * (-1.0 / norm(dr));
         Vec3* wi = Rule::kRotation ? &s_.angular_velocity[best.i] : nullptr;
         Vec3* wj = Rule::kRotation ? &s_.angular_velocity[best.j] : nullptr;
-        if constexpr (requires { rule_.collide(s_.velocity[0], s_.velocity[0], nrm, edmd::PairMasses{}); }) {
-            if (!s_.mass.empty()) {
-                const double e = pair_restitution_.empty() ? rule_.restitution
-                                                           : pair_restitution_[species_[best.i] * 2 + species_[best.j]];
-                rule_.collide(s_.velocity[best.i], s_.velocity[best.j], nrm,
-                              edmd::PairMasses::of(s_.mass[best.i], s_.mass[best.j], e));
-            } else {
-                rule_.collide(s_.velocity[best.i], s_.velocity[best.j], wi, wj, nrm);
-            }
+        if (!s_.mass.empty()) {
+            // A mixture: the rule's collision of unequal spheres (a rule without one cannot be the
+            // reference of a mixture: a compile error, not a silent fallback to equal masses).
+            const double e = pair_restitution_.empty() ? rule_.restitution
+                                                       : pair_restitution_[species_[best.i] * 2 + species_[best.j]];
+            edmd::PairMasses pm = edmd::PairMasses::of(s_.mass[best.i], s_.mass[best.j], e);
+            if constexpr (Rule::kRotation)
+                pm = edmd::PairMasses::rough(s_.mass[best.i], s_.mass[best.j], 0.5 * s_.diameter[best.i],
+                                             0.5 * s_.diameter[best.j], e, rule_.friction, edmd::kSolidSphereQ);
+            rule_.collide(s_.velocity[best.i], s_.velocity[best.j], wi, wj, nrm, pm);
         } else {
             rule_.collide(s_.velocity[best.i], s_.velocity[best.j], wi, wj, nrm);
         }

@@ -182,7 +182,6 @@ TEST(MixtureScene, BadSpeciesAreRefusedByName) {
     expect_error("species = 3\n", {"species must be an array of tables"});
     // What mixtures do not support yet is refused by key, never dropped.
     const std::string two = a + "[[species]]\ncount = 5\ndiameter = 2e-3\nmass = 8e-6\n";
-    expect_error("[contact]\nfriction = 0.1\n" + two, {"contact.friction", "0.1", "[[species]]"});
     expect_error("[contact]\nfriction = 0\nmodel = \"viscoelastic\"\n" + two, {"contact.model", "viscoelastic"});
     expect_error("[thermostat]\nkind = \"white_noise\"\n" + two, {"thermostat.kind", "white_noise"});
     expect_error("[observers]\nstructure = true\n" + two, {"observers.structure", "true"});
@@ -343,7 +342,8 @@ TEST(MixtureScene, PairRestitutionDefaultsToTheScalarAndIsCheckedByName) {
     expect_error(base + "[[species_pairs]]\nspecies = [\"a\"]\nrestitution = 0.5\n", {"species_pairs[0].species", "two"});
     expect_error(base + pairs + "[[species_pairs]]\nspecies = [\"a\", \"b\"]\nrestitution = 0.5\n",
                  {"species_pairs[2]", "repeats the pair 'a'-'b'"});
-    expect_error(base + "[[species_pairs]]\nspecies = [\"a\", \"b\"]\nfriction = 0.5\n", {"species_pairs[0].friction"});
+    expect_error(base + "[[species_pairs]]\nspecies = [\"a\", \"b\"]\ncolour = 0.5\n",
+                 {"unknown key 'species_pairs[0].colour'"});
     expect_error("[[species_pairs]]\nspecies = [\"a\", \"b\"]\nrestitution = 0.5\n", {"without [[species]]"});
 }
 
