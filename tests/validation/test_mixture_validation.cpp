@@ -151,3 +151,65 @@ TEST(MixtureCooling, TemperatureRatioFollowsGarzoDufty) {
     EXPECT_NEAR(m.mean / theory_ratio, 1.0, 4 * m.se / theory_ratio + 0.02);
     }
 }
+
+// Rough mixtures (docs/theory.md 11.6): the HCS of a rough binary mixture (size ratio 2, mass ratio
+// 8, equal numbers, phi = 0.05, e = 0.8), N = 1000, six seeds, each averaged from 50 to 400 collisions
+// per particle, against the theory of Walton's rule per pair with Maxwellian translational and
+// rotational velocities per species. Two frictions:
+//   mu = 10, beta0 = 0.5: sticking but for grazing impacts; T_l/T_s and both species' T_rot/T_tr.
+//   mu = 0.5, beta0 = 0.4: half the impacts slide; T_l/T_s and the small species' T_rot/T_tr. Not the
+//   large species' mean T_rot: sliding friction spins a sphere down at a rate set by its impacts'
+//   normal impulses, not by its spin, and in Haff cooling those impulses add up to a finite total, so
+//   a sphere that spins fast against the thermal scale keeps its spin for ever. From ~80 collisions
+//   per particle on, a few such large spheres carry their species' mean T_rot (seen in runs of this
+//   scene: the median stays near 1.1 T_tr while the mean grows without bound), a tail that the
+//   Maxwellian theory leaves out (theory.md 11.6).
+// Tolerance: 4 standard errors of the seeds' means plus 4 %, the Maxwellian approximation's own
+// error: for smooth mixtures its Sonine corrections are ~2 % here (MixtureCooling above), and for rough
+// spheres the neglected correlations of velocity and spin add as much (in these runs the spin ratios
+// sit 2-3 % below the theory).
+TEST(MixtureCooling, RoughTemperaturesFollowWaltonsRulePerPair) {
+    struct Case { double mu, beta0; bool large_spin; };
+    for (const Case c : {Case{10.0, 0.5, true}, Case{0.5, 0.4, false}}) {
+        std::vector<double> tr, rot0, rot1;
+        Scene sc0;
+        for (unsigned seed = 1; seed <= 6; ++seed) {
+            const auto sc = test::scene(fmt::format(
+                "[box]\nsolid_fraction = 0.05\n[contact]\nrestitution = 0.8\nfriction = {}\ntangential_restitution = {}\n"
+                "[initial]\nseed = {}\n[[species]]\nname = \"small\"\ncount = 500\ndiameter = 1e-3\ndensity = 2500\n"
+                "[[species]]\nname = \"large\"\ncount = 500\ndiameter = 2e-3\ndensity = 2500\n", c.mu, c.beta0, seed));
+            sc0 = sc;
+            const SpeciesTable table = species_table(sc);
+            auto sim = edmd::make_simulation(sc, make_initial_state(sc));
+            sim->advance_collisions(50 * 500);
+            double s_tr = 0, s0 = 0, s1 = 0;
+            int k = 0;
+            for (; k < 350; ++k) {
+                sim->advance_collisions(500);
+                const ParticleState st = sim->state();
+                const auto temp = species_temperatures(st, table);
+                double r[2] = {0, 0};
+                for (std::size_t i = 0; i < st.size(); ++i)
+                    r[table.of[i]] += table.inertia(static_cast<std::size_t>(table.of[i])) * norm2(st.angular_velocity[i]);
+                for (int s = 0; s < 2; ++s) r[s] /= 3.0 * static_cast<double>(table.count[static_cast<std::size_t>(s)]);
+                s_tr += temp[1] / temp[0];
+                s0 += r[0] / temp[0];
+                s1 += r[1] / temp[1];
+            }
+            tr.push_back(s_tr / k);
+            rot0.push_back(s0 / k);
+            rot1.push_back(s1 / k);
+        }
+        const auto m_tr = moments(tr), m0 = moments(rot0), m1 = moments(rot1);
+        const double th_tr = sc0.derived.temperature_ratio, th0 = sc0.derived.rotation_ratio[0],
+                     th1 = sc0.derived.rotation_ratio[1];
+        std::printf("rough mixture, mu = %g, beta0 = %g: T_l/T_s = %.4f +- %.4f (theory %.4f); T_rot/T_tr small %.4f +- "
+                    "%.4f (%.4f), large %.4f +- %.4f (%.4f)\n",
+                    c.mu, c.beta0, m_tr.mean, m_tr.se, th_tr, m0.mean, m0.se, th0, m1.mean, m1.se, th1);
+        EXPECT_NEAR(m_tr.mean / th_tr, 1.0, 4 * m_tr.se / th_tr + 0.04);
+        EXPECT_NEAR(m0.mean / th0, 1.0, 4 * m0.se / th0 + 0.04);
+        if (c.large_spin) {
+            EXPECT_NEAR(m1.mean / th1, 1.0, 4 * m1.se / th1 + 0.04);
+        }
+    }
+}

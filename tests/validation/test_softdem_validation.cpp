@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <algorithm>
+#include <array>
+#include <numbers>
 #include <vector>
 
 #include <fmt/format.h>
@@ -16,6 +18,7 @@
 #include "edmd/engine.hpp"
 #include "initial_conditions.hpp"
 #include "softdem/engine.hpp"
+#include "softdem/impact.hpp"
 #include "test_support.hpp"
 
 using namespace gg;
@@ -283,4 +286,76 @@ TEST(MixtureEngines, SameCoolingAndTemperatureRatio) {
     std::printf("softdem/edmd: ratio %.4f +- %.4f, energy %.4f +- %.4f\n", r, r_se, e, e_se);
     EXPECT_NEAR(r, 1.0, 4 * r_se + 0.01);
     EXPECT_NEAR(e, 1.0, 4 * e_se + 0.01);
+}
+
+// The rough bidisperse gas (theory.md 11.6): the same scene with mu = 10 in both engines from one
+// initial state for 0.35 s, three seeds. softdem's Cundall-Strack spring sticks with its own
+// tangential restitution, the same for every pair of species (k_t = (2/7) K1_ij against the
+// tangential mass (2/7) m_ij: one frequency ratio for all pairs), which `softdem impact` gives; edmd's
+// Walton rule is given that beta0 (the equal-sphere impact at 45 degrees). Compared over 0.1-0.35 s
+// (from ~15 collisions per particle): T_large/T_small and each species' T_rot/T_tr. Tolerances: 4
+// standard errors of the seeds' means plus 2 %: the spring's beta falls by 3 % from 45 to 85 degrees
+// (`softdem impact`: 0.952 to 0.924), where edmd keeps beta0, and the soft contacts' own effect,
+// ~t_c w_E ~ 3e-3.
+TEST(MixtureEngines, RoughSameTemperaturesAndSpins) {
+    const Scene equal = test::scene("[contact]\nrestitution = 0.8\nfriction = 10\n[particles]\ncount = 1000\n");
+    const double beta = softdem::impact_model(equal, std::numbers::pi / 4).beta;
+    std::vector<double> d_tr, d_rs, d_rl;
+    auto ratios = [](const ParticleState& st, long n0) {
+        Vec3 p{};
+        double m = 0;
+        for (std::size_t i = 0; i < st.size(); ++i) {
+            p += st.velocity[i] * st.mass[i];
+            m += st.mass[i];
+        }
+        const Vec3 u = p * (1.0 / m);
+        double t[2] = {0, 0}, r[2] = {0, 0};
+        for (std::size_t i = 0; i < st.size(); ++i) {
+            const int k = static_cast<long>(i) < n0 ? 0 : 1;
+            t[k] += st.mass[i] * norm2(st.velocity[i] - u);
+            r[k] += 0.1 * st.mass[i] * st.diameter[i] * st.diameter[i] * norm2(st.angular_velocity[i]);
+        }
+        return std::array<double, 3>{t[1] / t[0], r[0] / t[0], r[1] / t[1]}; // equal counts
+    };
+    for (unsigned seed = 1; seed <= 3; ++seed) {
+        const auto sc = test::scene(fmt::format(
+            "[box]\nsolid_fraction = 0.05\n[contact]\nrestitution = 0.8\nfriction = 10\ntangential_restitution = {}\n"
+            "[initial]\nseed = {}\n[[species]]\nname = \"small\"\ncount = 500\ndiameter = 1e-3\ndensity = 2500\n"
+            "[[species]]\nname = \"large\"\ncount = 500\ndiameter = 2e-3\ndensity = 2500\n", beta, seed));
+        const double unit_t = sc.units().time();
+        const auto init = make_initial_state(sc);
+        auto hard = edmd::make_simulation(sc, init);
+        auto soft = softdem::make_simulation(sc, init);
+        const double dt = soft->time_step();
+        std::array<double, 3> h{}, s{};
+        int k = 0;
+        for (int step = 1; step <= 70; ++step) {
+            const double tk = 0.35 * step / 70;
+            hard->advance_to(tk / unit_t);
+            const auto steps = static_cast<std::uint64_t>(std::max(0.0, std::round((tk / unit_t - soft->time()) / dt)));
+            if (steps > 0) soft->advance_steps(steps);
+            if (tk >= 0.1) {
+                const auto a = ratios(hard->state(), 500), b = ratios(soft->state(), 500);
+                for (int q = 0; q < 3; ++q) h[q] += a[q], s[q] += b[q];
+                ++k;
+            }
+        }
+        d_tr.push_back(s[0] / h[0]);
+        d_rs.push_back(s[1] / h[1]);
+        d_rl.push_back(s[2] / h[2]);
+        std::printf("seed %u (beta0 = %.4f): T_l/T_s edmd %.4f softdem %.4f (theory %.4f); T_rot/T_tr small %.4f %.4f "
+                    "(%.4f), large %.4f %.4f (%.4f)\n", seed, beta, h[0] / k, s[0] / k, sc.derived.temperature_ratio,
+                    h[1] / k, s[1] / k, sc.derived.rotation_ratio[0], h[2] / k, s[2] / k, sc.derived.rotation_ratio[1]);
+    }
+    auto mean_se = [](const std::vector<double>& x) {
+        double m = 0, s2 = 0;
+        for (double v : x) m += v / static_cast<double>(x.size());
+        for (double v : x) s2 += (v - m) * (v - m);
+        return std::pair{m, std::sqrt(s2 / static_cast<double>(x.size() - 1) / static_cast<double>(x.size()))};
+    };
+    for (const auto& [name, d] : {std::pair{"T_l/T_s", &d_tr}, std::pair{"R_small", &d_rs}, std::pair{"R_large", &d_rl}}) {
+        const auto [m, se] = mean_se(*d);
+        std::printf("softdem/edmd %s: %.4f +- %.4f\n", name, m, se);
+        EXPECT_NEAR(m, 1.0, 4 * se + 0.02) << name;
+    }
 }
