@@ -412,16 +412,26 @@ RunSummary summarize(const Scene& scene, std::string_view engine, const EngineRe
             s.mixture_ratio_theory = scene.derived.temperature_ratio;
             s.mixture_theory = scene.rough() ? "Walton's rule per pair of species, Maxwellian T_tr and T_rot per species, "
                                                "BMCSL (docs/theory.md 11.6)"
-                                             : "Garzo & Dufty 1999, Maxwellian, BMCSL (docs/theory.md 11.3)";
+                               : scene.is_viscoelastic() ? "each pair's e(g_n), Maxwellian per species, BMCSL, the theory's "
+                                                           "T_1/T_0 averaged over the same samples (no HCS: e -> 1; "
+                                                           "docs/theory.md 11.7)"
+                                                         : "Garzo & Dufty 1999, Maxwellian, BMCSL (docs/theory.md 11.3)";
             const auto& coll = obs.collisions_per_particle();
             double sum = 0, sum2 = 0;
             std::size_t k = 0;
+            std::vector<double> at;
             for (std::size_t i = 0; i < species_ratio->size() && i < coll.size(); ++i)
                 if (coll[i] >= RunSummary::kMixtureFrom) {
                     sum += (*species_ratio)[i];
                     sum2 += (*species_ratio)[i] * (*species_ratio)[i];
                     ++k;
+                    at.push_back(t[i]);
                 }
+            if (scene.is_viscoelastic()) { // the theory's ratio drifts with T: its mean over the same samples
+                double th_sum = 0;
+                for (double x : theory.species_ratio(at)) th_sum += x;
+                s.mixture_ratio_theory = k ? th_sum / static_cast<double>(k) : std::numeric_limits<double>::quiet_NaN();
+            }
             s.mixture_samples = k;
             s.mixture_ratio = k ? sum / static_cast<double>(k) : std::numeric_limits<double>::quiet_NaN();
             s.mixture_ratio_sd = k > 1 ? std::sqrt(std::max(0.0, (sum2 - sum * sum / static_cast<double>(k)) /

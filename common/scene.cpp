@@ -14,7 +14,7 @@
 
 #include "analysis/theory.hpp"
 #include "analysis/mixture.hpp"
-#include "analysis/rough_mixture.hpp"
+#include "analysis/mixture_cooling.hpp"
 #include "analysis/viscoelastic.hpp"
 #include "error.hpp"
 
@@ -514,6 +514,10 @@ void read_species_pairs(const toml::table& root, Scene& s) {
         if (!e && !mu)
             throw ConfigError(fmt::format("scene: {} gives neither restitution (in (0, 1]) nor friction (in [0, 10]); "
                                           "give one or both", where));
+        if (e && s.is_viscoelastic())
+            throw ConfigError(fmt::format("scene: {}.restitution with contact.model = \"viscoelastic\": each pair's "
+                                          "restitution e(g_n) follows from the material (viscoelastic.*) and the "
+                                          "pair's sizes and masses (docs/theory.md 11.7); remove it", where));
         if (e && !(*e > 0.0 && *e <= 1.0))
             throw ConfigError(fmt::format("scene: {}.restitution = {} is outside (0, 1]", where, format_double(*e)));
         if (mu && !(*mu >= 0.0 && *mu <= 10.0))
@@ -738,7 +742,7 @@ void derive_mixture(Scene& s) {
     d.mean_free_time = 1.0 / d.enskog_rate;
     double zeta;
     if (s.rough()) { // Walton's rule per pair (theory.md 11.6): the HCS of all the temperatures
-        const theory::RoughMixtureCooling rough(mix, s.pair_restitution, s.pair_friction,
+        const theory::MixtureCooling rough(mix, s.pair_restitution, s.pair_friction,
                                                 s.contact.tangential_restitution);
         const auto hcs = rough.hcs(d.temperature0);
         d.temperature_ratio = mix.size() == 2 ? hcs.ratio.tr[1] : 0.0;
@@ -761,6 +765,33 @@ void derive_mixture(Scene& s) {
     for (const auto& sp : s.species) mean_d += static_cast<double>(sp.count) * sp.diameter;
     mean_d /= static_cast<double>(s.particles.count);
     d.critical_box_size = theory::critical_box_size(nu, e) * mean_d;
+}
+
+// Viscoelastic mixtures (theory.md 11.7): each pair's beta_ij from the Hertz contact of radii R_i,
+// R_j and reduced mass m_ij with the material's dissipation time A (derived, or given, for the
+// reference pair), and the cooling at the start from each pair's e(g_n) (no HCS: e -> 1).
+void derive_viscoelastic_mixture(Scene& s) {
+    auto& d = s.derived;
+    const auto& ve = s.viscoelastic;
+    d.pair_viscoelastic_beta.clear();
+    for (std::size_t i = 0; i < s.species.size(); ++i)
+        for (std::size_t j = i; j < s.species.size(); ++j) {
+            const Species &a = s.species[i], &b = s.species[j];
+            const double mr = a.mass * b.mass / (a.mass + b.mass);
+            const double rr = 0.25 * a.diameter * b.diameter / (0.5 * (a.diameter + b.diameter));
+            const double rho = 2.0 * ve.young_modulus * std::sqrt(rr) / (3.0 * (1.0 - ve.poisson_ratio * ve.poisson_ratio));
+            d.pair_viscoelastic_beta.push_back(d.dissipation_time * std::pow(rho / mr, 0.4));
+        }
+    const auto mix = mixture_in_box(s, d.box_side);
+    const auto th = theory::MixtureCooling::viscoelastic(mix, d.pair_viscoelastic_beta);
+    const std::vector<double> t0(mix.size(), d.temperature0);
+    const auto rates = th.rates({t0, std::vector<double>(mix.size(), 0.0)});
+    double loss = 0.0;
+    for (std::size_t k = 0; k < mix.size(); ++k)
+        loss -= static_cast<double>(s.species[k].count) * rates.tr[k];
+    const double zeta = loss / (static_cast<double>(s.particles.count) * d.temperature0);
+    d.haff_tau = d.haff_tau_sonine = zeta > 0.0 ? 2.0 / zeta : kInf;
+    d.temperature_ratio = std::numeric_limits<double>::quiet_NaN(); // no HCS
 }
 
 void derive(Scene& s) {
@@ -800,6 +831,7 @@ void derive(Scene& s) {
             d.dissipation_time = table.q_of(target) / (scale * std::pow(d.reference_speed, 0.2));
         }
         d.viscoelastic_beta = d.dissipation_time * scale;
+        if (s.is_mixture()) derive_viscoelastic_mixture(s);
     }
 
     if (s.is_driven()) {
@@ -907,7 +939,8 @@ void validate_mixture(const Scene& s) {
                                       "smooth or rough constant-e spheres cooling freely); {}",
                                       key, value, what, "remove it or set it to its default"));
     };
-    if (s.is_viscoelastic()) refuse("contact.model", "\"viscoelastic\"", "velocity-dependent restitution");
+    if (s.is_viscoelastic() && s.rough())
+        refuse("contact.model", "\"viscoelastic\" with friction", "velocity-dependent restitution of rough spheres");
     if (s.is_driven()) refuse("thermostat.kind", "\"" + s.thermostat.kind + "\"", "the white-noise thermostat");
     if (s.edmd.elastic_below > 0.0)
         refuse("edmd.elastic_below", format_double(s.edmd.elastic_below), "the elastic-below guard (use edmd.tc)");
@@ -1226,14 +1259,17 @@ std::string Scene::derived_report() const {
         r += fmt::format("mixture of {} species (reference for the reduced units: '{}'); at the common T0:\n", k,
                          species[0].name);
         // Rough mixtures: the translational cooling rate at the start (T_rot from initial.angular_velocity_std).
-        std::vector<double> rough_zeta;
-        if (rough()) {
-            const theory::RoughMixtureCooling th(mix, pair_restitution, pair_friction, contact.tangential_restitution);
-            theory::RoughMixtureCooling::Temperatures t{t0, {}};
+        // Viscoelastic mixtures: the same with each pair's e(g_n) (theory.md 11.7).
+        std::vector<double> start_zeta;
+        const bool own_theory = rough() || is_viscoelastic();
+        if (own_theory) {
+            const auto th = rough() ? theory::MixtureCooling(mix, pair_restitution, pair_friction, contact.tangential_restitution)
+                                    : theory::MixtureCooling::viscoelastic(mix, d.pair_viscoelastic_beta);
+            theory::MixtureCooling::Temperatures t{t0, {}};
             const double w = initial.angular_velocity_std;
             for (const auto& m : mix) t.rot.push_back(0.1 * m.mass * m.diameter * m.diameter * w * w);
             const auto rates = th.rates(t);
-            for (int i = 0; i < k; ++i) rough_zeta.push_back(-rates.tr[i] / d.temperature0);
+            for (int i = 0; i < k; ++i) start_zeta.push_back(-rates.tr[i] / d.temperature0);
         }
         for (int i = 0; i < k; ++i) {
             const double phi_i = mix[i].number_density * std::numbers::pi * std::pow(mix[i].diameter, 3) / 6.0;
@@ -1242,19 +1278,28 @@ std::string Scene::derived_report() const {
                              species[i].name, species[i].count,
                              static_cast<double>(species[i].count) / static_cast<double>(particles.count),
                              mix[i].diameter, mix[i].mass, phi_i,
-                             rough() ? rough_zeta[i] : theory::mixture_cooling_rate(mix, i, t0, pair_restitution),
-                             rough() ? "of T_tr at the start, Walton's rule per pair, Maxwellian, theory.md 11.6"
-                                     : "Garzo-Dufty, Maxwellian");
+                             own_theory ? start_zeta[i] : theory::mixture_cooling_rate(mix, i, t0, pair_restitution),
+                             rough()             ? "of T_tr at the start, Walton's rule per pair, Maxwellian, theory.md 11.6"
+                             : is_viscoelastic() ? "at the start, each pair's e(g_n), Maxwellian, theory.md 11.7"
+                                                 : "Garzo-Dufty, Maxwellian");
         }
         for (int i = 0; i < k; ++i)
             for (int j = i; j < k; ++j) {
                 const double chi = theory::bmcsl_contact(mix, i, j);
                 const double rate = theory::pair_collision_rate(mix, i, j, chi, d.temperature0, d.temperature0);
                 const auto p = static_cast<std::size_t>(i * k - i * (i - 1) / 2 + (j - i)); // SpeciesTable::pair_index
-                r += fmt::format("  pair '{}'-'{}': restitution {}{}; contact value g_ij (BMCSL) = {:.6g}; collisions {:.6g} "
+                r += fmt::format("  pair '{}'-'{}': restitution {}{}{}; contact value g_ij (BMCSL) = {:.6g}; collisions {:.6g} "
                                  "1/s per particle (Enskog); softdem Walton-Braun K1 = {:.6g} N/m ({}), t_c = {:.6g} s\n",
                                  species[i].name, species[j].name, format_double(pair_restitution[p]),
-                                 rough() ? ", friction " + format_double(pair_friction[p]) : std::string(), chi,
+                                 rough() ? ", friction " + format_double(pair_friction[p]) : std::string(),
+                                 is_viscoelastic()
+                                     ? fmt::format(" (viscoelastic: beta_ij = {:.6g} (s/m)^(1/5), e = {:.6g} at {:.4g} m/s)",
+                                                   d.pair_viscoelastic_beta[p],
+                                                   analysis::ViscoelasticRestitution::get()(
+                                                       d.pair_viscoelastic_beta[p] * std::pow(d.reference_speed, 0.2)),
+                                                   d.reference_speed)
+                                     : std::string(),
+                                 chi,
                                  rate * std::pow(d.box_side, 3) / static_cast<double>(particles.count),
                                  d.pair_loading_stiffness[p], softdem.loading_stiffness ? "given" : "matched to Hertz " + softdem.match,
                                  d.pair_contact_duration[p]);
@@ -1263,7 +1308,7 @@ std::string Scene::derived_report() const {
                          theory::bmcsl_pressure(mix, d.temperature0),
                          theory::bmcsl_pressure(mix, d.temperature0) / (d.number_density * d.temperature0));
         if (rough()) {
-            const theory::RoughMixtureCooling th(mix, pair_restitution, pair_friction, contact.tangential_restitution);
+            const theory::MixtureCooling th(mix, pair_restitution, pair_friction, contact.tangential_restitution);
             const auto hcs = th.hcs(d.temperature0);
             r += fmt::format("  rough spheres: Walton's rule per pair (beta0 = {}), Maxwellian (theory.md 11.6); the HCS "
                              "temperatures relative to T_{} (translational){}:\n", format_double(contact.tangential_restitution),
@@ -1271,6 +1316,9 @@ std::string Scene::derived_report() const {
             for (int i = 0; i < k; ++i)
                 r += fmt::format("    '{}': T_tr/T_tr,{} = {:.6g}, T_rot/T_tr = {:.6g}\n", species[i].name, species[0].name,
                                  hcs.ratio.tr[i], d.rotation_ratio[i]);
+        } else if (is_viscoelastic()) {
+            r += "  viscoelastic spheres: no HCS temperature ratio (e -> 1 as the gas cools); the cooling theory below "
+                 "follows each species' T with each pair's e(g_n) (theory.md 11.7)\n";
         } else if (k == 2) {
             r += fmt::format("  HCS temperature ratio T_{}/T_{} = {:.6g} (Garzo-Dufty 1999, Maxwellian, BMCSL contact "
                              "values)\n", species[1].name, species[0].name, d.temperature_ratio);
@@ -1288,6 +1336,8 @@ std::string Scene::derived_report() const {
     // Smooth-sphere values; for rough scenes `check` adds the scene's own theory below them.
     const std::string smooth = is_mixture() && rough()
                                    ? " [rough mixture: HCS cooling rate of Walton's rule per pair, Maxwellian (theory.md 11.6)]"
+                               : is_mixture() && is_viscoelastic()
+                                   ? " [viscoelastic mixture: the cooling rate at the start, each pair's e(g_n) (theory.md 11.7)]"
                                : rough()      ? " [smooth spheres; not this scene's theory]"
                                : is_mixture() ? " [mixture: Garzo-Dufty HCS cooling rate; no Sonine correction]"
                                               : "";

@@ -56,6 +56,9 @@ struct DerivedQuantities {
     // matched to Hertz for that pair as for equal spheres) and contact duration (s), in the order
     // of SpeciesTable::pair_index; contact_duration and time_step above are then the shortest pair's.
     std::vector<double> pair_loading_stiffness, pair_contact_duration;
+    // Viscoelastic mixtures (theory.md 11.7): each pair's beta_ij = A (rho_ij/m_ij)^{2/5} ((s/m)^{1/5}),
+    // the Hertz contact of that pair's R* and m* with the material's A (derived from the reference pair).
+    std::vector<double> pair_viscoelastic_beta;
 };
 
 /// One species of a mixture ([[species]] in the scene file; theory.md 11).

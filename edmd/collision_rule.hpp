@@ -31,12 +31,13 @@ struct Outcome {
 struct PairMasses {
     double frac_i, frac_j, reduced;
     double restitution; // the pair's normal restitution ([[species_pairs]])
+    std::size_t pair = 0; // the pair of species (SpeciesTable::pair_index): per-pair models look it up
     // Rough spheres only (PairMasses::rough):
     double radius_i = 0.5, radius_j = 0.5, mass_i = 1.0, mass_j = 1.0;
     double spin_i = 0.0, spin_j = 0.0; // |dw| per unit |dv_rel,t| impulse: frac/(q a), with q = I/(m a^2)
     double friction = 0.0;             // the pair's Coulomb friction ([[species_pairs]])
     static PairMasses of(double mi, double mj, double e) {
-        return {mj / (mi + mj), mi / (mi + mj), mi * mj / (mi + mj), e};
+        return {mj / (mi + mj), mi / (mi + mj), mi * mj / (mi + mj), e, 0};
     }
     static PairMasses rough(double mi, double mj, double ai, double aj, double e, double mu, double q) {
         PairMasses p = of(mi, mj, e);

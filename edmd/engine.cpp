@@ -56,6 +56,8 @@ const LoopEntry kLoops[] = {
     {"smooth+tc+species", false, true, false, smooth_tc_mix, false, false, true},
     {"rough-walton+species", true, false, false, rough_mix, false, false, true},
     {"rough-walton+tc+species", true, true, false, rough_tc_mix, false, false, true},
+    {"smooth+viscoelastic+species", false, false, false, smooth_ve_mix, true, false, true},
+    {"smooth+viscoelastic+tc+species", false, true, false, smooth_tc_ve_mix, true, false, true},
 };
 #undef GG_LOOP
 

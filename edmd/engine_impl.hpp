@@ -795,6 +795,7 @@ private:
                                        sizes_.table.restitution[pair], sizes_.table.friction[pair], kSolidSphereQ);
             else
                 pm = PairMasses::of(sizes_.mass[i], sizes_.mass[j], sizes_.table.restitution[pair]);
+            pm.pair = pair;
             if constexpr (Rule::kTc) {
                 const bool recent = now_ - last_[i] < tc_int_ || now_ - last_[j] < tc_int_;
                 o = rule_.collide(body_[i].v, body_[j].v, wi, wj, n, pm, recent);

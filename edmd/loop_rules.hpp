@@ -84,5 +84,8 @@ std::unique_ptr<Simulation> smooth_mix(const Scene&, ParticleState, Options);
 std::unique_ptr<Simulation> smooth_tc_mix(const Scene&, ParticleState, Options);
 std::unique_ptr<Simulation> rough_mix(const Scene&, ParticleState, Options);
 std::unique_ptr<Simulation> rough_tc_mix(const Scene&, ParticleState, Options);
+// Smooth viscoelastic mixtures (each pair's e(g_n), rules/viscoelastic_pairs.hpp), with or without TC.
+std::unique_ptr<Simulation> smooth_ve_mix(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> smooth_tc_ve_mix(const Scene&, ParticleState, Options);
 
 } // namespace gg::edmd::loops

@@ -148,6 +148,10 @@ void validate_viscoelastic(const Scene& s) {
 } // namespace
 
 void validate(const Scene& s) {
+    if (s.is_viscoelastic() && s.is_mixture())
+        throw ConfigError("softdem: contact.model = \"viscoelastic\" with [[species]] is not available in softdem (its "
+                          "Hertz contact and Mindlin spring are those of equal spheres); edmd runs viscoelastic "
+                          "mixtures (docs/theory.md 11.7), or use contact.model = \"constant\" here");
     if (s.is_viscoelastic()) {
         validate_viscoelastic(s);
         return;

@@ -24,10 +24,30 @@ CoolingTheory cooling_theory(const Scene& s) {
     c.ratio_initial = c.t_tr0 > 0 ? c.t_rot0 / c.t_tr0 : 0.0;
     c.rough = s.rough();
     c.restitution = s.contact.restitution;
+    if (s.is_mixture() && s.is_viscoelastic()) { // smooth, free cooling (scene validation)
+        std::vector<theory::MixtureSpecies> mix;
+        const double volume = std::pow(s.derived.box_side, 3);
+        for (const auto& sp : s.species) {
+            mix.push_back({static_cast<double>(sp.count) / volume, sp.diameter, sp.mass});
+            c.species_count.push_back(static_cast<double>(sp.count));
+            c.species_t_tr0.push_back(c.t_tr0);
+            c.species_t_rot0.push_back(0.0);
+        }
+        c.mixture = std::make_shared<const theory::MixtureCooling>(
+            theory::MixtureCooling::viscoelastic(mix, s.derived.pair_viscoelastic_beta));
+        c.name = "viscoelastic mixture: each species' T with each pair's e(g_n) of the viscoelastic contact averaged "
+                 "over its impacts, Maxwellian, BMCSL contact values (theory.md 11.7)";
+        c.tau = s.derived.haff_tau; // at the start
+        c.tau_asymptotic = std::numeric_limits<double>::infinity(); // e -> 1
+        c.ratio_asymptotic = c.ratio_initial;
+        c.critical_box_size = s.derived.critical_box_size;
+        c.rate_coefficient = s.derived.enskog_rate / std::sqrt(c.t_tr0);
+        return c;
+    }
     if (s.is_mixture() && c.rough) { // rough constant-e spheres, free cooling (scene validation)
         std::vector<theory::MixtureSpecies> mix;
         const double volume = std::pow(s.derived.box_side, 3);
-        theory::RoughMixtureCooling::Temperatures t0;
+        theory::MixtureCooling::Temperatures t0;
         double n_rot = 0.0;
         for (const auto& sp : s.species) {
             mix.push_back({static_cast<double>(sp.count) / volume, sp.diameter, sp.mass});
@@ -36,10 +56,10 @@ CoolingTheory cooling_theory(const Scene& s) {
             c.species_t_rot0.push_back(ParticleState::kInertia * sp.mass * sp.diameter * sp.diameter * w * w);
             n_rot += static_cast<double>(sp.count) * c.species_t_rot0.back();
         }
-        c.rough_mixture = std::make_shared<const theory::RoughMixtureCooling>(mix, s.pair_restitution, s.pair_friction,
+        c.mixture = std::make_shared<const theory::MixtureCooling>(mix, s.pair_restitution, s.pair_friction,
                                                                              s.contact.tangential_restitution);
         c.ratio_initial = n_rot / (c.count * c.t_tr0);
-        const auto hcs = c.rough_mixture->hcs(c.t_tr0);
+        const auto hcs = c.mixture->hcs(c.t_tr0);
         double tr = 0.0, rot = 0.0;
         for (std::size_t k = 0; k < mix.size(); ++k) {
             tr += c.species_count[k] * hcs.ratio.tr[k];
@@ -51,7 +71,7 @@ CoolingTheory cooling_theory(const Scene& s) {
                              "T_rot/T_tr = {:.3g}",
                              s.contact.tangential_restitution, c.ratio_initial);
         // The Haff time of T_tr at the start, and in the HCS (derived.haff_tau, at the mixture's T0).
-        const auto rates = c.rough_mixture->rates({c.species_t_tr0, c.species_t_rot0});
+        const auto rates = c.mixture->rates({c.species_t_tr0, c.species_t_rot0});
         double loss = 0.0;
         for (std::size_t k = 0; k < mix.size(); ++k) loss -= c.species_count[k] * rates.tr[k];
         const double zeta0 = loss / (c.count * c.t_tr0);
@@ -214,8 +234,8 @@ std::vector<std::pair<double, double>> CoolingTheory::energies(const std::vector
     std::vector<std::pair<double, double>> out;
     out.reserve(times.size());
     const double to_e = 1.5 * count; // E = (3/2) N T for each of translation and rotation
-    if (rough_mixture) { // each species' T_tr and T_rot (theory.md 11.6), summed
-        for (const auto& t : rough_mixture->temperatures({species_t_tr0, species_t_rot0}, times)) {
+    if (mixture) { // each species' T_tr and T_rot (theory.md 11.6), summed
+        for (const auto& t : mixture->temperatures({species_t_tr0, species_t_rot0}, times)) {
             double tr = 0.0, rot = 0.0;
             for (std::size_t k = 0; k < t.tr.size(); ++k) {
                 tr += 1.5 * species_count[k] * t.tr[k];
@@ -280,6 +300,14 @@ std::vector<std::pair<double, double>> CoolingTheory::energies(const std::vector
     }
     for (const auto& [tt, tr] : walton->temperatures(nu, sigma, mass, t_tr0, t_rot0, times))
         out.emplace_back(to_e * tt, to_e * tr);
+    return out;
+}
+
+std::vector<double> CoolingTheory::species_ratio(const std::vector<double>& times) const {
+    std::vector<double> out;
+    if (!mixture || mixture->size() != 2) return out;
+    for (const auto& t : mixture->temperatures({species_t_tr0, species_t_rot0}, times))
+        out.push_back(t.tr[0] > 0.0 ? t.tr[1] / t.tr[0] : std::numeric_limits<double>::quiet_NaN());
     return out;
 }
 

@@ -18,7 +18,7 @@
 #include <utility>
 #include <vector>
 
-#include "analysis/rough_mixture.hpp"
+#include "analysis/mixture_cooling.hpp"
 #include "analysis/theory.hpp"
 #include "scene.hpp"
 
@@ -61,13 +61,17 @@ struct CoolingTheory {
     /// the theory's T_tr(t), integrated (docs/theory.md 9.3; for smooth constant-e spheres it is
     /// Haff's C = 6/(1 - e^2) ln(1 + t/tau)).
     std::vector<double> collisions_per_particle(const std::vector<double>& times) const;
+    /// Rough and viscoelastic mixtures of two species: the theory's T_tr,1/T_tr,0 at `times` (s,
+    /// ascending); empty otherwise.
+    std::vector<double> species_ratio(const std::vector<double>& times) const;
 
     // internals for energies()
     double nu = 0, sigma = 0, mass = 0, t_tr0 = 0, t_rot0 = 0, count = 0, beta = 0, restitution = 0;
     std::shared_ptr<const theory::WaltonCooling> walton; // rough scenes (viscoelastic: the late, e = 1 theory)
     std::shared_ptr<const theory::ViscoelasticWaltonCooling> walton_viscoelastic; // rough viscoelastic scenes
-    // Rough mixtures (theory.md 11.6): the per-species theory, each species' count and initial temperatures (J).
-    std::shared_ptr<const theory::RoughMixtureCooling> rough_mixture;
+    // Rough and viscoelastic mixtures (theory.md 11.6-11.7): the per-species theory, each species'
+    // count and initial temperatures (J).
+    std::shared_ptr<const theory::MixtureCooling> mixture;
     std::vector<double> species_count, species_t_tr0, species_t_rot0;
 };
 

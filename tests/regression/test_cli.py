@@ -286,8 +286,20 @@ check("check prints the rough mixture's theory", r.returncode == 0 and "T_rot/T_
       and "friction 0.2" in r.stdout, r.stdout[-1500:])
 for assignment, fragments in {"species[1].count=0": ["species[1].count", "[1, 1e8]"],
                               "species[2].mass=1": ["species[2]", "has 2 [[species]]"],
-                              "contact.model=viscoelastic": ["contact.model", "[[species]]"]}.items():
+                              "thermostat.kind=white_noise": ["thermostat.kind", "[[species]]"]}.items():
     r = run("run", mix, "--set", assignment, "--output", os.path.join(tmp, "bad.h5"))
     check(f"mixture {assignment} exit 2", r.returncode == 2 and all(f in r.stderr for f in fragments), r.stderr)
+
+# Viscoelastic mixtures (theory.md 11.7): edmd runs them, softdem refuses them by key.
+r = run("run", mix, "--set", "contact.model=viscoelastic", "--output", os.path.join(tmp, "mix_ve.h5"),
+        "--summary", os.path.join(tmp, "mix_ve.json"))
+if name == "edmd":
+    check("viscoelastic mixture run exit 0", r.returncode == 0, r.stderr)
+    if r.returncode == 0:
+        summary = json.load(open(os.path.join(tmp, "mix_ve.json")))
+        check("viscoelastic mixture theory named", "e(g_n)" in summary.get("theory", ""), summary.get("theory"))
+else:
+    check("softdem refuses viscoelastic mixtures", r.returncode == 2 and "contact.model" in r.stderr
+          and "edmd" in r.stderr, r.stderr)
 
 check.finish()

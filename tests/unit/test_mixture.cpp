@@ -182,7 +182,7 @@ TEST(MixtureScene, BadSpeciesAreRefusedByName) {
     expect_error("species = 3\n", {"species must be an array of tables"});
     // What mixtures do not support yet is refused by key, never dropped.
     const std::string two = a + "[[species]]\ncount = 5\ndiameter = 2e-3\nmass = 8e-6\n";
-    expect_error("[contact]\nfriction = 0\nmodel = \"viscoelastic\"\n" + two, {"contact.model", "viscoelastic"});
+    expect_error("[contact]\nfriction = 0.1\nmodel = \"viscoelastic\"\n" + two, {"contact.model", "viscoelastic", "friction"});
     expect_error("[thermostat]\nkind = \"white_noise\"\n" + two, {"thermostat.kind", "white_noise"});
     expect_error("[observers]\nstructure = true\n" + two, {"observers.structure", "true"});
     expect_error("[observers]\nvelocity_tails = true\n" + two, {"observers.velocity_tails"});

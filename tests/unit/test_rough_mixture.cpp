@@ -11,7 +11,7 @@
 #include <fmt/format.h>
 
 #include "analysis/mixture.hpp"
-#include "analysis/rough_mixture.hpp"
+#include "analysis/mixture_cooling.hpp"
 #include "analysis/theory.hpp"
 #include "edmd/engine.hpp"
 #include "error.hpp"
@@ -20,6 +20,9 @@
 #include "reference_edmd.hpp"
 #include "rng.hpp"
 #include "rules/rough_walton.hpp"
+#include "rules/smooth.hpp"
+#include "rules/viscoelastic_pairs.hpp"
+#include "analysis/viscoelastic.hpp"
 #include "softdem/engine.hpp"
 #include "species.hpp"
 #include "test_support.hpp"
@@ -28,7 +31,7 @@ using namespace gg;
 
 namespace {
 
-using Temps = theory::RoughMixtureCooling::Temperatures;
+using Temps = theory::MixtureCooling::Temperatures;
 
 /// A rough binary mixture: n0 spheres of 1 mm and n1 of `ratio` mm, one material.
 std::string rough_binary(long n0, long n1, double ratio, double phi, double e, double mu, double beta0,
@@ -43,7 +46,8 @@ double kinetic(const ParticleState& st) {
     double e = 0.0;
     for (std::size_t i = 0; i < st.size(); ++i) {
         e += 0.5 * st.mass[i] * norm2(st.velocity[i]);
-        e += 0.5 * 0.1 * st.mass[i] * st.diameter[i] * st.diameter[i] * norm2(st.angular_velocity[i]);
+        if (st.angular_velocity.size() == st.size()) // smooth spheres carry none
+            e += 0.5 * 0.1 * st.mass[i] * st.diameter[i] * st.diameter[i] * norm2(st.angular_velocity[i]);
     }
     return e;
 }
@@ -56,7 +60,7 @@ TEST(RoughMixtureTheory, SmoothPairsGiveGarzoDufty) {
     // (the same algebra, theory.md 11.6), to round-off.
     const std::vector<theory::MixtureSpecies> s{{0.05, 1.0, 1.0}, {0.01, 2.0, 8.0}};
     const std::vector<double> e{0.9, 0.7, 0.8};
-    const theory::RoughMixtureCooling th(s, e, {0.0, 0.0, 0.0}, 0.4);
+    const theory::MixtureCooling th(s, e, {0.0, 0.0, 0.0}, 0.4);
     const Temps t{{1.0, 1.7}, {0.3, 0.9}};
     const auto r = th.rates(t);
     for (int i = 0; i < 2; ++i) {
@@ -74,7 +78,7 @@ TEST(RoughMixtureTheory, OneSpeciesGivesWaltonCoolingAndHuthmannZippelius) {
     const std::vector<theory::MixtureSpecies> one{{0.1, 1.0, 1.0}};
     struct Case { double e, mu, beta0; } cases[] = {{0.9, 0.2, 0.4}, {0.7, 0.05, 1.0}, {0.85, 1.0, -0.3}, {0.6, 0.5, 0.0}};
     for (const auto& c : cases) {
-        const theory::RoughMixtureCooling th(one, {c.e}, {c.mu}, c.beta0);
+        const theory::MixtureCooling th(one, {c.e}, {c.mu}, c.beta0);
         const theory::WaltonCooling w(c.e, c.mu, c.beta0);
         for (double ratio : {0.0, 0.3, 1.0, 4.0}) {
             const auto [tr, rot] = th.energy_changes(0, 0, Temps{{1.0}, {ratio}});
@@ -90,7 +94,7 @@ TEST(RoughMixtureTheory, OneSpeciesGivesWaltonCoolingAndHuthmannZippelius) {
         }
     }
     for (double beta0 : {-0.5, 0.0, 0.6, 1.0}) {
-        const theory::RoughMixtureCooling th(one, {0.8}, {1e9}, beta0);
+        const theory::MixtureCooling th(one, {0.8}, {1e9}, beta0);
         const auto hz = theory::rough_cooling(0.1, 0.8, beta0);
         EXPECT_NEAR(th.hcs(1.0).ratio.rot[0], hz.ratio, 1e-6 * hz.ratio + 1e-9) << beta0;
     }
@@ -111,7 +115,7 @@ TEST(RoughMixtureTheory, EnergyChangesMatchAMonteCarloIntegralOfTheEdmdRule) {
     };
     for (const auto& c : cases) {
         const std::vector<theory::MixtureSpecies> s{{1e-9, 2.0 * c.ai, c.mi}, {1e-9, 2.0 * c.aj, c.mj}};
-        const theory::RoughMixtureCooling th(s, {c.e, c.e, c.e}, {c.mu, c.mu, c.mu}, c.beta0);
+        const theory::MixtureCooling th(s, {c.e, c.e, c.e}, {c.mu, c.mu, c.mu}, c.beta0);
         const auto [tr_th, rot_th] = th.energy_changes(0, 1, c.t);
         edmd::RoughWaltonRule rule{c.e, c.mu, c.beta0};
         const edmd::PairMasses pm = edmd::PairMasses::rough(c.mi, c.mj, c.ai, c.aj, c.e, c.mu, 0.4);
@@ -151,7 +155,7 @@ TEST(RoughMixtureTheory, HcsEqualisesAllCoolingRates) {
     // Size ratio 2, mass ratio 8, e = 0.8, mu = 10, beta0 = 0.5: in the HCS all four temperatures
     // decay at one rate (to the solver's 1e-12), and the heavier species is hotter.
     const std::vector<theory::MixtureSpecies> s{{0.05, 1.0, 1.0}, {0.05 / 8, 2.0, 8.0}};
-    const theory::RoughMixtureCooling th(s, {0.8, 0.8, 0.8}, {10.0, 10.0, 10.0}, 0.5);
+    const theory::MixtureCooling th(s, {0.8, 0.8, 0.8}, {10.0, 10.0, 10.0}, 0.5);
     const auto hcs = th.hcs(1.0);
     ASSERT_TRUE(hcs.converged);
     const auto r = th.rates(hcs.ratio);
@@ -381,4 +385,96 @@ TEST(RoughMixtureSoftdem, SplitRunsEqualContinuous) {
             ASSERT_EQ(a.position[i][d], b.position[i][d]) << i;
             ASSERT_EQ(a.angular_velocity[i][d], b.angular_velocity[i][d]) << i;
         }
+}
+
+// ------------------------------------------------------------------------ viscoelastic mixtures
+namespace {
+std::string viscoelastic_binary(long n0, long n1, double ratio, const std::string& extra = "") {
+    return fmt::format("[box]\nsolid_fraction = 0.05\n[contact]\nmodel = \"viscoelastic\"\nrestitution = 0.8\n{}\n"
+                       "[[species]]\nname = \"a\"\ncount = {}\ndiameter = 1e-3\ndensity = 2500\n"
+                       "[[species]]\nname = \"b\"\ncount = {}\ndiameter = {}\ndensity = 2500\n",
+                       extra, n0, n1, ratio * 1e-3);
+}
+} // namespace
+
+TEST(ViscoelasticMixtureTheory, OneSpeciesGivesTheEqualSphereLoss) {
+    // One species: dT/dt = -(w_E/3) <1 - e^2> T with the loss averaged over the colliding pairs'
+    // normal speeds (analysis::viscoelastic_collision_loss, docs/theory.md 9.3): the same average
+    // by another quadrature and table (theirs in y = g^2/(2 s^2), here in x = g/s), to 1e-4.
+    const double nu = 0.1, n = nu * 6.0 / std::numbers::pi;
+    for (double beta : {0.01, 0.1, 0.3}) {
+        const auto th = theory::MixtureCooling::viscoelastic({{n, 1.0, 1.0}}, {beta});
+        for (double t : {1.0, 1e-3, 1e-8}) {
+            const double rate = -th.rates({{t}, {0.0}}).tr[0] / t;
+            const double kappa = beta * std::pow(2.0 * t, 0.1); // beta s^{1/5}, s^2 = 2T/m
+            const double expected = theory::enskog_rate(nu, 1.0, 1.0, t) * analysis::viscoelastic_collision_loss(kappa) / 3.0;
+            EXPECT_NEAR(rate / expected, 1.0, 1e-4) << beta << " " << t;
+        }
+    }
+}
+
+TEST(ViscoelasticMixtureScene, EachPairHasItsOwnBetaAndBadInputIsRefused) {
+    const Scene sc = test::scene(viscoelastic_binary(300, 100, 2.0));
+    ASSERT_EQ(sc.derived.pair_viscoelastic_beta.size(), 3u);
+    // The reference pair's beta is the equal spheres' (the material's A from the reference pair).
+    EXPECT_NEAR(sc.derived.pair_viscoelastic_beta[0] / sc.derived.viscoelastic_beta, 1.0, 1e-12);
+    // beta = A (rho/m*)^{2/5} with rho ~ sqrt(R*) and m* the reduced mass: for size ratio 2 and
+    // mass ratio 8, (R*, m*) = (1/4, 1/2), (1/3, 8/9), (1/2, 4) in units of d_0 and m_0.
+    const double b0 = sc.derived.pair_viscoelastic_beta[0];
+    auto expect_ratio = [&](std::size_t p, double r_star, double m_star) {
+        const double expected = std::pow(std::sqrt(r_star / 0.25) / (m_star / 0.5), 0.4);
+        EXPECT_NEAR(sc.derived.pair_viscoelastic_beta[p] / b0, expected, 1e-12) << p;
+    };
+    expect_ratio(1, 1.0 / 3.0, 8.0 / 9.0);
+    expect_ratio(2, 0.5, 4.0);
+    EXPECT_TRUE(std::isnan(sc.derived.temperature_ratio)); // no HCS
+    EXPECT_NE(sc.derived_report().find("viscoelastic: beta_ij"), std::string::npos);
+    for (const auto& [toml, msg] :
+         {std::pair{viscoelastic_binary(300, 100, 2.0) + "[[species_pairs]]\nspecies = [\"a\", \"b\"]\nrestitution = 0.7\n",
+                    std::string("species_pairs[0].restitution with contact.model = \"viscoelastic\"")},
+          std::pair{viscoelastic_binary(300, 100, 2.0, "friction = 0.2\n"), std::string("contact.model = \"viscoelastic\" with friction")}}) {
+        try {
+            test::scene(toml);
+            ADD_FAILURE() << "no error for " << msg;
+        } catch (const ConfigError& e) {
+            EXPECT_NE(std::string(e.what()).find(msg), std::string::npos) << e.what();
+        }
+    }
+    try {
+        softdem::validate(sc);
+        ADD_FAILURE() << "softdem took a viscoelastic mixture";
+    } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("edmd runs viscoelastic mixtures"), std::string::npos) << e.what();
+    }
+}
+
+TEST(ViscoelasticMixtureEdmd, EachCollisionHasItsPairsRestitutionAndTheEnergyBalances) {
+    // The rule: a head-on collision of a pair with pair index p leaves -g_n'/g_n = e(beta_p g_n^{1/5})
+    // (to round-off), whatever the masses. The loop (300 + 100 spheres, size ratio 2, with and
+    // without TC): momentum stays zero and the kinetic energy plus the dissipated stays E0.
+    const auto& e_of = analysis::ViscoelasticRestitution::get();
+    edmd::ViscoelasticPairs<edmd::SmoothRule> rule{edmd::SmoothRule{1.0}, {0.05, 0.2, 0.4}, {}};
+    rule.rescale(1.0);
+    for (std::size_t p = 0; p < 3; ++p)
+        for (double g : {0.1, 1.0, 3.0}) {
+            Vec3 vi{g, 0.0, 0.0}, vj{};
+            const Vec3 n{-1.0, 0.0, 0.0}; // from j to i: i sits at -x of j and moves towards it
+            edmd::PairMasses pm = edmd::PairMasses::of(1.0, 8.0, 1.0);
+            pm.pair = p;
+            rule.collide(vi, vj, nullptr, nullptr, n, pm);
+            EXPECT_NEAR(-(vi[0] - vj[0]) / g, e_of(rule.beta[p] * std::pow(g, 0.2)), 1e-13) << p << " " << g;
+        }
+    for (const char* extra : {"", "[edmd]\ntc = 1e-6\n"}) {
+        const Scene sc = test::scene(viscoelastic_binary(300, 100, 2.0, "") + extra);
+        auto sim = edmd::make_simulation(sc, make_initial_state(sc));
+        EXPECT_NE(std::string(edmd::loop_name(sc)).find("viscoelastic"), std::string::npos);
+        const double e0 = kinetic(sim->state());
+        sim->advance_collisions(40000);
+        const ParticleState st = sim->state();
+        Vec3 p{};
+        for (std::size_t i = 0; i < st.size(); ++i) p += st.velocity[i] * st.mass[i];
+        EXPECT_LT(norm(p), 1e-9);
+        EXPECT_NEAR(kinetic(st) + sim->stats().dissipated, e0, 1e-9 * e0);
+        EXPECT_GT(sim->stats().dissipated, 0.1 * e0);
+    }
 }

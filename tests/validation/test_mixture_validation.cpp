@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "analysis/cooling_theory.hpp"
 #include "analysis/mixture.hpp"
 #include "edmd/engine.hpp"
 #include "initial_conditions.hpp"
@@ -212,4 +213,65 @@ TEST(MixtureCooling, RoughTemperaturesFollowWaltonsRulePerPair) {
             EXPECT_NEAR(m1.mean / th1, 1.0, 4 * m1.se / th1 + 0.04);
         }
     }
+}
+
+// Viscoelastic mixtures (docs/theory.md 11.7): the bidisperse gas (size ratio 2, mass ratio 8,
+// 500 + 500 spheres, phi = 0.05) of viscoelastic spheres (e = 0.8 for the reference pair at the
+// reference speed; each pair's e(g_n) from its own beta_ij), cooling for 2 s (~80 collisions per
+// particle), four seeds, against the theory's integration of each species' temperature with each
+// pair's e(g_n) averaged over its impacts (Maxwellian): the kinetic energy at 0.1, 0.5 and 2 s, and
+// T_large/T_small averaged over 40 samples from 0.05 to 2 s (after ~15 collisions per particle),
+// against the theory's mean over the same times. Tolerances: 4 standard errors of the seeds' means
+// plus the Maxwellian approximation's error, 3 % for the energies (for smooth equal viscoelastic
+// spheres the same approximation holds E(t) to ~1 %, theory.md 9.3) and 4 % for the ratio (as for
+// the constant-e mixtures above, where it is 1-3 %).
+TEST(MixtureCooling, ViscoelasticTemperaturesFollowEachPairsRestitution) {
+    const std::vector<double> checks{0.1, 0.5, 2.0};
+    std::vector<double> times;
+    for (int k = 0; k < 40; ++k) times.push_back(0.05 * std::pow(40.0, k / 39.0));
+    std::vector<std::vector<double>> energy(checks.size());
+    std::vector<double> ratio;
+    double ratio_theory = 0;
+    std::vector<double> energy_theory;
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+        const Scene s = test::scene(fmt::format(
+            "[box]\nsolid_fraction = 0.05\n[contact]\nmodel = \"viscoelastic\"\nrestitution = 0.8\n[initial]\nseed = {}\n"
+            "[[species]]\nname = \"small\"\ncount = 500\ndiameter = 1e-3\ndensity = 2500\n"
+            "[[species]]\nname = \"large\"\ncount = 500\ndiameter = 2e-3\ndensity = 2500\n", seed));
+        const auto th = analysis::cooling_theory(s);
+        if (energy_theory.empty()) {
+            for (const auto& [tr, rot] : th.energies(checks)) energy_theory.push_back(tr + rot);
+            double sum = 0;
+            for (double r : th.species_ratio(times)) sum += r;
+            ratio_theory = sum / static_cast<double>(times.size());
+        }
+        const SpeciesTable table = species_table(s);
+        const double unit_t = s.units().time(), unit_e = s.units().energy();
+        auto sim = edmd::make_simulation(s, make_initial_state(s));
+        double sum = 0;
+        std::size_t next = 0;
+        for (double t : times) {
+            while (next < checks.size() && checks[next] <= t) {
+                sim->advance_to(checks[next] / unit_t);
+                double e = 0;
+                const auto st = sim->state();
+                for (std::size_t i = 0; i < st.size(); ++i) e += 0.5 * st.mass[i] * norm2(st.velocity[i]);
+                energy[next].push_back(e * unit_e);
+                ++next;
+            }
+            sim->advance_to(t / unit_t);
+            const auto temp = species_temperatures(sim->state(), table);
+            sum += temp[1] / temp[0];
+        }
+        ratio.push_back(sum / static_cast<double>(times.size()));
+    }
+    for (std::size_t c = 0; c < checks.size(); ++c) {
+        const auto m = moments(energy[c]);
+        std::printf("viscoelastic mixture: E(%g s)/theory = %.4f +- %.4f\n", checks[c], m.mean / energy_theory[c],
+                    m.se / energy_theory[c]);
+        EXPECT_NEAR(m.mean / energy_theory[c], 1.0, 4 * m.se / energy_theory[c] + 0.03) << checks[c];
+    }
+    const auto m = moments(ratio);
+    std::printf("viscoelastic mixture: T_large/T_small = %.4f +- %.4f, theory %.4f\n", m.mean, m.se, ratio_theory);
+    EXPECT_NEAR(m.mean / ratio_theory, 1.0, 4 * m.se / ratio_theory + 0.04);
 }

@@ -13,17 +13,24 @@
 // impact through |g_n|/|g_t|; the two averages over the impact that this needs are done here in
 // closed form over |g_n| and by quadrature over |g_t|. Reduces to Garzo-Dufty for mu = 0 and to
 // WaltonCooling (theory.hpp) for one species (both tested). Any consistent units.
+// Viscoelastic smooth mixtures (theory.md 11.7): each pair's restitution e(q) of the viscoelastic
+// contact, q = beta_ij g_n^{1/5} (analysis::ViscoelasticRestitution), averaged over the colliding
+// pairs' normal speeds; then no HCS exists (e -> 1 as the gas cools) and only rates() and
+// temperatures() apply.
 #include <vector>
 
 #include "analysis/mixture.hpp"
 
 namespace gg::theory {
 
-class RoughMixtureCooling {
+class MixtureCooling {
 public:
     /// `restitution`, `friction`: per unordered pair of species (mixture_pair order).
-    RoughMixtureCooling(std::vector<MixtureSpecies> species, std::vector<double> restitution,
-                        std::vector<double> friction, double beta0, double q = 0.4);
+    MixtureCooling(std::vector<MixtureSpecies> species, std::vector<double> restitution,
+                   std::vector<double> friction, double beta0, double q = 0.4);
+    /// Smooth viscoelastic spheres: beta_ij = A (rho_ij/m_ij)^{2/5} per pair (in the units of the
+    /// temperatures and masses: q = beta_ij g_n^{1/5}, g_n a speed).
+    static MixtureCooling viscoelastic(std::vector<MixtureSpecies> species, std::vector<double> beta);
 
     struct Temperatures {
         std::vector<double> tr, rot; // per species
@@ -53,8 +60,12 @@ private:
     std::vector<MixtureSpecies> species_;
     std::vector<double> e_, mu_, chi_;
     double beta0_, q_;
-    std::vector<double> g1_, g2_; // impact averages over w/(1 + w), see rough_mixture.cpp
+    std::vector<double> g1_, g2_; // impact averages over w/(1 + w), see mixture_cooling.cpp
     double step_ = 0;
+    std::vector<double> ve_beta_;           // viscoelastic: per pair (empty: constant e)
+    std::vector<double> ve_a1_, ve_a2_;     // ln <(1 - e) x^2>, ln <(1 - e)^2 x^2> over ln kappa
+    double ve_lo_ = 0, ve_step_ = 0;
+    std::pair<double, double> normal_means(int pair, double v2) const;
     std::pair<double, double> impact_means(int pair, double s) const;
 };
 

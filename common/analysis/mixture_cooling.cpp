@@ -1,4 +1,6 @@
-#include "analysis/rough_mixture.hpp"
+#include "analysis/mixture_cooling.hpp"
+
+#include "analysis/viscoelastic.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -42,13 +44,13 @@ constexpr int kTable = 2048; // intervals over p = w/(1 + w) in [0, 1]: linear i
 
 } // namespace
 
-RoughMixtureCooling::RoughMixtureCooling(std::vector<MixtureSpecies> species, std::vector<double> restitution,
+MixtureCooling::MixtureCooling(std::vector<MixtureSpecies> species, std::vector<double> restitution,
                                          std::vector<double> friction, double beta0, double q)
     : species_(std::move(species)), e_(std::move(restitution)), mu_(std::move(friction)), beta0_(beta0), q_(q) {
     const int k = static_cast<int>(species_.size());
     const std::size_t pairs = species_.size() * (species_.size() + 1) / 2;
     if (k < 1 || e_.size() != pairs || mu_.size() != pairs)
-        throw std::invalid_argument("RoughMixtureCooling: one restitution and friction per pair of species");
+        throw std::invalid_argument("MixtureCooling: one restitution and friction per pair of species");
     chi_.resize(pairs);
     for (int i = 0; i < k; ++i)
         for (int j = i; j < k; ++j) chi_[mixture_pair(i, j, k)] = bmcsl_contact(species_, i, j);
@@ -72,7 +74,58 @@ RoughMixtureCooling::RoughMixtureCooling(std::vector<MixtureSpecies> species, st
     g2_[kTable] = 2.0 * b * b;
 }
 
-std::pair<double, double> RoughMixtureCooling::impact_means(int pair, double s) const {
+MixtureCooling MixtureCooling::viscoelastic(std::vector<MixtureSpecies> species, std::vector<double> beta) {
+    const std::size_t pairs = species.size() * (species.size() + 1) / 2;
+    if (beta.size() != pairs) throw std::invalid_argument("MixtureCooling::viscoelastic: one beta per pair of species");
+    MixtureCooling c(std::move(species), std::vector<double>(pairs, 1.0), std::vector<double>(pairs, 0.0), -1.0);
+    c.ve_beta_ = std::move(beta);
+    // The deficits B1 = <(1 - e) x^2> and B2 = <(1 - e)^2 x^2> over x with the density x e^{-x^2/2}
+    // (the normal speeds of colliding pairs in units of v), e = e(kappa x^{1/5}), kappa = beta
+    // v^{1/5}; then <(1 + e) x^2> = 4 - B1 and <(1 + e)^2 x^2> = 8 - 4 B1 + B2, and the losses (which
+    // are B's, e.g. -2 B1 + B2 for equal spheres) keep their relative accuracy however small. ln B is
+    // tabulated on ln kappa (16 points per unit, from kappa = 1e-14, where 1 - e < 1e-11, to the
+    // restitution table's q_max; B ~ kappa at small kappa, so ln B is nearly linear there), midpoint
+    // rule in x on [0, 12] with 1200 points.
+    const auto& table = analysis::ViscoelasticRestitution::get();
+    c.ve_lo_ = std::log(1e-14);
+    c.ve_step_ = 1.0 / 16;
+    const double hi = std::log(table.q_max());
+    const int n = static_cast<int>((hi - c.ve_lo_) / c.ve_step_) + 2;
+    c.ve_a1_.resize(n);
+    c.ve_a2_.resize(n);
+    for (int k = 0; k < n; ++k) {
+        const double kappa = std::exp(c.ve_lo_ + k * c.ve_step_);
+        double b1 = 0.0, b2 = 0.0;
+        const int m = 1200;
+        const double h = 12.0 / m;
+        for (int i = 0; i < m; ++i) {
+            const double x = (i + 0.5) * h, w = x * x * x * std::exp(-0.5 * x * x) * h;
+            const double d = 1.0 - table(std::min(kappa * std::pow(x, 0.2), table.q_max()));
+            b1 += w * d;
+            b2 += w * d * d;
+        }
+        c.ve_a1_[k] = std::log(std::max(b1, 1e-300));
+        c.ve_a2_[k] = std::log(std::max(b2, 1e-300));
+    }
+    return c;
+}
+
+// <(1 + e) x^2> and <(1 + e)^2 x^2> of the pair at relative-velocity variance v2: 2 (1 + e) and
+// 2 (1 + e)^2 for constant e, the tabulated averages for viscoelastic spheres.
+std::pair<double, double> MixtureCooling::normal_means(int pair, double v2) const {
+    const double e = e_[static_cast<std::size_t>(pair)];
+    if (ve_beta_.empty()) return {2.0 * (1.0 + e), 2.0 * (1.0 + e) * (1.0 + e)};
+    const double kappa = ve_beta_[static_cast<std::size_t>(pair)] * std::pow(v2, 0.1);
+    const double x = kappa > 0.0 ? (std::log(kappa) - ve_lo_) / ve_step_ : -1.0;
+    if (x <= 0.0) return {4.0, 8.0}; // e = 1 to 1e-11
+    const int k = std::min(static_cast<int>(x), static_cast<int>(ve_a1_.size()) - 2);
+    const double f = std::min(x - k, 1.0);
+    const double b1 = std::exp(ve_a1_[k] + f * (ve_a1_[k + 1] - ve_a1_[k]));
+    const double b2 = std::exp(ve_a2_[k] + f * (ve_a2_[k + 1] - ve_a2_[k]));
+    return {4.0 - b1, 8.0 - 4.0 * b1 + b2};
+}
+
+std::pair<double, double> MixtureCooling::impact_means(int pair, double s) const {
     const double mu = mu_[static_cast<std::size_t>(pair)];
     if (mu <= 0.0) return {0.0, 0.0};
     const double c = mu * (1.0 + e_[static_cast<std::size_t>(pair)]) * (1.0 + 1.0 / q_);
@@ -89,23 +142,23 @@ std::pair<double, double> RoughMixtureCooling::impact_means(int pair, double s) 
 // K = q/(1 + q), v^2 = T_i/m_i + T_j/m_j, u^2 = (Tr_i/m_i + Tr_j/m_j)/q, s = u^2/v^2,
 //   <dE_tr,i>  = -(mu T_i/m_i) [2 (1 + e) + K M1/(1 + s)] + (mu^2 v^2/(2 m_i)) [2 (1 + e)^2 + K^2 M2],
 //   <dE_rot,i> = -(mu K Tr_i/(q m_i)) M1/(1 + s) + mu^2 K^2 v^2 M2/(2 q m_i).
-std::pair<double, double> RoughMixtureCooling::energy_changes(int i, int j, const Temperatures& t) const {
+std::pair<double, double> MixtureCooling::energy_changes(int i, int j, const Temperatures& t) const {
     const int k = static_cast<int>(species_.size());
     const int pair = static_cast<int>(mixture_pair(i, j, k));
     const double mi = species_[i].mass, mj = species_[j].mass, mu = mi * mj / (mi + mj);
-    const double kk = q_ / (1.0 + q_), e = e_[static_cast<std::size_t>(pair)];
+    const double kk = q_ / (1.0 + q_);
     const double v2 = t.tr[i] / mi + t.tr[j] / mj;
     if (!(v2 > 0.0)) return {0.0, 0.0};
     const double u2 = (t.rot[i] / mi + t.rot[j] / mj) / q_;
     const double s = u2 / v2;
     const auto [m1, m2] = impact_means(pair, s);
-    const double tr = -(mu * t.tr[i] / mi) * (2.0 * (1.0 + e) + kk * m1 / (1.0 + s)) +
-                      mu * mu * v2 / (2.0 * mi) * (2.0 * (1.0 + e) * (1.0 + e) + kk * kk * m2);
+    const auto [n1, n2] = normal_means(pair, v2);
+    const double tr = -(mu * t.tr[i] / mi) * (n1 + kk * m1 / (1.0 + s)) + mu * mu * v2 / (2.0 * mi) * (n2 + kk * kk * m2);
     const double rot = -(mu * kk * t.rot[i] / (q_ * mi)) * m1 / (1.0 + s) + mu * mu * kk * kk * v2 * m2 / (2.0 * q_ * mi);
     return {tr, rot};
 }
 
-RoughMixtureCooling::Temperatures RoughMixtureCooling::rates(const Temperatures& t) const {
+MixtureCooling::Temperatures MixtureCooling::rates(const Temperatures& t) const {
     const int k = static_cast<int>(species_.size());
     Temperatures r{std::vector<double>(species_.size(), 0.0), std::vector<double>(species_.size(), 0.0)};
     for (int i = 0; i < k; ++i)
@@ -121,7 +174,7 @@ RoughMixtureCooling::Temperatures RoughMixtureCooling::rates(const Temperatures&
     return r;
 }
 
-RoughMixtureCooling::Hcs RoughMixtureCooling::hcs(double temperature) const {
+MixtureCooling::Hcs MixtureCooling::hcs(double temperature) const {
     // The ratios relax to the HCS: d ln y_a / d tau = r_a/y_a - r_0/y_0 (y_0 = T_0 kept at 1), with
     // steps of a tenth of the fastest relative rate. A rotational ratio past 1e12 has frozen (its
     // relative rate tends to 0 while the others cool on) and is set to infinity.
@@ -172,7 +225,7 @@ RoughMixtureCooling::Hcs RoughMixtureCooling::hcs(double temperature) const {
     return out;
 }
 
-std::vector<RoughMixtureCooling::Temperatures> RoughMixtureCooling::temperatures(const Temperatures& initial,
+std::vector<MixtureCooling::Temperatures> MixtureCooling::temperatures(const Temperatures& initial,
                                                                                  const std::vector<double>& times) const {
     const std::size_t k = species_.size();
     // The fastest scale: the largest collision frequency at the current temperatures.
