@@ -531,7 +531,7 @@ private:
         double* cd = cd_.data();
         int* cj = cj_.data();
         int m;
-        if constexpr (Sizes::kActive) m = pair_kernel_mixture(in, sizes_.radius.data(), sizes_.radius[i], {cb, cc2, cd, cj});
+        if constexpr (Sizes::kActive) m = sizes_.kernel(in, sizes_.radius.data(), sizes_.radius[i], {cb, cc2, cd, cj});
         else m = kernel_(in, {cb, cc2, cd, cj});
         double best_t = p.coll_t;
         int best = -1;

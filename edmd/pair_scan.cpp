@@ -65,7 +65,11 @@ alignas(16) constexpr std::int32_t kLanes[16][4] = {
     {1, 2, 0, 0}, {0, 1, 2, 0}, {3, 0, 0, 0}, {0, 3, 0, 0}, {1, 3, 0, 0}, {0, 1, 3, 0},
     {2, 3, 0, 0}, {0, 2, 3, 0}, {1, 2, 3, 0}, {0, 1, 2, 3}};
 
-template <bool kShift> __attribute__((target("avx2"))) int avx2(const PairScanIn& in, const PairScanOut& out) {
+// kMixture: each lane's contact distance radius_i + radius[j], squared, in place of 1 (the same
+// operations as the portable mixture kernel, so the same bits).
+template <bool kShift, bool kMixture = false>
+__attribute__((target("avx2"))) int avx2(const PairScanIn& in, const PairScanOut& out, const double* radius = nullptr,
+                                         double radius_i = 0.0) {
     const __m256d rix = _mm256_set1_pd(in.ri.x), riy = _mm256_set1_pd(in.ri.y), riz = _mm256_set1_pd(in.ri.z);
     const __m256d vix = _mm256_set1_pd(in.vi.x), viy = _mm256_set1_pd(in.vi.y), viz = _mm256_set1_pd(in.vi.z);
     const __m256d now = _mm256_set1_pd(in.now), one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
@@ -103,8 +107,15 @@ template <bool kShift> __attribute__((target("avx2"))) int avx2(const PairScanIn
         const __m256d dz = _mm256_sub_pd(_mm256_add_pd(z, _mm256_mul_pd(vz, dts)), riz);
         const __m256d ux = _mm256_sub_pd(vx, vix), uy = _mm256_sub_pd(vy, viy), uz = _mm256_sub_pd(vz, viz);
         const __m256d b = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, ux), _mm256_mul_pd(dy, uy)), _mm256_mul_pd(dz, uz));
+        __m256d sigma2 = one;
+        if constexpr (kMixture) {
+            const __m256d s = _mm256_add_pd(_mm256_set1_pd(radius_i),
+                                            _mm256_set_pd(radius[cand[q + 3]], radius[cand[q + 2]], radius[cand[q + 1]],
+                                                          radius[cand[q]]));
+            sigma2 = _mm256_mul_pd(s, s);
+        }
         const __m256d c = _mm256_sub_pd(
-            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz)), one);
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz)), sigma2);
         const __m256d aa = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ux, ux), _mm256_mul_pd(uy, uy)), _mm256_mul_pd(uz, uz));
         const __m256d disc = _mm256_sub_pd(_mm256_mul_pd(b, b), _mm256_mul_pd(aa, c));
         _mm256_storeu_pd(ob + q, b);
@@ -125,6 +136,10 @@ template <bool kShift> __attribute__((target("avx2"))) int avx2(const PairScanIn
 __attribute__((target("avx2"))) int pair_kernel_avx2(const PairScanIn& in, const PairScanOut& out) {
     return in.shift ? avx2<true>(in, out) : avx2<false>(in, out);
 }
+__attribute__((target("avx2"))) int pair_kernel_mixture_avx2(const PairScanIn& in, const double* radius, double radius_i,
+                                                             const PairScanOut& out) {
+    return in.shift ? avx2<true, true>(in, out, radius, radius_i) : avx2<false, true>(in, out, radius, radius_i);
+}
 #endif
 
 PairKernel best_pair_kernel() {
@@ -132,6 +147,13 @@ PairKernel best_pair_kernel() {
     if (__builtin_cpu_supports("avx2")) return pair_kernel_avx2;
 #endif
     return pair_kernel_portable;
+}
+
+MixtureKernel best_mixture_kernel() {
+#if defined(__x86_64__) || defined(__i386__)
+    if (__builtin_cpu_supports("avx2")) return pair_kernel_mixture_avx2;
+#endif
+    return pair_kernel_mixture;
 }
 
 } // namespace gg::edmd

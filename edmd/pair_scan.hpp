@@ -49,9 +49,14 @@ int pair_kernel_portable(const PairScanIn& in, const PairScanOut& out);
 int pair_kernel_avx2(const PairScanIn& in, const PairScanOut& out);
 #endif
 /// Mixtures (docs/theory.md 11.4): the same quadratic with each pair's own contact distance,
-/// c = |dr|^2 - (radius_i + radius[j])^2, `radius` indexed like `body` (portable code only).
+/// c = |dr|^2 - (radius_i + radius[j])^2, `radius` indexed like `body`; portable and AVX2, the same bits.
+using MixtureKernel = int (*)(const PairScanIn&, const double* radius, double radius_i, const PairScanOut&);
 int pair_kernel_mixture(const PairScanIn& in, const double* radius, double radius_i, const PairScanOut& out);
-/// The fastest kernel this CPU runs.
+#if defined(__x86_64__) || defined(__i386__)
+int pair_kernel_mixture_avx2(const PairScanIn& in, const double* radius, double radius_i, const PairScanOut& out);
+#endif
+/// The fastest kernels this CPU runs.
 PairKernel best_pair_kernel();
+MixtureKernel best_mixture_kernel();
 
 } // namespace gg::edmd

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "analysis/mixture.hpp"
+#include "pair_scan.hpp"
 #include "particle_state.hpp"
 #include "species.hpp"
 
@@ -26,6 +27,7 @@ struct Mixture {
     std::vector<std::uint64_t> pair_collisions; // per unordered pair of species (table.pair_index)
     double max_diameter = 1.0;
     double rate_coefficient = 0.0; // collisions per particle per unit time at T = 1 (BMCSL Enskog; reduced)
+    MixtureKernel kernel = best_mixture_kernel(); // the pair scan with each pair's sigma_ij (AVX2 where the CPU has it)
 
     Mixture() = default;
     Mixture(const Scene& scene, const ParticleState& st) : table(species_table(scene)) {

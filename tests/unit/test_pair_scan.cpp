@@ -127,6 +127,42 @@ TEST(PairScan, Avx2KernelGivesThePortableKernelsBits) {
 }
 #endif
 
+#if defined(__x86_64__) || defined(__i386__)
+TEST(PairScan, MixtureKernelsGiveTheSameBitsAndEachPairsContactDistance) {
+    // Mixtures: each candidate's radius (0.25-1.25, with and without image offsets); the AVX2
+    // mixture kernel gives the portable mixture kernel's bits, and c = |dr|^2 - (r_i + r_j)^2.
+    if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "this CPU has no AVX2";
+    for (int k : {1, 3, 4, 5, 9, 27, 100}) {
+        for (std::uint64_t seed = 0; seed < 10; ++seed) {
+            const Case cs = make_case(k, 7000 * seed + k);
+            gg::Rng rng(seed + 99);
+            std::vector<double> radius(cs.body.size());
+            for (auto& r : radius) r = rng.uniform(0.25, 1.25);
+            const double ri = 0.4;
+            for (bool offsets : {true, false}) {
+                auto mix = [&](MixtureKernel kernel) {
+                    Result r;
+                    r.b.assign(k + 4, 0.0), r.c.assign(k + 4, 0.0), r.disc.assign(k + 4, 0.0);
+                    r.survivors.assign(k + 4, -1);
+                    const PairScanIn in{cs.body.data(), cs.cand.data(), cs.code.data(), offsets ? cs.shift : nullptr,
+                                        k, cs.ri, cs.vi, cs.now};
+                    r.m = kernel(in, radius.data(), ri, {r.b.data(), r.c.data(), r.disc.data(), r.survivors.data()});
+                    return r;
+                };
+                const Result a = mix(pair_kernel_mixture_avx2), p = mix(pair_kernel_mixture);
+                SCOPED_TRACE(seed);
+                expect_same_bits(a, p, k);
+                const Result one = run(pair_kernel_portable, cs, k, offsets); // sigma = 1: c differs by 1 - sigma^2
+                for (int q = 0; q < k; ++q) {
+                    const double s = ri + radius[static_cast<std::size_t>(cs.cand[q])];
+                    EXPECT_NEAR(p.c[q], one.c[q] + 1.0 - s * s, 1e-12) << q;
+                }
+            }
+        }
+    }
+}
+#endif
+
 TEST(PairScan, WithoutImageOffsetsBothKernelsGiveTheZeroOffsetBits) {
     // Scans inside the box pass no offset table (shift == nullptr, codes unread): the result
     // must be that of a table of zeros, bit for bit, in both kernels.
