@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "io/checkpoint.hpp"
+#include "particle_state.hpp"
 #include "scene.hpp"
 
 namespace gg::test {
@@ -34,6 +36,38 @@ inline std::filesystem::path temp_path(const std::string& name) {
     for (auto& c : tag)
         if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') c = '_';
     return std::filesystem::temp_directory_path() / (tag + "_" + std::to_string(::getpid()) + "_" + name);
+}
+
+/// A run split by checkpoints: `parts` times, advance(sim) and then a fresh simulation from make()
+/// that loads the checkpoint just written; returns the last one (restart tests compare it with
+/// the continuous run).
+template <class Make, class Advance> auto run_through_checkpoints(Make make, Advance advance, int parts, const std::string& name) {
+    auto sim = make();
+    const std::string path = temp_path(name).string();
+    for (int part = 0; part < parts; ++part) {
+        advance(*sim);
+        CheckpointWriter w;
+        sim->save(w);
+        w.commit(path);
+        sim = make();
+        sim->load(CheckpointReader(path));
+    }
+    std::filesystem::remove(path);
+    return sim;
+}
+
+/// Two states with the same positions, velocities and (where both have them) spins, bit for bit.
+inline void expect_same_state(const ParticleState& a, const ParticleState& b) {
+    ASSERT_EQ(a.size(), b.size());
+    const bool spins = a.angular_velocity.size() == a.size() && b.angular_velocity.size() == b.size();
+    for (std::size_t i = 0; i < a.size(); ++i)
+        for (int d = 0; d < 3; ++d) {
+            ASSERT_EQ(a.position[i][d], b.position[i][d]) << i;
+            ASSERT_EQ(a.velocity[i][d], b.velocity[i][d]) << i;
+            if (spins) {
+                ASSERT_EQ(a.angular_velocity[i][d], b.angular_velocity[i][d]) << i;
+            }
+        }
 }
 
 } // namespace gg::test

@@ -297,20 +297,10 @@ TEST(MixtureEdmd, SplitRunsEqualContinuousAcrossRescalingsAndRenumbering) {
         const ParticleState init = make_initial_state(sc);
         edmd::Options o;
         o.rescale_threshold = 1e-2;
-        const std::uint64_t total = 800000, chunk = 200000;
         auto continuous = edmd::make_simulation(sc, init, o);
-        continuous->advance_collisions(total);
-        auto split = edmd::make_simulation(sc, init, o);
-        const std::string path = test::temp_path("mix.ckpt").string();
-        for (std::uint64_t done = 0; done < total; done += chunk) {
-            split->advance_collisions(chunk);
-            CheckpointWriter w;
-            split->save(w);
-            w.commit(path);
-            split = edmd::make_simulation(sc, init, o);
-            split->load(CheckpointReader(path));
-        }
-        std::filesystem::remove(path);
+        continuous->advance_collisions(800000);
+        auto split = test::run_through_checkpoints([&] { return edmd::make_simulation(sc, init, o); },
+                                                   [](auto& s) { s.advance_collisions(200000); }, 4, "mix.ckpt");
         EXPECT_GT(continuous->stats().rescalings, 0u);
         EXPECT_EQ(continuous->stats().events, split->stats().events);
         EXPECT_EQ(continuous->stats().dissipated, split->stats().dissipated);
@@ -414,25 +404,11 @@ TEST(MixtureSoftdem, SplitRunsEqualContinuous) {
     const ParticleState init = make_initial_state(sc);
     auto continuous = softdem::make_simulation(sc, init);
     continuous->advance_steps(6000);
-    auto split = softdem::make_simulation(sc, init);
-    const std::string path = test::temp_path("mix_softdem.ckpt").string();
-    for (int c = 0; c < 3; ++c) {
-        split->advance_steps(2000);
-        CheckpointWriter w;
-        split->save(w);
-        w.commit(path);
-        split = softdem::make_simulation(sc, init);
-        split->load(CheckpointReader(path));
-    }
-    std::filesystem::remove(path);
+    auto split = test::run_through_checkpoints([&] { return softdem::make_simulation(sc, init); },
+                                               [](auto& s) { s.advance_steps(2000); }, 3, "mix_softdem.ckpt");
     EXPECT_GT(continuous->stats().contacts, 50u);
     EXPECT_EQ(continuous->stats().dissipated, split->stats().dissipated);
-    const ParticleState a = continuous->state(), b = split->state();
-    for (std::size_t i = 0; i < a.size(); ++i)
-        for (int d = 0; d < 3; ++d) {
-            ASSERT_EQ(a.position[i][d], b.position[i][d]) << i;
-            ASSERT_EQ(a.velocity[i][d], b.velocity[i][d]) << i;
-        }
+    test::expect_same_state(continuous->state(), split->state());
 }
 
 // ------------------------------------------------------------------------------- observers

@@ -308,28 +308,13 @@ TEST(RoughMixtureEdmd, SplitRunsEqualContinuous) {
     const ParticleState init = make_initial_state(sc);
     edmd::Options o;
     o.rescale_threshold = 1e-2;
-    const std::uint64_t total = 600000, chunk = 200000;
     auto continuous = edmd::make_simulation(sc, init, o);
-    continuous->advance_collisions(total);
-    auto split = edmd::make_simulation(sc, init, o);
-    const std::string path = test::temp_path("rough_mix.ckpt").string();
-    for (std::uint64_t done = 0; done < total; done += chunk) {
-        split->advance_collisions(chunk);
-        CheckpointWriter w;
-        split->save(w);
-        w.commit(path);
-        split = edmd::make_simulation(sc, init, o);
-        split->load(CheckpointReader(path));
-    }
-    std::filesystem::remove(path);
+    continuous->advance_collisions(600000);
+    auto split = test::run_through_checkpoints([&] { return edmd::make_simulation(sc, init, o); },
+                                               [](auto& s) { s.advance_collisions(200000); }, 3, "rough_mix.ckpt");
     EXPECT_GT(continuous->stats().rescalings, 0u);
     EXPECT_EQ(continuous->stats().dissipated, split->stats().dissipated);
-    const ParticleState a = continuous->state(), b = split->state();
-    for (std::size_t i = 0; i < a.size(); ++i)
-        for (int d = 0; d < 3; ++d) {
-            ASSERT_EQ(a.position[i][d], b.position[i][d]) << i;
-            ASSERT_EQ(a.angular_velocity[i][d], b.angular_velocity[i][d]) << i;
-        }
+    test::expect_same_state(continuous->state(), split->state());
 }
 
 // ---------------------------------------------------------------------------------- softdem
@@ -367,24 +352,10 @@ TEST(RoughMixtureSoftdem, SplitRunsEqualContinuous) {
     const ParticleState init = make_initial_state(sc);
     auto continuous = softdem::make_simulation(sc, init);
     continuous->advance_steps(6000);
-    auto split = softdem::make_simulation(sc, init);
-    const std::string path = test::temp_path("rough_mix_softdem.ckpt").string();
-    for (int c = 0; c < 3; ++c) {
-        split->advance_steps(2000);
-        CheckpointWriter w;
-        split->save(w);
-        w.commit(path);
-        split = softdem::make_simulation(sc, init);
-        split->load(CheckpointReader(path));
-    }
-    std::filesystem::remove(path);
+    auto split = test::run_through_checkpoints([&] { return softdem::make_simulation(sc, init); },
+                                               [](auto& s) { s.advance_steps(2000); }, 3, "rough_mix_softdem.ckpt");
     EXPECT_EQ(continuous->stats().dissipated, split->stats().dissipated);
-    const ParticleState a = continuous->state(), b = split->state();
-    for (std::size_t i = 0; i < a.size(); ++i)
-        for (int d = 0; d < 3; ++d) {
-            ASSERT_EQ(a.position[i][d], b.position[i][d]) << i;
-            ASSERT_EQ(a.angular_velocity[i][d], b.angular_velocity[i][d]) << i;
-        }
+    test::expect_same_state(continuous->state(), split->state());
 }
 
 // ------------------------------------------------------------------------ viscoelastic mixtures

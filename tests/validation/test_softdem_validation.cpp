@@ -219,7 +219,8 @@ TEST(DrivenEngines, SameSteadyTemperature) {
 namespace {
 // T_1/T_0 of a mixture's state, T_k = m_k <|v - U|^2>_k / 3 (both engines' states carry each
 // sphere's mass).
-double species_ratio(const ParticleState& st, long n0) {
+// With spins, also each species' T_rot/T_tr (I = m d^2/10): {T_1/T_0, T_rot,0/T_0, T_rot,1/T_1}.
+std::array<double, 3> species_ratios(const ParticleState& st, long n0) {
     Vec3 p{};
     double m = 0;
     for (std::size_t i = 0; i < st.size(); ++i) {
@@ -227,10 +228,17 @@ double species_ratio(const ParticleState& st, long n0) {
         m += st.mass[i];
     }
     const Vec3 u = p * (1.0 / m);
-    double t[2] = {0, 0};
-    for (std::size_t i = 0; i < st.size(); ++i) t[static_cast<long>(i) < n0 ? 0 : 1] += st.mass[i] * norm2(st.velocity[i] - u);
-    return (t[1] / static_cast<double>(st.size() - static_cast<std::size_t>(n0))) / (t[0] / static_cast<double>(n0));
+    const bool spins = st.angular_velocity.size() == st.size();
+    double t[2] = {0, 0}, r[2] = {0, 0};
+    for (std::size_t i = 0; i < st.size(); ++i) {
+        const int k = static_cast<long>(i) < n0 ? 0 : 1;
+        t[k] += st.mass[i] * norm2(st.velocity[i] - u);
+        if (spins) r[k] += 0.1 * st.mass[i] * st.diameter[i] * st.diameter[i] * norm2(st.angular_velocity[i]);
+    }
+    const double n1 = static_cast<double>(st.size() - static_cast<std::size_t>(n0)), nn0 = static_cast<double>(n0);
+    return {(t[1] / n1) / (t[0] / nn0), r[0] / t[0], r[1] / t[1]};
 }
+double species_ratio(const ParticleState& st, long n0) { return species_ratios(st, n0)[0]; }
 double kinetic(const ParticleState& st) {
     double e = 0;
     for (std::size_t i = 0; i < st.size(); ++i) e += 0.5 * st.mass[i] * norm2(st.velocity[i]);
@@ -301,22 +309,6 @@ TEST(MixtureEngines, RoughSameTemperaturesAndSpins) {
     const Scene equal = test::scene("[contact]\nrestitution = 0.8\nfriction = 10\n[particles]\ncount = 1000\n");
     const double beta = softdem::impact_model(equal, std::numbers::pi / 4).beta;
     std::vector<double> d_tr, d_rs, d_rl;
-    auto ratios = [](const ParticleState& st, long n0) {
-        Vec3 p{};
-        double m = 0;
-        for (std::size_t i = 0; i < st.size(); ++i) {
-            p += st.velocity[i] * st.mass[i];
-            m += st.mass[i];
-        }
-        const Vec3 u = p * (1.0 / m);
-        double t[2] = {0, 0}, r[2] = {0, 0};
-        for (std::size_t i = 0; i < st.size(); ++i) {
-            const int k = static_cast<long>(i) < n0 ? 0 : 1;
-            t[k] += st.mass[i] * norm2(st.velocity[i] - u);
-            r[k] += 0.1 * st.mass[i] * st.diameter[i] * st.diameter[i] * norm2(st.angular_velocity[i]);
-        }
-        return std::array<double, 3>{t[1] / t[0], r[0] / t[0], r[1] / t[1]}; // equal counts
-    };
     for (unsigned seed = 1; seed <= 3; ++seed) {
         const auto sc = test::scene(fmt::format(
             "[box]\nsolid_fraction = 0.05\n[contact]\nrestitution = 0.8\nfriction = 10\ntangential_restitution = {}\n"
@@ -335,7 +327,7 @@ TEST(MixtureEngines, RoughSameTemperaturesAndSpins) {
             const auto steps = static_cast<std::uint64_t>(std::max(0.0, std::round((tk / unit_t - soft->time()) / dt)));
             if (steps > 0) soft->advance_steps(steps);
             if (tk >= 0.1) {
-                const auto a = ratios(hard->state(), 500), b = ratios(soft->state(), 500);
+                const auto a = species_ratios(hard->state(), 500), b = species_ratios(soft->state(), 500);
                 for (int q = 0; q < 3; ++q) h[q] += a[q], s[q] += b[q];
                 ++k;
             }
