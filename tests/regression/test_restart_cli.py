@@ -170,17 +170,23 @@ check("shorter duration on resume refused", r.returncode == 2 and "ends before c
 # Mixtures (edmd): SIGKILL and resume continue bit for bit, the per-pair collision counts and the
 # species' temperatures included (the engine's renumbering of 4000 spheres is below its threshold;
 # tests/unit/test_mixture.cpp covers that).
-if name == "edmd":
+# Rough mixtures too (spins, each sphere's inertia, temperature_rotational_species).
+for label, contact in (("mixture", ""), ("rough mixture", "friction = 0.3\n")):
+    if name != "edmd":
+        break
     mix = os.path.join(tmp, "mix.toml")
     with open(mix, "w") as fh:
-        fh.write("[box]\nsolid_fraction = 0.1\n[contact]\nrestitution = 0.9\n[run]\ncollisions_per_particle = 600\n"
-                 "[output]\nenergy_samples = 200\n"
+        fh.write("[box]\nsolid_fraction = 0.1\n[contact]\nrestitution = 0.9\n" + contact +
+                 "[run]\ncollisions_per_particle = 600\n[output]\nenergy_samples = 200\n"
                  "[[species]]\nname = \"small\"\ncount = 3000\ndiameter = 1e-3\ndensity = 2500\n"
                  "[[species]]\nname = \"large\"\ncount = 1000\ndiameter = 2e-3\ndensity = 2500\n")
     mref = os.path.join(tmp, "mix_ref.h5")
-    r = run(mix, "--output", mref, "--quiet")
-    check("mixture reference run", r.returncode == 0, r.stderr)
+    r = run(mix, "--output", mref, "--quiet", "--overwrite")
+    check(f"{label} reference run", r.returncode == 0, r.stderr)
     out, ckpt = os.path.join(tmp, "mix_killed.h5"), os.path.join(tmp, "mix_killed.ckpt")
+    for stale in (out, ckpt):
+        if os.path.exists(stale):
+            os.remove(stale)
     p = subprocess.Popen([engine, "run", mix, "--output", out, "--checkpoint", ckpt, "--checkpoint-every", "1e-3",
                           "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 300
@@ -190,13 +196,14 @@ if name == "edmd":
     if not early:
         p.send_signal(signal.SIGKILL)
     p.communicate(timeout=300)
-    check("mixture run killed after a checkpoint", not early and os.path.exists(ckpt))
+    check(f"{label} run killed after a checkpoint", not early and os.path.exists(ckpt))
     r = run("--resume", ckpt, "--quiet")
-    check("mixture resume", r.returncode == 0, r.stderr)
+    check(f"{label} resume", r.returncode == 0, r.stderr)
     a, c = content(mref), content(out)
-    check("mixture resumed identically", all(
+    expected = "collisions_species_pairs" in a and (not contact or "temperature_rotational_species" in a)
+    check(f"{label} resumed identically", all(
         (np.array_equal(a[k][0], c[k][0]) and np.array_equal(a[k][1], c[k][1])) if isinstance(a[k], tuple)
-        else np.array_equal(a[k], c[k]) for k in a) and "collisions_species_pairs" in a,
+        else np.array_equal(a[k], c[k]) for k in a) and expected,
           str([k for k in a if not (np.array_equal(a[k][0], c[k][0]) if isinstance(a[k], tuple) else True)]))
 
 check.finish()
