@@ -774,12 +774,14 @@ void derive_viscoelastic_mixture(Scene& s) {
     auto& d = s.derived;
     const auto& ve = s.viscoelastic;
     d.pair_viscoelastic_beta.clear();
+    d.pair_viscoelastic_rho_over_mass.clear();
     for (std::size_t i = 0; i < s.species.size(); ++i)
         for (std::size_t j = i; j < s.species.size(); ++j) {
             const Species &a = s.species[i], &b = s.species[j];
             const double mr = a.mass * b.mass / (a.mass + b.mass);
             const double rr = 0.25 * a.diameter * b.diameter / (0.5 * (a.diameter + b.diameter));
             const double rho = 2.0 * ve.young_modulus * std::sqrt(rr) / (3.0 * (1.0 - ve.poisson_ratio * ve.poisson_ratio));
+            d.pair_viscoelastic_rho_over_mass.push_back(rho / mr);
             d.pair_viscoelastic_beta.push_back(d.dissipation_time * std::pow(rho / mr, 0.4));
         }
     const auto mix = mixture_in_box(s, d.box_side);
@@ -924,6 +926,16 @@ void derive(Scene& s) {
                 d.pair_contact_duration.push_back(tc);
                 d.contact_duration = std::min(d.contact_duration, tc);
             }
+    }
+    if (s.is_mixture() && s.is_viscoelastic()) {
+        // softdem's viscoelastic pairs (theory.md 11.7): each pair's Hertz contact at 6 velocity_std, as
+        // for equal spheres above; the step resolves the shortest.
+        d.contact_duration = kInf;
+        for (std::size_t p = 0; p < d.pair_contact_duration.size(); ++p) {
+            d.pair_contact_duration[p] = 3.2181 * std::pow(d.pair_viscoelastic_rho_over_mass[p], -0.4) *
+                                         std::pow(6.0 * s.initial.velocity_std, -0.2);
+            d.contact_duration = std::min(d.contact_duration, d.pair_contact_duration[p]);
+        }
     }
     d.time_step = s.softdem.dt ? *s.softdem.dt : d.contact_duration / 50.0;
     d.collisions_in_contact = d.contact_duration * d.enskog_rate;
@@ -1288,21 +1300,27 @@ std::string Scene::derived_report() const {
                 const double chi = theory::bmcsl_contact(mix, i, j);
                 const double rate = theory::pair_collision_rate(mix, i, j, chi, d.temperature0, d.temperature0);
                 const auto p = static_cast<std::size_t>(i * k - i * (i - 1) / 2 + (j - i)); // SpeciesTable::pair_index
-                r += fmt::format("  pair '{}'-'{}': restitution {}{}{}; contact value g_ij (BMCSL) = {:.6g}; collisions {:.6g} "
-                                 "1/s per particle (Enskog); softdem Walton-Braun K1 = {:.6g} N/m ({}), t_c = {:.6g} s\n",
-                                 species[i].name, species[j].name, format_double(pair_restitution[p]),
+                const std::string soft =
+                    is_viscoelastic()
+                        ? fmt::format("softdem viscoelastic Hertz contact t_c = {:.6g} s (at 6 velocity_std)",
+                                      d.pair_contact_duration[p])
+                        : fmt::format("softdem Walton-Braun K1 = {:.6g} N/m ({}), t_c = {:.6g} s", d.pair_loading_stiffness[p],
+                                      softdem.loading_stiffness ? "given" : "matched to Hertz " + softdem.match,
+                                      d.pair_contact_duration[p]);
+                r += fmt::format("  pair '{}'-'{}': {}{}{}; contact value g_ij (BMCSL) = {:.6g}; collisions {:.6g} "
+                                 "1/s per particle (Enskog); {}\n",
+                                 species[i].name, species[j].name,
+                                 is_viscoelastic() ? std::string("viscoelastic") : "restitution " + format_double(pair_restitution[p]),
                                  rough() ? ", friction " + format_double(pair_friction[p]) : std::string(),
                                  is_viscoelastic()
-                                     ? fmt::format(" (viscoelastic: beta_ij = {:.6g} (s/m)^(1/5), e = {:.6g} at {:.4g} m/s)",
+                                     ? fmt::format(" (beta_ij = {:.6g} (s/m)^(1/5), e = {:.6g} at {:.4g} m/s)",
                                                    d.pair_viscoelastic_beta[p],
                                                    analysis::ViscoelasticRestitution::get()(
                                                        d.pair_viscoelastic_beta[p] * std::pow(d.reference_speed, 0.2)),
                                                    d.reference_speed)
                                      : std::string(),
                                  chi,
-                                 rate * std::pow(d.box_side, 3) / static_cast<double>(particles.count),
-                                 d.pair_loading_stiffness[p], softdem.loading_stiffness ? "given" : "matched to Hertz " + softdem.match,
-                                 d.pair_contact_duration[p]);
+                                 rate * std::pow(d.box_side, 3) / static_cast<double>(particles.count), soft);
             }
         r += fmt::format("  pressure at T0 (BMCSL)        p     = {:.6g} Pa (Z = {:.6g})\n",
                          theory::bmcsl_pressure(mix, d.temperature0),

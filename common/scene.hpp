@@ -59,6 +59,7 @@ struct DerivedQuantities {
     // Viscoelastic mixtures (theory.md 11.7): each pair's beta_ij = A (rho_ij/m_ij)^{2/5} ((s/m)^{1/5}),
     // the Hertz contact of that pair's R* and m* with the material's A (derived from the reference pair).
     std::vector<double> pair_viscoelastic_beta;
+    std::vector<double> pair_viscoelastic_rho_over_mass; // rho_ij/m_ij (1/(m^{1/2} s^2)), softdem's pair contacts
 };
 
 /// One species of a mixture ([[species]] in the scene file; theory.md 11).

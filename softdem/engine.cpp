@@ -5,6 +5,7 @@
 #include <numbers>
 #include <fmt/format.h>
 
+#include "analysis/viscoelastic.hpp"
 #include "engine_impl.hpp"
 #include "error.hpp"
 
@@ -26,6 +27,31 @@ ViscoelasticModel viscoelastic_model_of(const Scene& s) {
     m.normal = {rho_reduced, s.derived.dissipation_time / u.time()};
     m.tangential = {2.0 * (1.0 - nu) / (2.0 - nu) * 1.5 * rho_reduced, s.contact.friction};
     return m;
+}
+
+// Viscoelastic mixtures (theory.md 11.7): each pair's Hertz contact in reduced units (sigma_0 = m_0
+// = v0 = 1): rho_ij = (rho/m)_ij m_ij, A as for equal spheres, 1/(2 m_ij).
+ViscoelasticMixture viscoelastic_mixture_of(const Scene& s) {
+    const Units u = s.units();
+    const SpeciesTable t = species_table(s);
+    const double scale = std::pow(s.particles.diameter, 2.5) / (s.particles.mass * s.initial.velocity_std * s.initial.velocity_std);
+    std::vector<HertzViscoelastic> models;
+    for (std::size_t i = 0; i < t.size(); ++i)
+        for (std::size_t j = i; j < t.size(); ++j) {
+            const std::size_t p = t.pair_index(static_cast<int>(i), static_cast<int>(j));
+            const double mr = t.mass[i] * t.mass[j] / (t.mass[i] + t.mass[j]); // reduced units
+            const double rho = s.derived.pair_viscoelastic_rho_over_mass[p] * mr * s.particles.mass * scale;
+            models.push_back({rho, s.derived.dissipation_time / u.time(), 0.5 / mr});
+        }
+    return ViscoelasticMixture(t, std::move(models));
+}
+
+// The shortest pair contact of a mixture (binary_collision), its index.
+std::size_t shortest_pair(const Scene& s) {
+    std::size_t p = 0;
+    for (std::size_t q = 0; q < s.derived.pair_contact_duration.size(); ++q)
+        if (s.derived.pair_contact_duration[q] < s.derived.pair_contact_duration[p]) p = q;
+    return p;
 }
 
 // The thermostat's kicks in reduced units (sigma = m = v0 = 1): every M steps, M dt the scene's
@@ -136,7 +162,15 @@ void validate_viscoelastic(const Scene& s) {
     // The fastest expected impact (6 velocity_std) must overlap by less than the guard:
     // xi_max = (5 m_eff v^2 / (4 rho))^{2/5} (elastic; damping only shortens it).
     const double v = 6.0 * s.initial.velocity_std;
-    const double xi = std::pow(1.25 * v * v / d.viscoelastic_rho_over_mass, 0.4) / s.particles.diameter;
+    double xi = std::pow(1.25 * v * v / d.viscoelastic_rho_over_mass, 0.4) / s.particles.diameter;
+    if (s.is_mixture()) { // each pair, in units of its contact distance sigma_ij
+        xi = 0.0;
+        std::size_t p = 0;
+        for (std::size_t i = 0; i < s.species.size(); ++i)
+            for (std::size_t j = i; j < s.species.size(); ++j, ++p)
+                xi = std::max(xi, std::pow(1.25 * v * v / d.pair_viscoelastic_rho_over_mass[p], 0.4) /
+                                      (0.5 * (s.species[i].diameter + s.species[j].diameter)));
+    }
     if (!(xi < s.softdem.max_overlap))
         throw ConfigError(fmt::format(
             "softdem: viscoelastic spheres of viscoelastic.young_modulus = {:.4g} Pa overlap by {:.3g} diameters at an "
@@ -148,10 +182,6 @@ void validate_viscoelastic(const Scene& s) {
 } // namespace
 
 void validate(const Scene& s) {
-    if (s.is_viscoelastic() && s.is_mixture())
-        throw ConfigError("softdem: contact.model = \"viscoelastic\" with [[species]] is not available in softdem (its "
-                          "Hertz contact and Mindlin spring are those of equal spheres); edmd runs viscoelastic "
-                          "mixtures (docs/theory.md 11.7), or use contact.model = \"constant\" here");
     if (s.is_viscoelastic()) {
         validate_viscoelastic(s);
         return;
@@ -246,12 +276,12 @@ template <class Normal> BinaryCollision integrate_binary(const Normal& model, do
 } // namespace
 
 double binary_collision_target(const Scene& s) {
-    if (s.is_mixture()) { // the shortest pair contact's restitution (binary_collision)
-        std::size_t p = 0;
-        for (std::size_t q = 0; q < s.derived.pair_contact_duration.size(); ++q)
-            if (s.derived.pair_contact_duration[q] < s.derived.pair_contact_duration[p]) p = q;
-        return s.pair_restitution[p];
+    if (s.is_mixture() && s.is_viscoelastic()) { // the shortest pair's e at the reference speed
+        const std::size_t p = shortest_pair(s);
+        return analysis::ViscoelasticRestitution::get()(s.derived.pair_viscoelastic_beta[p] *
+                                                        std::pow(s.derived.reference_speed, 0.2));
     }
+    if (s.is_mixture()) return s.pair_restitution[shortest_pair(s)]; // the shortest pair contact's (binary_collision)
     return s.is_viscoelastic() ? s.restitution_at(s.derived.reference_speed) : s.contact.restitution;
 }
 
@@ -260,15 +290,20 @@ BinaryCollision binary_collision(const Scene& s) {
     // viscoelastic contact is integrated at the reference speed, against e there.
     const double dt = s.derived.time_step / s.units().time();
     const double steps = s.derived.contact_duration / s.derived.time_step;
+    if (s.is_viscoelastic() && s.is_mixture()) {
+        // The shortest pair's contact as a reference pair of m* = 1/2: the overlap's equation depends on
+        // rho/m* and A only, so rho_ref = rho_ij/(2 m_ij) gives the same contact (theory.md 11.7).
+        const HertzViscoelastic pair = viscoelastic_mixture_of(s).pair_model[shortest_pair(s)];
+        return integrate_binary(HertzViscoelastic{pair.rho * pair.half_inv_mass, pair.a}, dt,
+                                s.derived.reference_speed / s.initial.velocity_std, binary_collision_target(s), steps);
+    }
     if (s.is_viscoelastic())
         return integrate_binary(viscoelastic_model_of(s).normal, dt, s.derived.reference_speed / s.initial.velocity_std,
                                 binary_collision_target(s), steps);
     if (s.is_mixture()) {
         // The shortest pair contact: Walton-Braun is linear, so a reference pair (m* = 1/2) with the
         // stiffness that gives it that duration has the same realised restitution at this dt.
-        std::size_t p = 0; // the shortest pair contact, and its restitution
-        for (std::size_t q = 0; q < s.derived.pair_contact_duration.size(); ++q)
-            if (s.derived.pair_contact_duration[q] < s.derived.pair_contact_duration[p]) p = q;
+        const std::size_t p = shortest_pair(s); // the shortest pair contact, and its restitution
         const double tc = s.derived.pair_contact_duration[p] / s.units().time(), e = s.pair_restitution[p];
         const double w = 0.5 * std::numbers::pi * (1.0 + e) / tc;
         const double k1 = 0.5 * w * w;
@@ -300,6 +335,7 @@ std::string describe(const Scene& s) {
                                    c.mean_restitution, binary_collision_target(s), c.worst_error, c.steps_per_contact)
                      : fmt::format("{:.3g} steps per contact: error below 1e-6, not integrated", c.steps_per_contact);
     const char* loop = s.is_viscoelastic() ? (s.rough()       ? "viscoelastic hertz + mindlin, rotation"
+                                              : s.is_mixture() ? "viscoelastic hertz per pair of species, no rotation"
                                               : s.is_driven() ? "viscoelastic hertz, no rotation, white-noise kicks"
                                                               : "viscoelastic hertz, no rotation")
                        : s.rough() && s.is_driven() ? "walton-braun + cundall-strack, rotation, white-noise kicks"
@@ -339,6 +375,10 @@ std::unique_ptr<Simulation> make_simulation(const Scene& s, ParticleState initia
     const double max_ov = o.max_overlap > 0 ? o.max_overlap : s.softdem.max_overlap;
     const double dt_si = dt * u.time();
     // The one place where the loop is chosen: the normal model, with or without friction.
+    if (s.is_viscoelastic() && s.is_mixture()) // smooth, cooling freely (scene validation)
+        return std::make_unique<Loop<false, HertzViscoelastic, Mindlin, NoForcing, ViscoelasticMixture>>(
+            s, std::move(initial), viscoelastic_model_of(s), dt, skin, max_ov, s.derived.contact_duration, dt_si,
+            o.threads, NoForcing{}, viscoelastic_mixture_of(s));
     if (s.is_viscoelastic()) {
         if (s.is_driven()) // smooth only (scene validation)
             return std::make_unique<Loop<false, HertzViscoelastic, Mindlin, WhiteNoise>>(

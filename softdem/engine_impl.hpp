@@ -34,9 +34,10 @@ struct NoHistory {};
 template <bool kFriction, class Normal = WaltonBraun, class Tangential = CundallStrack, class Forcing = NoForcing,
           class Sizes = EqualSpheres>
 class Loop final : public Simulation {
-    static_assert(!Sizes::kActive || (!Forcing::kActive && std::is_same_v<Normal, WaltonBraun> &&
-                                      std::is_same_v<Tangential, CundallStrack>),
-                  "mixtures: Walton-Braun (and Cundall-Strack) spheres cooling freely");
+    static_assert(!Sizes::kActive || (!Forcing::kActive && ((std::is_same_v<Normal, WaltonBraun> &&
+                                                              std::is_same_v<Tangential, CundallStrack>) ||
+                                                             (std::is_same_v<Normal, HertzViscoelastic> && !kFriction))),
+                  "mixtures: Walton-Braun (and Cundall-Strack) or smooth viscoelastic spheres cooling freely");
     struct History {
         NormalHistory normal;
         [[no_unique_address]] std::conditional_t<kFriction, typename Tangential::History, NoHistory> tangential;
@@ -608,6 +609,11 @@ private:
         else sums.max_overlap = std::max(sums.max_overlap, overlap);
     }
 
+    /// The viscoelastic normal model of (i, j): the scene's, or (mixtures) the pair of species' own.
+    const Normal& normal_model(int i, int j) const {
+        if constexpr (Sizes::kActive) return sizes_.pair_model[sizes_.pair(i, j)];
+        else return (void)i, (void)j, model_.normal;
+    }
     /// The tangential spring of (i, j): the scene's, or (mixtures) the pair of species' own.
     const Tangential& tangential_model(int i, int j) const {
         if constexpr (Sizes::kActive) return sizes_.pair_tangential[sizes_.pair(i, j)];
@@ -619,8 +625,9 @@ private:
         if constexpr (Normal::kRate) {
             // The overlap's rate from the mid-step velocities (v_ holds them here); the history's
             // one number holds the contact's previous force (hertz_viscoelastic.hpp).
-            const auto nf = model_.normal.force(overlap, -dot(v_[i] - v_[j], n), h.normal.max_overlap, dt_);
-            sums.stored += model_.normal.recoverable(overlap);
+            const Normal& model = normal_model(i, j);
+            const auto nf = model.force(overlap, -dot(v_[i] - v_[j], n), h.normal.max_overlap, dt_);
+            sums.stored += model.recoverable(overlap);
             return nf;
         } else if constexpr (Sizes::kActive) { // each pair of species its own spring (theory.md 11.5)
             (void)n;

@@ -82,6 +82,12 @@ CoolingTheory cooling_theory(const Scene& s) {
         return c;
     }
     if (s.is_mixture()) { // smooth constant-e spheres, free cooling (scene validation)
+        // Initial spins (fixed: smooth spheres keep them) with each species' inertia.
+        double rot = 0.0;
+        for (const auto& sp : s.species)
+            rot += static_cast<double>(sp.count) * ParticleState::kInertia * sp.mass * sp.diameter * sp.diameter * w * w;
+        c.t_rot0 = rot / c.count;
+        c.ratio_initial = c.t_tr0 > 0 ? c.t_rot0 / c.t_tr0 : 0.0;
         c.name = s.species.size() == 2
                      ? "mixture of smooth spheres: Haff's law with the HCS cooling rate of Garzo & Dufty (Maxwellian, "
                        "BMCSL contact values, the HCS temperature ratio; theory.md 11.3)"

@@ -12,7 +12,7 @@
 // force of the previous step (history): xi'(t + dt) ~ xi'(t + dt/2) - (F_prev/m_eff) dt/2. The
 // mid-step rate alone lags by half a step and made e converge at first order in dt (1e-3 at
 // 50 steps per contact for e = 0.6); with the prediction it converges at second order (tested).
-// Parameters (reduced units, m_eff = 1/2): rho > 0, A >= 0.
+// Parameters (reduced units): rho > 0, A >= 0, and 1/(2 m_eff) (1 for equal spheres, m_eff = 1/2).
 #include <algorithm>
 #include <cmath>
 
@@ -22,6 +22,7 @@ struct HertzViscoelastic {
     static constexpr bool kRate = true; // the force depends on the overlap's rate
     double rho = 1.0;
     double a = 0.0;
+    double half_inv_mass = 1.0; // 1/(2 m_eff): 1 for equal spheres (m_eff = 1/2), a mixture pair's own otherwise
 
     struct Result {
         double force;      // magnitude, repulsive, >= 0
@@ -30,7 +31,7 @@ struct HertzViscoelastic {
     /// `rate_mid`: d(overlap)/dt at mid-step; `previous`: this contact's force at the last step
     /// (0 for a new contact), updated here.
     Result force(double overlap, double rate_mid, double& previous, double dt) const {
-        const double rate = rate_mid - previous * dt; // F/m_eff = 2F over dt/2
+        const double rate = rate_mid - previous * dt * half_inv_mass; // F/m_eff over dt/2
         const double root = std::sqrt(overlap);
         const double elastic = rho * overlap * root, damping = 1.5 * a * rho * root * rate;
         if (elastic + damping >= 0.0) {

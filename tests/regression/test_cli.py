@@ -290,16 +290,17 @@ for assignment, fragments in {"species[1].count=0": ["species[1].count", "[1, 1e
     r = run("run", mix, "--set", assignment, "--output", os.path.join(tmp, "bad.h5"))
     check(f"mixture {assignment} exit 2", r.returncode == 2 and all(f in r.stderr for f in fragments), r.stderr)
 
-# Viscoelastic mixtures (theory.md 11.7): edmd runs them, softdem refuses them by key.
+# Viscoelastic mixtures (theory.md 11.7): each pair's Hertz contact and e(g_n), in both engines; with
+# friction refused by key.
 r = run("run", mix, "--set", "contact.model=viscoelastic", "--output", os.path.join(tmp, "mix_ve.h5"),
         "--summary", os.path.join(tmp, "mix_ve.json"))
-if name == "edmd":
-    check("viscoelastic mixture run exit 0", r.returncode == 0, r.stderr)
-    if r.returncode == 0:
-        summary = json.load(open(os.path.join(tmp, "mix_ve.json")))
-        check("viscoelastic mixture theory named", "e(g_n)" in summary.get("theory", ""), summary.get("theory"))
-else:
-    check("softdem refuses viscoelastic mixtures", r.returncode == 2 and "contact.model" in r.stderr
-          and "edmd" in r.stderr, r.stderr)
+check("viscoelastic mixture run exit 0", r.returncode == 0, r.stderr)
+if r.returncode == 0:
+    summary = json.load(open(os.path.join(tmp, "mix_ve.json")))
+    check("viscoelastic mixture theory named", "e(g_n)" in summary.get("theory", ""), summary.get("theory"))
+r = run("run", mix, "--set", "contact.model=viscoelastic", "--set", "contact.friction=0.2", "--output",
+        os.path.join(tmp, "mix_ve_rough.h5"))
+check("rough viscoelastic mixture refused", r.returncode == 2 and "contact.model" in r.stderr and "friction" in r.stderr,
+      r.stderr)
 
 check.finish()

@@ -4,6 +4,7 @@
 // loops of rough unequal spheres: conservation, restarts, and the rotational observers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -399,7 +400,7 @@ TEST(ViscoelasticMixtureScene, EachPairHasItsOwnBetaAndBadInputIsRefused) {
     expect_ratio(1, 1.0 / 3.0, 8.0 / 9.0);
     expect_ratio(2, 0.5, 4.0);
     EXPECT_TRUE(std::isnan(sc.derived.temperature_ratio)); // no HCS
-    EXPECT_NE(sc.derived_report().find("viscoelastic: beta_ij"), std::string::npos);
+    EXPECT_NE(sc.derived_report().find("pair 'a'-'b': viscoelastic (beta_ij = "), std::string::npos);
     for (const auto& [toml, msg] :
          {std::pair{viscoelastic_binary(300, 100, 2.0) + "[[species_pairs]]\nspecies = [\"a\", \"b\"]\nrestitution = 0.7\n",
                     std::string("species_pairs[0].restitution with contact.model = \"viscoelastic\"")},
@@ -411,12 +412,38 @@ TEST(ViscoelasticMixtureScene, EachPairHasItsOwnBetaAndBadInputIsRefused) {
             EXPECT_NE(std::string(e.what()).find(msg), std::string::npos) << e.what();
         }
     }
-    try {
-        softdem::validate(sc);
-        ADD_FAILURE() << "softdem took a viscoelastic mixture";
-    } catch (const ConfigError& e) {
-        EXPECT_NE(std::string(e.what()).find("edmd runs viscoelastic mixtures"), std::string::npos) << e.what();
+    // softdem: each pair's Hertz contact; the step resolves the shortest (the small pair's at 6 velocity_std).
+    EXPECT_NO_THROW(softdem::validate(sc));
+    EXPECT_NE(softdem::describe(sc).find("viscoelastic hertz per pair of species"), std::string::npos);
+    const auto& tc = sc.derived.pair_contact_duration;
+    EXPECT_EQ(sc.derived.contact_duration, *std::min_element(tc.begin(), tc.end()));
+    EXPECT_NEAR(tc[0], 3.2181 * std::pow(sc.derived.viscoelastic_rho_over_mass, -0.4) * std::pow(6.0 * sc.initial.velocity_std, -0.2),
+                1e-12 * tc[0]);
+}
+
+TEST(ViscoelasticMixtureSoftdem, MomentumIsConservedAndTheEnergyBalances) {
+    // 200 + 100 spheres (size ratio 2, mass ratio 8), each pair's viscoelastic Hertz contact: momentum
+    // exactly (pairwise forces), E_kin + stored + dissipated = E0 up to velocity Verlet's error
+    // (below 1e-3 at 50 steps per shortest contact over three time units at phi = 0.05, ~120 contacts).
+    const Scene sc = test::scene(viscoelastic_binary(200, 100, 2.0));
+    auto sim = softdem::make_simulation(sc, make_initial_state(sc));
+    const double e0 = kinetic(sim->state());
+    double worst = 0;
+    const auto steps = static_cast<std::uint64_t>(3.0 / sim->time_step());
+    for (std::uint64_t k = 0; k < steps; k += 10) {
+        sim->advance_steps(10);
+        const double e = kinetic(sim->state()) + sim->stats().contact_energy + sim->stats().dissipated;
+        worst = std::max(worst, std::abs(e - e0) / e0);
     }
+    const ParticleState st = sim->state();
+    Vec3 p{};
+    for (std::size_t i = 0; i < st.size(); ++i) p += st.velocity[i] * st.mass[i];
+    std::printf("softdem viscoelastic mixture: %llu contacts, worst energy error %.3g, dissipated %.3g of E0\n",
+                static_cast<unsigned long long>(sim->stats().contacts), worst, sim->stats().dissipated / e0);
+    EXPECT_GT(sim->stats().contacts, 100u);
+    EXPECT_LT(norm(p), 1e-11);
+    EXPECT_LT(worst, 1e-3);
+    EXPECT_GT(sim->stats().dissipated, 0.01 * e0);
 }
 
 TEST(ViscoelasticMixtureEdmd, EachCollisionHasItsPairsRestitutionAndTheEnergyBalances) {
@@ -447,5 +474,46 @@ TEST(ViscoelasticMixtureEdmd, EachCollisionHasItsPairsRestitutionAndTheEnergyBal
         EXPECT_LT(norm(p), 1e-9);
         EXPECT_NEAR(kinetic(st) + sim->stats().dissipated, e0, 1e-9 * e0);
         EXPECT_GT(sim->stats().dissipated, 0.1 * e0);
+    }
+}
+
+TEST(ViscoelasticMixtureSoftdem, HeadOnCollisionsHaveEachPairsRestitution) {
+    // One sphere of each species in a large box (2 of each, so that every pair of species meets in
+    // one of two head-on collisions along x, far apart): each pair's realised restitution against the
+    // viscoelastic e(beta_ij g^{1/5}) of edmd and the theory, at the scene's step (t_c/50 of the
+    // shortest pair at 6 velocity_std). Tolerance 2e-3: the step's error at 50 steps per contact
+    // (theory.md 9.4: ~1e-4 at the shortest contact; the longer contacts have more steps), plus the
+    // table's interpolation.
+    const Scene sc = test::scene("[box]\nsolid_fraction = 0.001\n[contact]\nmodel = \"viscoelastic\"\nrestitution = 0.8\n"
+                                 "[[species]]\nname = \"a\"\ncount = 2\ndiameter = 1e-3\ndensity = 2500\n"
+                                 "[[species]]\nname = \"b\"\ncount = 2\ndiameter = 2e-3\ndensity = 2500\n");
+    const auto& e_of = analysis::ViscoelasticRestitution::get();
+    const double v0 = sc.initial.velocity_std, g = 1.5; // relative speed in units of v0
+    struct Pair { int i, j; std::size_t p; };
+    for (const Pair pr : {Pair{0, 1, 0}, Pair{0, 2, 1}, Pair{2, 3, 2}}) {
+        ParticleState st = make_initial_state(sc);
+        const double L = st.box_side;
+        for (std::size_t k = 0; k < st.size(); ++k) { // parked far from each other, at rest
+            st.position[k] = {0.5 * L, (0.15 + 0.2 * static_cast<double>(k)) * L, 0.5 * L};
+            st.velocity[k] = {};
+        }
+        const double sij = 0.5 * (st.diameter[static_cast<std::size_t>(pr.i)] + st.diameter[static_cast<std::size_t>(pr.j)]);
+        st.position[static_cast<std::size_t>(pr.j)] = st.position[static_cast<std::size_t>(pr.i)] + Vec3{sij + 0.05, 0.0, 0.0};
+        const double mi = st.mass[static_cast<std::size_t>(pr.i)], mj = st.mass[static_cast<std::size_t>(pr.j)];
+        st.velocity[static_cast<std::size_t>(pr.i)] = {g * mj / (mi + mj), 0.0, 0.0}; // zero momentum
+        st.velocity[static_cast<std::size_t>(pr.j)] = {-g * mi / (mi + mj), 0.0, 0.0};
+        auto sim = softdem::make_simulation(sc, st);
+        sim->advance_steps(static_cast<std::uint64_t>(0.2 / sim->time_step()));
+        const ParticleState out = sim->state();
+        const double after = out.velocity[static_cast<std::size_t>(pr.j)][0] - out.velocity[static_cast<std::size_t>(pr.i)][0];
+        const double expected = e_of(sc.derived.pair_viscoelastic_beta[pr.p] * std::pow(g * v0, 0.2));
+        EXPECT_EQ(sim->stats().contacts, 1u) << pr.p;
+        EXPECT_NEAR(after / g, expected, 2e-3) << "pair " << pr.p;
+        // edmd's loop on the same state: the same pair's e, to round-off.
+        auto hard = edmd::make_simulation(sc, st);
+        hard->advance_collisions(1);
+        const ParticleState h = hard->state();
+        EXPECT_NEAR((h.velocity[static_cast<std::size_t>(pr.j)][0] - h.velocity[static_cast<std::size_t>(pr.i)][0]) / g,
+                    expected, 1e-12) << "edmd pair " << pr.p;
     }
 }
