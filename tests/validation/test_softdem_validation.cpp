@@ -357,12 +357,12 @@ TEST(MixtureEngines, RoughSameTemperaturesAndSpins) {
 // 0.89 for the unlike and the large pair) in both engines from one initial state for 0.3 s (~30
 // collisions per particle), three seeds: the energy at 0.3 s, tolerance 4 standard errors of the
 // seeds' mean plus 1 % (the soft contacts' own effect, ~t_c w_E, as for the constant-e gas above).
-// T_large/T_small over 0.1-0.3 s is printed, not asserted: when this test was written, softdem's sat
-// 2.2 +- 0.3 % above edmd's (1.022 +- 0.003 over the three seeds), beyond the 1 % that was set for it
-// beforehand, while every pair's head-on restitution agrees between the engines and with e(q)
-// (tests/unit/test_rough_mixture.cpp) and the energies agree to 0.2 +- 1 %. The cause is open
-// (docs/theory.md 11.7); the same protocol with constant e scatters too much between seeds (+-3 %) to
-// tell whether it is particular to the viscoelastic contact.
+// T_large/T_small over 0.1-0.3 s is printed, not asserted: three seeds do not measure its error. The
+// runs are not paired beyond a few collisions (chaos): when this test was written softdem's three
+// ratios sat 2.2 % above edmd's with a scatter of only 0.3 %, yet the same runs at half the step
+// moved by up to 9 % each and came to 1.355 against edmd's 1.356 (docs/theory.md 11.7); the
+// constant-e version of this protocol scatters by +-3 %. Every pair's head-on restitution agrees
+// between the engines and with e(q) (tests/unit/test_rough_mixture.cpp).
 TEST(MixtureEngines, ViscoelasticSameCoolingAndTemperatureRatio) {
     std::vector<double> d_ratio, d_energy;
     for (unsigned seed = 1; seed <= 3; ++seed) {
