@@ -831,6 +831,10 @@ int do_impact(const Options& o, const ImpactCli& x, const EngineInfo& engine) {
                                  scene.restitution_at(2.0 * scene.initial.velocity_std))
                    : fmt::format("contact.restitution = {}", scene.contact.restitution),
                scene.is_viscoelastic() ? "viscoelastic Hertz + Mindlin" : "Walton-Braun + Cundall-Strack");
+    if (scene.is_mixture())
+        fmt::print("# mixture: two spheres of the reference species '{}'; with Walton-Braun + Cundall-Strack every pair of "
+                   "species has the same ratio of tangential to normal frequency, so the same beta at the same angle "
+                   "(docs/theory.md 11.6)\n", scene.species[0].name);
     fmt::print("{:>9} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}\n", "angle_deg", "e_mean", "e_model",
                "e_rms_err", "e_worst", "beta_mean", "beta_model", "beta_rms", "beta_slide");
     for (const auto& r : rows)
