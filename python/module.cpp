@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <csignal>
 #include <string>
 #include <vector>
@@ -156,8 +157,9 @@ PYBIND11_MODULE(_core, m) {
                         rate.push_back(gg::theory::pair_collision_rate(mix, i, j, chi.back(), t0, t0) * v /
                                        static_cast<double>(s.particles.count));
                     }
-                out["temperature_ratio"] = mix.size() == 2 ? py::object(py::float_(s.derived.temperature_ratio))
-                                                           : py::object(py::none());
+                out["temperature_ratio"] = mix.size() == 2 && std::isfinite(s.derived.temperature_ratio)
+                                               ? py::object(py::float_(s.derived.temperature_ratio))
+                                               : py::object(py::none()); // more species, or viscoelastic (no HCS)
                 out["contact_values"] = chi;
                 out["pair_collision_rates"] = rate;
                 out["pressure_bmcsl"] = gg::theory::bmcsl_pressure(mix, t0);

@@ -145,8 +145,8 @@ def theory(scene, times=(), speeds=(), set=None):
     whole gas) and 'collisions_per_particle' (the Enskog rate integrated along T_tr(t)); at
     ``speeds`` (normal impact speeds, m/s): 'restitution' (e(v) of a viscoelastic scene, the constant
     e otherwise). Mixtures ([[species]], docs/theory.md 11) add 'temperature_ratio' (Garzo & Dufty's
-    HCS T_1/T_0 of two species, None with more; rough mixtures: that of Walton's rule per pair,
-    theory.md 11.6), and per unordered pair of species (0,0), (0,1), ... 'contact_values' (BMCSL) and
+    HCS T_1/T_0 of two species, None with more and for viscoelastic mixtures, which have no HCS;
+    rough mixtures: that of Walton's rule per pair, theory.md 11.6), and per unordered pair of species (0,0), (0,1), ... 'contact_values' (BMCSL) and
     'pair_collision_rates' (Enskog, per particle per s at T0), and 'pressure_bmcsl' (Pa, at T0);
     rough mixtures also 'rotation_ratio' (each species' HCS T_rot/T_tr, inf where rotation freezes)."""
     import numpy as np
