@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <numbers>
 #include <stdexcept>
 
@@ -42,10 +45,76 @@ std::pair<double, double> impact_g(double w, double b) {
 
 constexpr int kTable = 2048; // intervals over p = w/(1 + w) in [0, 1]: linear interpolation error ~1e-7
 
+// The impact table of b = 1 + beta0, built once per b and shared (scene parsing, `check`, the cooling
+// theory and the tests all ask for the same one; ~50 ms to build).
+// Tabulated as G1/p and G2/p^2, smooth at p = 0 (G1 ~ (pi/2) w, G2 ~ 2 w^2 as w -> 0, where every
+// impact slides), so that interpolation keeps M1 ~ sqrt(s) and M2 bounded as s -> infinity (a
+// table of G2 itself would let M2 grow like sqrt(s) there: heating from frozen spins).
+std::shared_ptr<const MixtureCooling::Table> impact_table(double b) {
+    static std::mutex guard;
+    static std::map<double, std::shared_ptr<const MixtureCooling::Table>> cache;
+    const std::lock_guard<std::mutex> lock(guard);
+    auto& slot = cache[b];
+    if (slot) return slot;
+    auto t = std::make_shared<MixtureCooling::Table>();
+    t->step = 1.0 / kTable;
+    t->a.resize(kTable + 1);
+    t->b.resize(kTable + 1);
+    for (int m = 1; m < kTable; ++m) {
+        const double p = m * t->step;
+        const auto [g1, g2] = impact_g(p / (1.0 - p), b);
+        t->a[m] = g1 / p;
+        t->b[m] = g2 / (p * p);
+    }
+    const bool rough = b > 0.0;
+    t->a[0] = rough ? 0.5 * std::numbers::pi : 0.0;
+    t->b[0] = rough ? 2.0 : 0.0;
+    t->a[kTable] = 2.0 * b; // w -> infinity: beta = beta0 at every impact, <y^2> = 2
+    t->b[kTable] = 2.0 * b * b;
+    slot = std::move(t);
+    return slot;
+}
+
+// The deficits B1 = <(1 - e) x^2> and B2 = <(1 - e)^2 x^2> over x with the density x e^{-x^2/2}
+// (the normal speeds of colliding pairs in units of v), e = e(kappa x^{1/5}), kappa = beta
+// v^{1/5}; then <(1 + e) x^2> = 4 - B1 and <(1 + e)^2 x^2> = 8 - 4 B1 + B2, and the losses (which
+// are B's, e.g. -2 B1 + B2 for equal spheres) keep their relative accuracy however small. ln B is
+// tabulated on ln kappa (16 points per unit, from kappa = 1e-14, where 1 - e < 1e-11, to the
+// restitution table's q_max; B ~ kappa at small kappa, so ln B is nearly linear there), midpoint
+// rule in x on [0, 12] with 1200 points. One table for every scene (it depends on kappa alone).
+std::shared_ptr<const MixtureCooling::Table> deficit_table() {
+    static const std::shared_ptr<const MixtureCooling::Table> table = [] {
+        const auto& e_of = analysis::ViscoelasticRestitution::get();
+        auto t = std::make_shared<MixtureCooling::Table>();
+        t->lo = std::log(1e-14);
+        t->step = 1.0 / 16;
+        const double hi = std::log(e_of.q_max());
+        const int n = static_cast<int>((hi - t->lo) / t->step) + 2;
+        t->a.resize(n);
+        t->b.resize(n);
+        for (int k = 0; k < n; ++k) {
+            const double kappa = std::exp(t->lo + k * t->step);
+            double b1 = 0.0, b2 = 0.0;
+            const int m = 1200;
+            const double h = 12.0 / m;
+            for (int i = 0; i < m; ++i) {
+                const double x = (i + 0.5) * h, w = x * x * x * std::exp(-0.5 * x * x) * h;
+                const double d = 1.0 - e_of(std::min(kappa * std::pow(x, 0.2), e_of.q_max()));
+                b1 += w * d;
+                b2 += w * d * d;
+            }
+            t->a[k] = std::log(std::max(b1, 1e-300));
+            t->b[k] = std::log(std::max(b2, 1e-300));
+        }
+        return std::shared_ptr<const MixtureCooling::Table>(std::move(t));
+    }();
+    return table;
+}
+
 } // namespace
 
 MixtureCooling::MixtureCooling(std::vector<MixtureSpecies> species, std::vector<double> restitution,
-                                         std::vector<double> friction, double beta0, double q)
+                               std::vector<double> friction, double beta0, double q)
     : species_(std::move(species)), e_(std::move(restitution)), mu_(std::move(friction)), beta0_(beta0), q_(q) {
     const int k = static_cast<int>(species_.size());
     const std::size_t pairs = species_.size() * (species_.size() + 1) / 2;
@@ -54,24 +123,7 @@ MixtureCooling::MixtureCooling(std::vector<MixtureSpecies> species, std::vector<
     chi_.resize(pairs);
     for (int i = 0; i < k; ++i)
         for (int j = i; j < k; ++j) chi_[mixture_pair(i, j, k)] = bmcsl_contact(species_, i, j);
-    const double b = 1.0 + beta0_;
-    step_ = 1.0 / kTable;
-    g1_.resize(kTable + 1);
-    g2_.resize(kTable + 1);
-    // Tabulated as G1/p and G2/p^2, smooth at p = 0 (G1 ~ (pi/2) w, G2 ~ 2 w^2 as w -> 0, where every
-    // impact slides), so that interpolation keeps M1 ~ sqrt(s) and M2 bounded as s -> infinity (a
-    // table of G2 itself would let M2 grow like sqrt(s) there: heating from frozen spins).
-    for (int m = 1; m < kTable; ++m) {
-        const double p = m * step_;
-        const auto [g1, g2] = impact_g(p / (1.0 - p), b);
-        g1_[m] = g1 / p;
-        g2_[m] = g2 / (p * p);
-    }
-    const bool rough = b > 0.0;
-    g1_[0] = rough ? 0.5 * std::numbers::pi : 0.0;
-    g2_[0] = rough ? 2.0 : 0.0;
-    g1_[kTable] = 2.0 * b; // w -> infinity: beta = beta0 at every impact, <y^2> = 2
-    g2_[kTable] = 2.0 * b * b;
+    impact_ = impact_table(1.0 + beta0_);
 }
 
 MixtureCooling MixtureCooling::viscoelastic(std::vector<MixtureSpecies> species, std::vector<double> beta) {
@@ -79,34 +131,7 @@ MixtureCooling MixtureCooling::viscoelastic(std::vector<MixtureSpecies> species,
     if (beta.size() != pairs) throw std::invalid_argument("MixtureCooling::viscoelastic: one beta per pair of species");
     MixtureCooling c(std::move(species), std::vector<double>(pairs, 1.0), std::vector<double>(pairs, 0.0), -1.0);
     c.ve_beta_ = std::move(beta);
-    // The deficits B1 = <(1 - e) x^2> and B2 = <(1 - e)^2 x^2> over x with the density x e^{-x^2/2}
-    // (the normal speeds of colliding pairs in units of v), e = e(kappa x^{1/5}), kappa = beta
-    // v^{1/5}; then <(1 + e) x^2> = 4 - B1 and <(1 + e)^2 x^2> = 8 - 4 B1 + B2, and the losses (which
-    // are B's, e.g. -2 B1 + B2 for equal spheres) keep their relative accuracy however small. ln B is
-    // tabulated on ln kappa (16 points per unit, from kappa = 1e-14, where 1 - e < 1e-11, to the
-    // restitution table's q_max; B ~ kappa at small kappa, so ln B is nearly linear there), midpoint
-    // rule in x on [0, 12] with 1200 points.
-    const auto& table = analysis::ViscoelasticRestitution::get();
-    c.ve_lo_ = std::log(1e-14);
-    c.ve_step_ = 1.0 / 16;
-    const double hi = std::log(table.q_max());
-    const int n = static_cast<int>((hi - c.ve_lo_) / c.ve_step_) + 2;
-    c.ve_a1_.resize(n);
-    c.ve_a2_.resize(n);
-    for (int k = 0; k < n; ++k) {
-        const double kappa = std::exp(c.ve_lo_ + k * c.ve_step_);
-        double b1 = 0.0, b2 = 0.0;
-        const int m = 1200;
-        const double h = 12.0 / m;
-        for (int i = 0; i < m; ++i) {
-            const double x = (i + 0.5) * h, w = x * x * x * std::exp(-0.5 * x * x) * h;
-            const double d = 1.0 - table(std::min(kappa * std::pow(x, 0.2), table.q_max()));
-            b1 += w * d;
-            b2 += w * d * d;
-        }
-        c.ve_a1_[k] = std::log(std::max(b1, 1e-300));
-        c.ve_a2_[k] = std::log(std::max(b2, 1e-300));
-    }
+    c.deficit_ = deficit_table();
     return c;
 }
 
@@ -115,13 +140,14 @@ MixtureCooling MixtureCooling::viscoelastic(std::vector<MixtureSpecies> species,
 std::pair<double, double> MixtureCooling::normal_means(int pair, double v2) const {
     const double e = e_[static_cast<std::size_t>(pair)];
     if (ve_beta_.empty()) return {2.0 * (1.0 + e), 2.0 * (1.0 + e) * (1.0 + e)};
+    const Table& t = *deficit_;
     const double kappa = ve_beta_[static_cast<std::size_t>(pair)] * std::pow(v2, 0.1);
-    const double x = kappa > 0.0 ? (std::log(kappa) - ve_lo_) / ve_step_ : -1.0;
+    const double x = kappa > 0.0 ? (std::log(kappa) - t.lo) / t.step : -1.0;
     if (x <= 0.0) return {4.0, 8.0}; // e = 1 to 1e-11
-    const int k = std::min(static_cast<int>(x), static_cast<int>(ve_a1_.size()) - 2);
+    const int k = std::min(static_cast<int>(x), static_cast<int>(t.a.size()) - 2);
     const double f = std::min(x - k, 1.0);
-    const double b1 = std::exp(ve_a1_[k] + f * (ve_a1_[k + 1] - ve_a1_[k]));
-    const double b2 = std::exp(ve_a2_[k] + f * (ve_a2_[k + 1] - ve_a2_[k]));
+    const double b1 = std::exp(t.a[k] + f * (t.a[k + 1] - t.a[k]));
+    const double b2 = std::exp(t.b[k] + f * (t.b[k + 1] - t.b[k]));
     return {4.0 - b1, 8.0 - 4.0 * b1 + b2};
 }
 
@@ -130,11 +156,12 @@ std::pair<double, double> MixtureCooling::impact_means(int pair, double s) const
     if (mu <= 0.0) return {0.0, 0.0};
     const double c = mu * (1.0 + e_[static_cast<std::size_t>(pair)]) * (1.0 + 1.0 / q_);
     const double w = c / std::sqrt(1.0 + s);
-    const double p = w / (1.0 + w), x = p / step_;
+    const Table& t = *impact_;
+    const double p = w / (1.0 + w), x = p / t.step;
     const int m = std::min(static_cast<int>(x), kTable - 1);
     const double f = x - m;
-    const double g1 = p * (g1_[m] + f * (g1_[m + 1] - g1_[m]));
-    const double g2 = p * p * (g2_[m] + f * (g2_[m + 1] - g2_[m]));
+    const double g1 = p * (t.a[m] + f * (t.a[m + 1] - t.a[m]));
+    const double g2 = p * p * (t.b[m] + f * (t.b[m + 1] - t.b[m]));
     return {(1.0 + s) * g1, (1.0 + s) * g2};
 }
 

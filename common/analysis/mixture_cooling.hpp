@@ -17,6 +17,7 @@
 // contact, q = beta_ij g_n^{1/5} (analysis::ViscoelasticRestitution), averaged over the colliding
 // pairs' normal speeds; then no HCS exists (e -> 1 as the gas cools) and only rates() and
 // temperatures() apply.
+#include <memory>
 #include <vector>
 
 #include "analysis/mixture.hpp"
@@ -56,15 +57,20 @@ public:
 
     std::size_t size() const { return species_.size(); }
 
+    /// A linear-interpolation table of two functions on a uniform grid (mixture_cooling.cpp):
+    /// the impact averages G1/p and G2/p^2 over p = w/(1 + w), or ln B1 and ln B2 over ln kappa from lo.
+    struct Table {
+        std::vector<double> a, b;
+        double lo = 0, step = 0;
+    };
+
 private:
     std::vector<MixtureSpecies> species_;
     std::vector<double> e_, mu_, chi_;
     double beta0_, q_;
-    std::vector<double> g1_, g2_; // impact averages over w/(1 + w), see mixture_cooling.cpp
-    double step_ = 0;
-    std::vector<double> ve_beta_;           // viscoelastic: per pair (empty: constant e)
-    std::vector<double> ve_a1_, ve_a2_;     // ln <(1 - e) x^2>, ln <(1 - e)^2 x^2> over ln kappa
-    double ve_lo_ = 0, ve_step_ = 0;
+    std::shared_ptr<const Table> impact_;  // of 1 + beta0, shared between instances
+    std::vector<double> ve_beta_;          // viscoelastic: per pair (empty: constant e)
+    std::shared_ptr<const Table> deficit_; // viscoelastic: ln <(1 - e) x^2>, ln <(1 - e)^2 x^2> over ln kappa
     std::pair<double, double> normal_means(int pair, double v2) const;
     std::pair<double, double> impact_means(int pair, double s) const;
 };
