@@ -5,11 +5,15 @@
 // its next collision). O(N^2) per event; for tests with a few dozen spheres only. A state with
 // per-sphere diameters and masses (a mixture) uses each pair's contact distance and the rule's
 // collision of unequal masses.
+#include <gtest/gtest.h>
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
 
 #include "collision_rule.hpp"
+#include "edmd/engine.hpp"
 #include "contact_time.hpp"
 #include "particle_state.hpp"
 
@@ -81,5 +85,18 @@ private:
     std::vector<double> pair_restitution_;
     double now_ = 0;
 };
+
+/// The engine's collision log against the reference, one collision at a time: the same pair at the
+/// same time (to 1e-9 relative), for all `n` collisions (the log must hold n).
+template <class Rule> void expect_same_collisions(const std::vector<edmd::CollisionRecord>& log, ReferenceEdmd<Rule>& ref,
+                                                  std::size_t n) {
+    ASSERT_EQ(log.size(), n);
+    for (std::size_t k = 0; k < n; ++k) {
+        const auto hit = ref.step();
+        ASSERT_EQ(std::min(log[k].i, log[k].j), hit.i) << "collision " << k;
+        ASSERT_EQ(std::max(log[k].i, log[k].j), hit.j) << "collision " << k;
+        ASSERT_NEAR(log[k].time, hit.t, 1e-9 * (1 + hit.t)) << "collision " << k;
+    }
+}
 
 } // namespace gg::test

@@ -236,13 +236,7 @@ TEST(MixtureEdmd, CollisionsMatchTheAllPairsReference) {
     sim->record_collisions(&log);
     const int collisions = 300;
     sim->advance_collisions(collisions);
-    ASSERT_EQ(log.size(), static_cast<std::size_t>(collisions));
-    for (int k = 0; k < collisions; ++k) {
-        const auto hit = ref.step();
-        ASSERT_EQ(std::min(log[k].i, log[k].j), hit.i) << "collision " << k;
-        ASSERT_EQ(std::max(log[k].i, log[k].j), hit.j) << "collision " << k;
-        ASSERT_NEAR(log[k].time, hit.t, 1e-9 * (1 + hit.t)) << "collision " << k;
-    }
+    test::expect_same_collisions(log, ref, static_cast<std::size_t>(collisions));
 }
 
 TEST(MixtureEdmd, PairRestitutionMatchesTheAllPairsReference) {
@@ -261,13 +255,7 @@ TEST(MixtureEdmd, PairRestitutionMatchesTheAllPairsReference) {
     std::vector<edmd::CollisionRecord> log;
     sim->record_collisions(&log);
     sim->advance_collisions(300);
-    ASSERT_EQ(log.size(), 300u);
-    for (int k = 0; k < 300; ++k) {
-        const auto hit = ref.step();
-        ASSERT_EQ(std::min(log[k].i, log[k].j), hit.i) << "collision " << k;
-        ASSERT_EQ(std::max(log[k].i, log[k].j), hit.j) << "collision " << k;
-        ASSERT_NEAR(log[k].time, hit.t, 1e-9 * (1 + hit.t)) << "collision " << k;
-    }
+    test::expect_same_collisions(log, ref, 300);
 }
 
 TEST(MixtureEdmd, ElasticMixtureConservesMomentumAndEnergy) {

@@ -53,6 +53,19 @@ double kinetic(const ParticleState& st) {
     return e;
 }
 
+/// softdem: the largest |E_kin + stored + dissipated - E0|/E0 over `duration` time units, checked
+/// every 10 steps.
+double worst_energy_error(softdem::Simulation& sim, double e0, double duration) {
+    double worst = 0;
+    const auto steps = static_cast<std::uint64_t>(duration / sim.time_step());
+    for (std::uint64_t k = 0; k < steps; k += 10) {
+        sim.advance_steps(10);
+        const double e = kinetic(sim.state()) + sim.stats().contact_energy + sim.stats().dissipated;
+        worst = std::max(worst, std::abs(e - e0) / e0);
+    }
+    return worst;
+}
+
 } // namespace
 
 // ----------------------------------------------------------------------------------- theory
@@ -268,13 +281,7 @@ TEST(RoughMixtureEdmd, CollisionsMatchTheAllPairsReference) {
     std::vector<edmd::CollisionRecord> log;
     sim->record_collisions(&log);
     sim->advance_collisions(300);
-    ASSERT_EQ(log.size(), 300u);
-    for (int k = 0; k < 300; ++k) {
-        const auto hit = ref.step();
-        ASSERT_EQ(std::min(log[k].i, log[k].j), hit.i) << "collision " << k;
-        ASSERT_EQ(std::max(log[k].i, log[k].j), hit.j) << "collision " << k;
-        ASSERT_NEAR(log[k].time, hit.t, 1e-9 * (1 + hit.t)) << "collision " << k;
-    }
+    test::expect_same_collisions(log, ref, 300);
     const ParticleState a = sim->state();
     for (std::size_t i = 0; i < a.size(); ++i)
         EXPECT_LT(norm(a.angular_velocity[i] - ref.state().angular_velocity[i]), 1e-8 * (1.0 + norm(a.angular_velocity[i])));
@@ -326,13 +333,7 @@ TEST(RoughMixtureSoftdem, MomentumIsConservedAndTheEnergyBalances) {
     const Scene sc = test::scene(rough_binary(200, 100, 2.0, 0.2, 0.8, 0.3, 0.4));
     auto sim = softdem::make_simulation(sc, make_initial_state(sc));
     const double e0 = kinetic(sim->state());
-    double worst = 0;
-    const auto steps = static_cast<std::uint64_t>(1.0 / sim->time_step());
-    for (std::uint64_t k = 0; k < steps; k += 10) {
-        sim->advance_steps(10);
-        const double e = kinetic(sim->state()) + sim->stats().contact_energy + sim->stats().dissipated;
-        worst = std::max(worst, std::abs(e - e0) / e0);
-    }
+    const double worst = worst_energy_error(*sim, e0, 1.0);
     const ParticleState st = sim->state();
     Vec3 p{};
     double rot = 0.0;
@@ -428,13 +429,7 @@ TEST(ViscoelasticMixtureSoftdem, MomentumIsConservedAndTheEnergyBalances) {
     const Scene sc = test::scene(viscoelastic_binary(200, 100, 2.0));
     auto sim = softdem::make_simulation(sc, make_initial_state(sc));
     const double e0 = kinetic(sim->state());
-    double worst = 0;
-    const auto steps = static_cast<std::uint64_t>(3.0 / sim->time_step());
-    for (std::uint64_t k = 0; k < steps; k += 10) {
-        sim->advance_steps(10);
-        const double e = kinetic(sim->state()) + sim->stats().contact_energy + sim->stats().dissipated;
-        worst = std::max(worst, std::abs(e - e0) / e0);
-    }
+    const double worst = worst_energy_error(*sim, e0, 3.0);
     const ParticleState st = sim->state();
     Vec3 p{};
     for (std::size_t i = 0; i < st.size(); ++i) p += st.velocity[i] * st.mass[i];

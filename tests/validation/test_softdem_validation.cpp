@@ -238,11 +238,59 @@ std::array<double, 3> species_ratios(const ParticleState& st, long n0) {
     const double n1 = static_cast<double>(st.size() - static_cast<std::size_t>(n0)), nn0 = static_cast<double>(n0);
     return {(t[1] / n1) / (t[0] / nn0), r[0] / t[0], r[1] / t[1]};
 }
-double species_ratio(const ParticleState& st, long n0) { return species_ratios(st, n0)[0]; }
 double kinetic(const ParticleState& st) {
     double e = 0;
     for (std::size_t i = 0; i < st.size(); ++i) e += 0.5 * st.mass[i] * norm2(st.velocity[i]);
     return e;
+}
+/// The bidisperse gas of issue 17 (size ratio 2, mass ratio 8, 500 + 500 spheres, phi = 0.05) with the
+/// given [contact] keys, in both engines from one initial state per seed (1-3), sampled `samples`
+/// times up to t_end (s): per seed, each engine's mean species_ratios() over the samples from `from`
+/// (s) on, and softdem's kinetic energy over edmd's at t_end.
+struct EngineRuns {
+    std::vector<std::array<double, 3>> hard, soft;
+    std::vector<double> energy;
+    std::vector<Scene> scenes;
+};
+EngineRuns mixture_engines(const std::string& contact, double t_end, int samples, double from) {
+    EngineRuns out;
+    for (unsigned seed = 1; seed <= 3; ++seed) {
+        const auto sc = test::scene(fmt::format(
+            "[box]\nsolid_fraction = 0.05\n[contact]\n{}[initial]\nseed = {}\n"
+            "[[species]]\nname = \"small\"\ncount = 500\ndiameter = 1e-3\ndensity = 2500\n"
+            "[[species]]\nname = \"large\"\ncount = 500\ndiameter = 2e-3\ndensity = 2500\n", contact, seed));
+        const double unit_t = sc.units().time();
+        const auto init = make_initial_state(sc);
+        auto hard = edmd::make_simulation(sc, init);
+        auto soft = softdem::make_simulation(sc, init);
+        const double dt = soft->time_step();
+        std::array<double, 3> h{}, so{};
+        int k = 0;
+        for (int s = 1; s <= samples; ++s) {
+            const double tk = t_end * s / samples;
+            hard->advance_to(tk / unit_t);
+            const auto steps = static_cast<std::uint64_t>(std::max(0.0, std::round((tk / unit_t - soft->time()) / dt)));
+            if (steps > 0) soft->advance_steps(steps);
+            if (tk >= from) {
+                const auto a = species_ratios(hard->state(), 500), b = species_ratios(soft->state(), 500);
+                for (int q = 0; q < 3; ++q) h[q] += a[q], so[q] += b[q];
+                ++k;
+            }
+        }
+        for (int q = 0; q < 3; ++q) h[q] /= k, so[q] /= k;
+        out.hard.push_back(h);
+        out.soft.push_back(so);
+        out.energy.push_back(kinetic(soft->state()) / kinetic(hard->state()));
+        out.scenes.push_back(sc);
+    }
+    return out;
+}
+/// Mean and standard error of the mean.
+std::pair<double, double> mean_se(const std::vector<double>& x) {
+    double m = 0, s2 = 0;
+    for (double v : x) m += v / static_cast<double>(x.size());
+    for (double v : x) s2 += (v - m) * (v - m);
+    return {m, std::sqrt(s2 / static_cast<double>(x.size() - 1) / static_cast<double>(x.size()))};
 }
 } // namespace
 
@@ -254,41 +302,14 @@ double kinetic(const ParticleState& st) {
 // seeds' means (the runs decorrelate within the window) plus the soft contacts' own effect, ~t_c w_E
 // (3e-3 here, theory.md 5.6) on the energy, taken as 1 %; for the ratio 1 % besides the errors.
 TEST(MixtureEngines, SameCoolingAndTemperatureRatio) {
-    std::vector<double> d_ratio, d_energy;
-    for (unsigned seed = 1; seed <= 3; ++seed) {
-        const auto sc = test::scene(fmt::format(
-            "[box]\nsolid_fraction = 0.05\n[contact]\nrestitution = 0.8\n[initial]\nseed = {}\n"
-            "[[species]]\nname = \"small\"\ncount = 500\ndiameter = 1e-3\ndensity = 2500\n"
-            "[[species]]\nname = \"large\"\ncount = 500\ndiameter = 2e-3\ndensity = 2500\n", seed));
-        const double unit_t = sc.units().time();
-        const auto init = make_initial_state(sc);
-        auto hard = edmd::make_simulation(sc, init);
-        auto soft = softdem::make_simulation(sc, init);
-        const double dt = soft->time_step();
-        double rh = 0, rs = 0;
-        int k = 0;
-        for (int s = 1; s <= 100; ++s) {
-            const double tk = 0.5 * s / 100;
-            hard->advance_to(tk / unit_t);
-            const auto steps = static_cast<std::uint64_t>(std::max(0.0, std::round((tk / unit_t - soft->time()) / dt)));
-            if (steps > 0) soft->advance_steps(steps);
-            if (tk >= 0.15) {
-                rh += species_ratio(hard->state(), 500);
-                rs += species_ratio(soft->state(), 500);
-                ++k;
-            }
-        }
-        d_ratio.push_back((rs / k) / (rh / k));
-        d_energy.push_back(kinetic(soft->state()) / kinetic(hard->state()));
-        std::printf("seed %u: T_large/T_small edmd %.4f softdem %.4f (theory %.4f); E softdem/edmd at 0.5 s %.4f\n", seed,
-                    rh / k, rs / k, sc.derived.temperature_ratio, d_energy.back());
+    const EngineRuns runs = mixture_engines("restitution = 0.8\n", 0.5, 100, 0.15);
+    std::vector<double> d_ratio;
+    for (std::size_t q = 0; q < runs.energy.size(); ++q) {
+        d_ratio.push_back(runs.soft[q][0] / runs.hard[q][0]);
+        std::printf("seed %zu: T_large/T_small edmd %.4f softdem %.4f (theory %.4f); E softdem/edmd at 0.5 s %.4f\n", q + 1,
+                    runs.hard[q][0], runs.soft[q][0], runs.scenes[q].derived.temperature_ratio, runs.energy[q]);
     }
-    auto mean_se = [](const std::vector<double>& x) {
-        double m = 0, s2 = 0;
-        for (double v : x) m += v / static_cast<double>(x.size());
-        for (double v : x) s2 += (v - m) * (v - m);
-        return std::pair{m, std::sqrt(s2 / static_cast<double>(x.size() - 1) / static_cast<double>(x.size()))};
-    };
+    const auto& d_energy = runs.energy;
     const auto [r, r_se] = mean_se(d_ratio);
     const auto [e, e_se] = mean_se(d_energy);
     std::printf("softdem/edmd: ratio %.4f +- %.4f, energy %.4f +- %.4f\n", r, r_se, e, e_se);
@@ -308,43 +329,19 @@ TEST(MixtureEngines, SameCoolingAndTemperatureRatio) {
 TEST(MixtureEngines, RoughSameTemperaturesAndSpins) {
     const Scene equal = test::scene("[contact]\nrestitution = 0.8\nfriction = 10\n[particles]\ncount = 1000\n");
     const double beta = softdem::impact_model(equal, std::numbers::pi / 4).beta;
+    const EngineRuns runs =
+        mixture_engines(fmt::format("restitution = 0.8\nfriction = 10\ntangential_restitution = {}\n", beta), 0.35, 70, 0.1);
     std::vector<double> d_tr, d_rs, d_rl;
-    for (unsigned seed = 1; seed <= 3; ++seed) {
-        const auto sc = test::scene(fmt::format(
-            "[box]\nsolid_fraction = 0.05\n[contact]\nrestitution = 0.8\nfriction = 10\ntangential_restitution = {}\n"
-            "[initial]\nseed = {}\n[[species]]\nname = \"small\"\ncount = 500\ndiameter = 1e-3\ndensity = 2500\n"
-            "[[species]]\nname = \"large\"\ncount = 500\ndiameter = 2e-3\ndensity = 2500\n", beta, seed));
-        const double unit_t = sc.units().time();
-        const auto init = make_initial_state(sc);
-        auto hard = edmd::make_simulation(sc, init);
-        auto soft = softdem::make_simulation(sc, init);
-        const double dt = soft->time_step();
-        std::array<double, 3> h{}, s{};
-        int k = 0;
-        for (int step = 1; step <= 70; ++step) {
-            const double tk = 0.35 * step / 70;
-            hard->advance_to(tk / unit_t);
-            const auto steps = static_cast<std::uint64_t>(std::max(0.0, std::round((tk / unit_t - soft->time()) / dt)));
-            if (steps > 0) soft->advance_steps(steps);
-            if (tk >= 0.1) {
-                const auto a = species_ratios(hard->state(), 500), b = species_ratios(soft->state(), 500);
-                for (int q = 0; q < 3; ++q) h[q] += a[q], s[q] += b[q];
-                ++k;
-            }
-        }
+    for (std::size_t q = 0; q < runs.energy.size(); ++q) {
+        const auto &h = runs.hard[q], &s = runs.soft[q];
         d_tr.push_back(s[0] / h[0]);
         d_rs.push_back(s[1] / h[1]);
         d_rl.push_back(s[2] / h[2]);
-        std::printf("seed %u (beta0 = %.4f): T_l/T_s edmd %.4f softdem %.4f (theory %.4f); T_rot/T_tr small %.4f %.4f "
-                    "(%.4f), large %.4f %.4f (%.4f)\n", seed, beta, h[0] / k, s[0] / k, sc.derived.temperature_ratio,
-                    h[1] / k, s[1] / k, sc.derived.rotation_ratio[0], h[2] / k, s[2] / k, sc.derived.rotation_ratio[1]);
+        const Scene& sc = runs.scenes[q];
+        std::printf("seed %zu (beta0 = %.4f): T_l/T_s edmd %.4f softdem %.4f (theory %.4f); T_rot/T_tr small %.4f %.4f "
+                    "(%.4f), large %.4f %.4f (%.4f)\n", q + 1, beta, h[0], s[0], sc.derived.temperature_ratio, h[1], s[1],
+                    sc.derived.rotation_ratio[0], h[2], s[2], sc.derived.rotation_ratio[1]);
     }
-    auto mean_se = [](const std::vector<double>& x) {
-        double m = 0, s2 = 0;
-        for (double v : x) m += v / static_cast<double>(x.size());
-        for (double v : x) s2 += (v - m) * (v - m);
-        return std::pair{m, std::sqrt(s2 / static_cast<double>(x.size() - 1) / static_cast<double>(x.size()))};
-    };
     for (const auto& [name, d] : {std::pair{"T_l/T_s", &d_tr}, std::pair{"R_small", &d_rs}, std::pair{"R_large", &d_rl}}) {
         const auto [m, se] = mean_se(*d);
         std::printf("softdem/edmd %s: %.4f +- %.4f\n", name, m, se);
@@ -364,41 +361,14 @@ TEST(MixtureEngines, RoughSameTemperaturesAndSpins) {
 // constant-e version of this protocol scatters by +-3 %. Every pair's head-on restitution agrees
 // between the engines and with e(q) (tests/unit/test_rough_mixture.cpp).
 TEST(MixtureEngines, ViscoelasticSameCoolingAndTemperatureRatio) {
-    std::vector<double> d_ratio, d_energy;
-    for (unsigned seed = 1; seed <= 3; ++seed) {
-        const auto sc = test::scene(fmt::format(
-            "[box]\nsolid_fraction = 0.05\n[contact]\nmodel = \"viscoelastic\"\nrestitution = 0.8\n[initial]\nseed = {}\n"
-            "[[species]]\nname = \"small\"\ncount = 500\ndiameter = 1e-3\ndensity = 2500\n"
-            "[[species]]\nname = \"large\"\ncount = 500\ndiameter = 2e-3\ndensity = 2500\n", seed));
-        const double unit_t = sc.units().time();
-        const auto init = make_initial_state(sc);
-        auto hard = edmd::make_simulation(sc, init);
-        auto soft = softdem::make_simulation(sc, init);
-        const double dt = soft->time_step();
-        double rh = 0, rs = 0;
-        int k = 0;
-        for (int s = 1; s <= 60; ++s) {
-            const double tk = 0.3 * s / 60;
-            hard->advance_to(tk / unit_t);
-            const auto steps = static_cast<std::uint64_t>(std::max(0.0, std::round((tk / unit_t - soft->time()) / dt)));
-            if (steps > 0) soft->advance_steps(steps);
-            if (tk >= 0.1) {
-                rh += species_ratio(hard->state(), 500);
-                rs += species_ratio(soft->state(), 500);
-                ++k;
-            }
-        }
-        d_ratio.push_back((rs / k) / (rh / k));
-        d_energy.push_back(kinetic(soft->state()) / kinetic(hard->state()));
-        std::printf("seed %u: T_large/T_small edmd %.4f softdem %.4f; E softdem/edmd at 0.3 s %.4f\n", seed, rh / k, rs / k,
-                    d_energy.back());
+    const EngineRuns runs = mixture_engines("model = \"viscoelastic\"\nrestitution = 0.8\n", 0.3, 60, 0.1);
+    std::vector<double> d_ratio;
+    for (std::size_t q = 0; q < runs.energy.size(); ++q) {
+        d_ratio.push_back(runs.soft[q][0] / runs.hard[q][0]);
+        std::printf("seed %zu: T_large/T_small edmd %.4f softdem %.4f; E softdem/edmd at 0.3 s %.4f\n", q + 1,
+                    runs.hard[q][0], runs.soft[q][0], runs.energy[q]);
     }
-    auto mean_se = [](const std::vector<double>& x) {
-        double m = 0, s2 = 0;
-        for (double v : x) m += v / static_cast<double>(x.size());
-        for (double v : x) s2 += (v - m) * (v - m);
-        return std::pair{m, std::sqrt(s2 / static_cast<double>(x.size() - 1) / static_cast<double>(x.size()))};
-    };
+    const auto& d_energy = runs.energy;
     const auto [r, r_se] = mean_se(d_ratio);
     const auto [e, e_se] = mean_se(d_energy);
     std::printf("viscoelastic softdem/edmd: ratio %.4f +- %.4f (not asserted, see above), energy %.4f +- %.4f\n", r, r_se,
