@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "analysis/cooling_theory.hpp"
+#include "analysis/shear_flow.hpp"
 #include "analysis/steady.hpp"
 #include "analysis/fits.hpp"
 #include "error.hpp"
@@ -292,6 +293,8 @@ TheoryCurves theory_curves(const analysis::CoolingTheory& th, const std::vector<
 // A power law whose rms log residual exceeds this does not describe the data (for reference: the
 // HCS at L < L_c fits Haff's law with ~0.02 over many tau; a 10 % wiggle is ~0.1).
 constexpr double kPoorFit = 0.1;
+// Sheared runs: the profile's chi^2 per layer above which the summary calls it nonlinear.
+constexpr double kNonlinearProfile = 4.0;
 
 // Driven scenes: the steady-state means of the summary, each beside its theory (docs/theory.md 10).
 void steady_state(RunSummary& s, const Scene& scene, const ObserverSet& obs, const analysis::CoolingTheory& theory) {
@@ -350,6 +353,71 @@ void steady_state(RunSummary& s, const Scene& scene, const ObserverSet& obs, con
         s.warnings.push_back(fmt::format("the steady-state window holds {} samples (from t = {:.4g} s): too few for "
                                          "block-averaged error bars; run longer or sample more (output.energy_samples)",
                                          s.steady_samples, s.steady_from));
+}
+
+// Sheared scenes: the steady-state means of the rheology, beside the theories of theory.md 12.
+void shear_state(RunSummary& s, const Scene& scene, const ObserverSet& obs) {
+    const auto& t = obs.times();
+    const auto* temp = obs.steady_series("temperature_translational");
+    if (t.empty() || !temp) return;
+    s.sheared = true;
+    if (scene.shear.average_from) {
+        s.steady_from = *scene.shear.average_from;
+    } else {
+        s.steady_from = t[analysis::mser_start(*temp)];
+        s.steady_from_detected = true;
+    }
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double e = scene.contact.restitution, phi = scene.box.solid_fraction, m = scene.particles.mass;
+    const double sigma = scene.particles.diameter, g = scene.shear.rate;
+    const bool smooth = !scene.rough() && e < 1.0; // the theories are of smooth spheres
+    const auto grad = analysis::usf_enskog_grad(phi, e);
+    const auto ns = analysis::usf_enskog_ns(phi, e);
+    const double n = scene.derived.number_density, t_grad = grad.temperature * m * sigma * sigma * g * g;
+    auto fill = [&](RunSummary::SteadyValue& v, std::string_view name, double th) {
+        v.theory = smooth ? th : nan;
+        v.mean = v.error = nan;
+        if (const auto* y = obs.steady_series(name)) {
+            // Stresses of the first sample have no interval (NaN).
+            const bool stress = name != "temperature_translational" && name != "temperature_scaled" &&
+                                name != "profile_chi2";
+            const double from = stress && t.size() > 1 ? std::max(s.steady_from, t[1]) : s.steady_from;
+            const auto mean = analysis::steady_mean(t, *y, from);
+            v.mean = mean.mean;
+            v.error = mean.error;
+            if (name == "temperature_translational") s.steady_samples = mean.samples;
+        }
+    };
+    s.shear_theory = smooth ? grad.theory : "none (rough spheres or e = 1)";
+    s.shear_theory_ns = smooth ? ns.theory : "none (rough spheres or e = 1)";
+    fill(s.shear_temperature, "temperature_translational", t_grad);
+    fill(s.shear_viscosity, "shear_viscosity", scene.derived.shear_viscosity);
+    fill(s.shear_temperature_scaled, "temperature_scaled", grad.temperature);
+    fill(s.shear_viscosity_scaled, "viscosity_scaled", grad.viscosity_rate);
+    fill(s.shear_n1, "normal_stress_difference_1", grad.n1 * n * t_grad);
+    fill(s.shear_n2, "normal_stress_difference_2", grad.n2 * n * t_grad);
+    fill(s.shear_pressure, "pressure", grad.pressure * n * t_grad);
+    fill(s.shear_profile_chi2, "profile_chi2", 1.0);
+    s.shear_profile_chi2.theory = 1.0; // a linear profile whatever the spheres
+    s.shear_temperature_ns = smooth ? scene.derived.shear_temperature_ns : nan;
+    s.shear_viscosity_ns = smooth ? scene.derived.shear_viscosity_ns : nan;
+    s.shear_temperature_scaled_ns = smooth ? ns.temperature : nan;
+    s.shear_viscosity_scaled_ns = smooth ? ns.viscosity_rate : nan;
+    if (scene.output.sampling == "log")
+        s.warnings.push_back("the steady-state means weight samples equally, and output.sampling = \"log\" crowds "
+                             "them early in the window: use output.sampling = \"linear\" for time averages");
+    if (s.steady_samples < 64)
+        s.warnings.push_back(fmt::format("the steady-state window holds {} samples (from t = {:.4g} s): too few for "
+                                         "block-averaged error bars; run longer or sample more (output.energy_samples)",
+                                         s.steady_samples, s.steady_from));
+    // A linear profile gives chi^2 per layer ~ 1 (thermal noise; velocity correlations in dense gases
+    // raise it a little); kNonlinearProfile is far beyond that (theory.md 12.3).
+    if (s.shear_profile_chi2.mean > kNonlinearProfile)
+        s.warnings.push_back(fmt::format(
+            "the velocity profile is not linear: its chi^2 per layer against the imposed flow is {:.3g} (about 1 for a "
+            "linear profile): shear banding or clustering; the box is beyond the uniform shear flow and the theory "
+            "does not apply (observables/velocity_profile shows the profile)",
+            s.shear_profile_chi2.mean));
 }
 
 RunSummary summarize(const Scene& scene, std::string_view engine, const EngineResult& r,
@@ -440,6 +508,10 @@ RunSummary summarize(const Scene& scene, std::string_view engine, const EngineRe
         }
         if (scene.is_driven()) {
             steady_state(s, scene, obs, theory);
+            return s;
+        }
+        if (scene.is_sheared()) {
+            shear_state(s, scene, obs);
             return s;
         }
         if (n.ok() && n.rms_log_residual > kPoorFit)
@@ -750,6 +822,20 @@ int do_run(const Options& o, const EngineInfo& engine) {
         const std::string tau = summary.haff_fit.ok()         ? fmt::format("{:.4g} s", summary.haff_fit.tau)
                                 : summary.haff_fit.no_cooling ? std::string("none (no cooling over the run)")
                                                               : std::string("n/a");
+        if (summary.sheared) {
+            auto pm = [](const RunSummary::SteadyValue& v) { return fmt::format("{:.5g} +- {:.2g}", v.mean, v.error); };
+            fmt::print(stderr,
+                       "{}: done: t = {:.4g} s, {} collisions ({:.1f} per particle); steady shear from t = {:.4g} s ({} "
+                       "samples): T = {} J, T/(m sigma^2 gamma^2) = {} vs {:.5g} [{}] and {:.5g} [{}]; eta = {} Pa s, eta "
+                       "sigma/(m gamma) = {} vs {:.5g} and {:.5g}; N1 = {} Pa vs {:.4g}; profile chi^2 per layer {} (1: "
+                       "linear); output {}\n",
+                       engine.name, result.t_end, result.collisions, summary.collisions_per_particle, summary.steady_from,
+                       summary.steady_samples, pm(summary.shear_temperature), pm(summary.shear_temperature_scaled),
+                       summary.shear_temperature_scaled.theory, summary.shear_theory, summary.shear_temperature_scaled_ns,
+                       summary.shear_theory_ns, pm(summary.shear_viscosity), pm(summary.shear_viscosity_scaled),
+                       summary.shear_viscosity_scaled.theory, summary.shear_viscosity_scaled_ns, pm(summary.shear_n1),
+                       summary.shear_n1.theory, pm(summary.shear_profile_chi2), files.output);
+        } else
         fmt::print(stderr,
                    "{}: done: t = {:.4g} s, {} collisions ({:.1f} per particle, theory {:.1f}), E_total/E0 = {:.4g}, n = {} vs "
                    "theory {:.3f}, tau_fit = {} vs theory {:.4g} s (the same fit of the theory's E_tr(t); theory: {}); "

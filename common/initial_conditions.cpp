@@ -1,4 +1,5 @@
 #include "initial_conditions.hpp"
+#include "lees_edwards.hpp"
 
 #include <algorithm>
 #include <array>
@@ -349,6 +350,12 @@ ParticleState make_initial_state(const Scene& scene) {
         const double w_std = scene.initial.angular_velocity_std / scene.units().angular_velocity();
         if (w_std > 0.0) gaussian(st.angular_velocity, w_std);
         else st.angular_velocity.assign(n, Vec3{});
+    }
+    if (scene.is_sheared()) {
+        // Uniform shear flow (theory.md 12): the drawn velocities are the peculiar ones, on top of
+        // the imposed flow u_x = rate (y - L/2) (reduced rate: rate d/v0).
+        const LeesEdwards le{side, scene.shear.rate * scene.units().time()};
+        for (std::size_t i = 0; i < n; ++i) st.velocity[i].x += le.flow(st.position[i].y);
     }
     return st;
 }

@@ -5,6 +5,7 @@
 // collision virial, rotation). At each scheduled time the engine brings the full state to that
 // exact time (without changing its own trajectory) and calls sample(). Everything handed over is
 // in reduced units (Units converts); observers write SI values to an ObservableSink.
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -35,7 +36,9 @@ struct EngineCounters {
     double contact_energy = 0;    // recoverable elastic energy stored in contacts (softdem)
     double virial = 0;            // sum of r_ij . impulse_ij (edmd) or dt r_ij . F_ij (softdem)
                                   // since the previous sample; reset by the engine after sampling
-    double injected_energy = 0;   // cumulative energy given by the thermostat (0 without one)
+    double injected_energy = 0;   // cumulative energy given by the thermostat or the sheared boundaries (0 without)
+    std::array<double, 9> stress{}; // sheared runs: sum of r_ij (x) impulse_i (edmd) or dt r_ij (x) F_i (softdem)
+                                    // since the previous sample, row-major; reset like the virial
     std::span<const std::uint64_t> pair_collisions; // mixtures: cumulative collisions per pair of species
                                                     // (SpeciesTable::pair_index); empty otherwise
 };
@@ -46,8 +49,9 @@ struct SampleContext {
     double time = 0.0;       // reduced
     double interval = 0.0;   // reduced time since the previous sample
     std::span<const Vec3> position;         // wrapped into [0, L)
-    std::span<const Vec3> velocity;
+    std::span<const Vec3> velocity;         // sheared runs: the peculiar velocity (theory.md 12.3)
     std::span<const Vec3> angular_velocity; // empty without rotation
+    std::span<const Vec3> lab_velocity;     // sheared runs: the velocity in the box frame; empty otherwise
     double box_side = 0.0;
     EngineCounters counters;
     bool final_sample = false; // the run's last sample (accumulating observers write there too)
@@ -100,7 +104,10 @@ public:
     const std::vector<double>* steady_series(std::string_view name) const;
     static constexpr std::string_view kSteadySeries[] = {"temperature_translational", "sonine_a2", "sonine_a3",
                                                          "pressure", "collision_rate", "temperature_rotational",
-                                                         "temperature_ratio"};
+                                                         "temperature_ratio", "shear_viscosity",
+                                                         "normal_stress_difference_1", "normal_stress_difference_2",
+                                                         "temperature_scaled", "viscosity_scaled", "profile_chi2",
+                                                         "shear_stress"};
     /// Mixtures: the series of T_1/T_0 (two species; nullptr otherwise), for the summary.
     const std::vector<double>* ratio_series() const { return steady_series("temperature_ratio"); }
     std::size_t size() const { return observers_.size(); }
@@ -116,7 +123,10 @@ private:
     bool driven_ = false;
     std::vector<double> mass_; // mixtures: each sphere's reduced mass (empty: all 1)
     std::vector<double> inertia_; // mixtures: each sphere's reduced moment of inertia (empty: all 1/10)
-    std::vector<std::vector<double>> steady_; // one per kSteadySeries (driven scenes and mixtures)
+    std::vector<std::vector<double>> steady_; // one per kSteadySeries (driven and sheared scenes, mixtures)
+    double shear_rate_ = 0.0;                 // reduced; 0 without shear
+    std::vector<Vec3> peculiar_;              // sheared runs: the peculiar velocities of the sample
+    SampleContext peculiar(const SampleContext& in);
     std::vector<char> steady_seen_;
 };
 

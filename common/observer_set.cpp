@@ -27,6 +27,7 @@ constexpr Entry kObservers[] = {
     {"structure", [](const Scene& s) { return s.observers.structure; }, observers::make_structure},
     {"correlations", [](const Scene& s) { return s.observers.correlations; }, observers::make_correlations},
     {"velocity_tails", [](const Scene& s) { return s.observers.velocity_tails; }, observers::make_velocity_tails},
+    {"shear", [](const Scene& s) { return s.is_sheared(); }, observers::make_shear},
 };
 } // namespace
 
@@ -59,9 +60,10 @@ private:
 };
 
 ObserverSet::ObserverSet(const Scene& scene)
-    : units_(scene.units()), n_(static_cast<double>(scene.particles.count)), driven_(scene.is_driven()) {
-    // Driven scenes keep their steady-state series, mixtures their temperature ratio.
-    steady_.resize(driven_ || scene.is_mixture() ? std::size(kSteadySeries) : 0);
+    : units_(scene.units()), n_(static_cast<double>(scene.particles.count)), driven_(scene.is_driven()),
+      shear_rate_(scene.shear.rate * scene.units().time()) {
+    // Driven and sheared scenes keep their steady-state series, mixtures their temperature ratio.
+    steady_.resize(driven_ || scene.is_sheared() || scene.is_mixture() ? std::size(kSteadySeries) : 0);
     if (scene.is_mixture()) {
         const SpeciesTable t = species_table(scene);
         mass_.resize(t.of.size());
@@ -77,9 +79,32 @@ ObserverSet::ObserverSet(const Scene& scene)
     }
 }
 
-void ObserverSet::tally(const SampleContext& ctx) {
+void ObserverSet::tally(const SampleContext& in) {
+    const SampleContext ctx = shear_rate_ > 0.0 ? peculiar(in) : in;
     for (auto& o : observers_)
         if (o->tallies()) o->tally(ctx);
+}
+
+// Sheared runs (theory.md 12.3): every observer sees the peculiar velocity c = v - u(y) - U, u(y) =
+// gamma (y - L/2) x the imposed flow and U the mean of v - u(y) (the Lees-Edwards wraps move the
+// centre of mass by +-J, so the profile's zero drifts); the box-frame velocity stays at hand.
+SampleContext ObserverSet::peculiar(const SampleContext& in) {
+    const double half = 0.5 * in.box_side;
+    const std::size_t n = in.velocity.size();
+    peculiar_.resize(n);
+    Vec3 mean{};
+    for (std::size_t i = 0; i < n; ++i) {
+        Vec3 c = in.velocity[i];
+        c.x -= shear_rate_ * (in.position[i].y - half);
+        peculiar_[i] = c;
+        mean += c;
+    }
+    mean *= 1.0 / static_cast<double>(n);
+    for (auto& c : peculiar_) c -= mean;
+    SampleContext out = in;
+    out.velocity = peculiar_;
+    out.lab_velocity = in.velocity;
+    return out;
 }
 
 const std::vector<double>* ObserverSet::steady_series(std::string_view name) const {
@@ -88,7 +113,8 @@ const std::vector<double>* ObserverSet::steady_series(std::string_view name) con
     return nullptr;
 }
 
-void ObserverSet::sample(const SampleContext& ctx, ObservableSink& sink) {
+void ObserverSet::sample(const SampleContext& in, ObservableSink& sink) {
+    const SampleContext ctx = shear_rate_ > 0.0 ? peculiar(in) : in;
     if (!steady_.empty()) {
         RecordingSink rec(sink, steady_, steady_seen_);
         for (auto& o : observers_) o->sample(ctx, rec);

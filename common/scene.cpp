@@ -12,6 +12,7 @@
 #include <sstream>
 #include <variant>
 
+#include "analysis/shear_flow.hpp"
 #include "analysis/theory.hpp"
 #include "analysis/mixture.hpp"
 #include "analysis/mixture_cooling.hpp"
@@ -128,6 +129,16 @@ const std::vector<KeySpec>& key_table() {
         {"thermostat.average_from", Type::Float, std::nullopt, 0, kInf, false, true, {}, "s",
          "start of the summary's steady-state averages; absent = where the transient ends (MSER rule on T_tr)",
          GG_OPT_F(thermostat.average_from)},
+        {"shear.rate", Type::Float, Value{0.0}, 0, kInf, false, true, {}, "1/s",
+         "uniform shear flow: Lees-Edwards boundaries with the flow u_x = rate (y - L/2) along x, gradient along y "
+         "(docs/theory.md 12); 0 = no shear. Smooth or rough constant-e spheres of one size, no thermostat",
+         GG_F(shear.rate)},
+        {"shear.average_from", Type::Float, std::nullopt, 0, kInf, false, true, {}, "s",
+         "start of the summary's steady-state averages of a sheared run; absent = where the transient ends (MSER "
+         "rule on the temperature)", GG_OPT_F(shear.average_from)},
+        {"shear.profile_bins", Type::Integer, Value{std::int64_t{16}}, 2, 10000, false, false, {}, "",
+         "layers across y of the velocity-profile observer (each should hold tens of spheres)",
+         GG_I(shear.profile_bins)},
         {"edmd.tc", Type::Float, Value{0.0}, 0, kInf, false, true, {}, "s",
          "TC-model duration (Luding-McNamara); 0 = off", GG_F(edmd.tc)},
         {"edmd.rescale_threshold", Type::Float, Value{1.0e-6}, 0, 1, false, true, {}, "",
@@ -872,6 +883,18 @@ void derive(Scene& s) {
                                  theory::enskog_rate(nu, sigma, m, t_kick);
     }
 
+    if (s.is_sheared()) {
+        // theory.md 12: the steady T and eta of uniform shear flow, T = T* m sigma^2 gamma^2 and
+        // eta = eta_gamma m gamma/sigma, at two levels of kinetic theory (shear_flow.hpp).
+        const double g = s.shear.rate;
+        const auto grad = analysis::usf_enskog_grad(nu, e);
+        const auto ns = analysis::usf_enskog_ns(nu, e);
+        d.shear_temperature = grad.temperature * m * sigma * sigma * g * g;
+        d.shear_viscosity = grad.viscosity_rate * m * g / sigma;
+        d.shear_temperature_ns = ns.temperature * m * sigma * sigma * g * g;
+        d.shear_viscosity_ns = ns.viscosity_rate * m * g / sigma;
+    }
+
     // Hertz contact of two identical spheres (theory.md 5.2) at the match velocity.
     const double m_red = 0.5 * m, r_red = 0.25 * sigma;
     const double e_star =
@@ -962,8 +985,43 @@ void validate_mixture(const Scene& s) {
         if (on) refuse(key, "true", "this observer (it assumes one mass; the species observers replace it)");
 }
 
+// What uniform shear flow supports in this version (theory.md 12, decisions.md 42): smooth or rough
+// constant-e spheres of one size, without a thermostat, in both engines.
+void validate_shear(const Scene& s) {
+    if (!s.is_sheared()) {
+        if (s.shear.average_from)
+            throw ConfigError("scene: shear.average_from is set but shear.rate = 0; it applies only to sheared runs");
+        return;
+    }
+    auto refuse = [&](std::string_view key, std::string value, std::string_view what) {
+        throw ConfigError(fmt::format("scene: {} = {} with shear.rate = {} 1/s: {} is not available under shear "
+                                      "(sheared runs are smooth or rough constant-e spheres of one size); remove it "
+                                      "or set it to its default",
+                                      key, value, format_double(s.shear.rate), what));
+    };
+    if (s.is_mixture()) refuse("[[species]]", fmt::format("{} species", s.species.size()), "a mixture");
+    if (s.is_driven()) refuse("thermostat.kind", "\"" + s.thermostat.kind + "\"", "a thermostat (the shear drives the gas)");
+    if (s.is_viscoelastic()) refuse("contact.model", "\"viscoelastic\"", "velocity-dependent restitution");
+    if (s.edmd.elastic_below > 0.0)
+        refuse("edmd.elastic_below", format_double(s.edmd.elastic_below), "the elastic-below guard (use edmd.tc)");
+    for (const auto& [key, on] : {std::pair{"observers.structure", s.observers.structure},
+                                  std::pair{"observers.correlations", s.observers.correlations},
+                                  std::pair{"observers.velocity_tails", s.observers.velocity_tails}})
+        if (on) refuse(key, "true", "this observer (it assumes a homogeneous, unsheared gas)");
+    if (s.run.energy_ratio > 0.0)
+        throw ConfigError(fmt::format("scene: run.energy_ratio = {} with shear.rate = {} 1/s: a sheared gas heats or "
+                                      "cools to a steady state, not down to a ratio; use run.duration or "
+                                      "run.collisions_per_particle",
+                                      format_double(s.run.energy_ratio), format_double(s.shear.rate)));
+    if (s.shear.average_from && *s.shear.average_from >= s.run.duration && s.run.collisions_per_particle <= 0)
+        throw ConfigError(fmt::format("scene: shear.average_from = {} s is not before the end of the run (run.duration = "
+                                      "{} s): nothing would be averaged",
+                                      format_double(*s.shear.average_from), format_double(s.run.duration)));
+}
+
 void validate_cross(const Scene& s) {
     validate_mixture(s);
+    validate_shear(s);
     const auto& ve = s.viscoelastic;
     if (!s.is_viscoelastic()) {
         for (const auto& [key, set] : {std::pair{"viscoelastic.dissipation_time", ve.dissipation_time.has_value()},
@@ -1179,6 +1237,14 @@ Scene parse_scene(std::string_view text, std::string_view source_path,
         }
     }
     read_mixture(root, s);
+    if (s.is_sheared()) {
+        // As for mixtures: the observers that assume an unsheared gas are off unless asked for (then
+        // validate_shear refuses them by name).
+        for (const auto& [key, flag] : {std::pair{"observers.structure", &s.observers.structure},
+                                        std::pair{"observers.correlations", &s.observers.correlations},
+                                        std::pair{"observers.velocity_tails", &s.observers.velocity_tails}})
+            if (!root.at_path(key).node()) *flag = false;
+    }
     validate_cross(s);
     s.source_path = std::string(source_path);
     s.source_text = std::string(text);
@@ -1368,6 +1434,20 @@ std::string Scene::derived_report() const {
                      d.critical_box_size, d.critical_box_size / sigma,
                      d.box_side / d.critical_box_size,
                      d.box_side < d.critical_box_size ? "shear-stable" : "shear-unstable", smooth);
+    if (is_sheared()) {
+        const double m = particles.mass, g = shear.rate, L = d.box_side;
+        r += fmt::format("uniform shear (Lees-Edwards)   : du_x/dy = {:.6g} 1/s, boundary speed jump {:.6g} m/s, "
+                         "strain per mean free time at T0 {:.3g}\n",
+                         g, g * L, g * d.mean_free_time);
+        if (std::isfinite(d.shear_temperature))
+            r += fmt::format("steady shear (theory.md 12)    : T = {:.6g} J (velocity std {:.6g} m/s), eta = {:.6g} Pa s "
+                             "[Enskog-Grad (theory.md 12.4)]; T = {:.6g} J, eta = {:.6g} Pa s [Enskog Navier-Stokes "
+                             "(Garzo-Dufty 1999)]\n",
+                             d.shear_temperature, std::sqrt(d.shear_temperature / m), d.shear_viscosity,
+                             d.shear_temperature_ns, d.shear_viscosity_ns);
+        else
+            r += "steady shear (theory.md 12)    : none for e = 1 (the elastic sheared gas heats for ever)\n";
+    }
     if (is_driven()) {
         const double ts = d.thermostat_temperature, m = particles.mass;
         r += fmt::format("white-noise thermostat         : D = {:.6g} m^2/s^3 ({}); kicks {:.6g} per particle per s "

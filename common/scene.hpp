@@ -45,6 +45,11 @@ struct DerivedQuantities {
     double thermostat_temperature = 0; // J, the theory's steady T = m <v_x^2> (inf for e = 1)
     double thermostat_kick_rate = 0;   // 1/s, kicks per particle per second
     double thermostat_ratio = 0;       // rough spheres: the theory's steady T_rot/T_tr (theory.md 10.6)
+    // Uniform shear flow (shear.rate > 0; theory.md 12): the steady temperature (J) and shear viscosity
+    // (Pa s) of the Enskog-Grad theory (theory.md 12.4) and of the Enskog Navier-Stokes one (Garzo-Dufty
+    // 1999); inf for e = 1 (the elastic sheared gas heats for ever).
+    double shear_temperature = 0, shear_viscosity = 0;
+    double shear_temperature_ns = 0, shear_viscosity_ns = 0;
     // Mixtures ([[species]]; theory.md 11): the Garzo-Dufty HCS temperature ratio T_1/T_0 of a
     // binary mixture (0 with more species; rough mixtures: that of theory.md 11.6), and the largest
     // diameter (m). Rough mixtures: each species' HCS ratio T_rot,k/T_tr,k (theory.md 11.6; inf
@@ -100,6 +105,11 @@ struct Scene {
         std::optional<double> kicks_per_collision;  // kicks per particle per collision time at the steady T
         std::optional<double> average_from;         // s, start of the steady-state averages; absent = detected
     } thermostat;
+    struct Shear {
+        double rate;                        // 1/s, du_x/dy of the Lees-Edwards boundaries; 0 = no shear
+        std::optional<double> average_from; // s, start of the steady-state averages; absent = detected
+        std::int64_t profile_bins;          // layers across y of the velocity-profile observer
+    } shear;
     struct Edmd {
         double tc;                 // s
         double rescale_threshold;  // rescale velocities when E drops by this factor
@@ -166,6 +176,8 @@ struct Scene {
     bool is_viscoelastic() const { return contact.model == "viscoelastic"; }
     /// Driven by the white-noise thermostat (theory.md 10).
     bool is_driven() const { return thermostat.kind != "none"; }
+    /// Uniform shear flow between Lees-Edwards boundaries (theory.md 12).
+    bool is_sheared() const { return shear.rate > 0.0; }
     /// Normal restitution at impact speed v (m/s): contact.restitution, or the viscoelastic e(v).
     double restitution_at(double v) const;
     bool has_rotation() const { return rough() || initial.angular_velocity_std > 0.0; }

@@ -1,4 +1,4 @@
-add_library(gg_edmd engine.cpp loops_driven.cpp loops_elastic_below.cpp loops_viscoelastic.cpp loops_mixture.cpp pair_scan.cpp)
+add_library(gg_edmd engine.cpp loops_driven.cpp loops_elastic_below.cpp loops_viscoelastic.cpp loops_mixture.cpp loops_sheared.cpp pair_scan.cpp)
 target_include_directories(gg_edmd PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR})
 target_link_libraries(gg_edmd PUBLIC gg_common)
 

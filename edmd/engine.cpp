@@ -16,6 +16,7 @@ struct LoopEntry {
     bool viscoelastic = false;
     bool driven = false; // thermostat.kind = "white_noise"
     bool mixture = false; // [[species]]
+    bool sheared = false; // shear.rate > 0
 };
 
 using namespace loops;
@@ -58,13 +59,18 @@ const LoopEntry kLoops[] = {
     {"rough-walton+tc+species", true, true, false, rough_tc_mix, false, false, true},
     {"smooth+viscoelastic+species", false, false, false, smooth_ve_mix, true, false, true},
     {"smooth+viscoelastic+tc+species", false, true, false, smooth_tc_ve_mix, true, false, true},
+    {"smooth+lees-edwards", false, false, false, smooth_le, false, false, false, true},
+    {"smooth+tc+lees-edwards", false, true, false, smooth_tc_le, false, false, false, true},
+    {"rough-walton+lees-edwards", true, false, false, rough_le, false, false, false, true},
+    {"rough-walton+tc+lees-edwards", true, true, false, rough_tc_le, false, false, false, true},
 };
 #undef GG_LOOP
 
 const LoopEntry& pick(const Scene& s) {
     for (const auto& e : kLoops)
         if (e.rough == s.rough() && e.tc == (s.edmd.tc > 0.0) && e.elastic_below == (s.edmd.elastic_below > 0.0) &&
-            e.viscoelastic == s.is_viscoelastic() && e.driven == s.is_driven() && e.mixture == s.is_mixture())
+            e.viscoelastic == s.is_viscoelastic() && e.driven == s.is_driven() && e.mixture == s.is_mixture() &&
+            e.sheared == s.is_sheared())
             return e;
     throw ConfigError(fmt::format("edmd: no collision loop for this scene (contact.friction = {}, contact.model = {}, "
                                   "thermostat.kind = {})", s.contact.friction, s.contact.model, s.thermostat.kind));
@@ -85,16 +91,23 @@ std::unique_ptr<Simulation> make_simulation(const Scene& scene, ParticleState in
     return make_simulation(scene, std::move(initial), o);
 }
 
-void validate(const Scene&) {
-    // Every scene that passes the common validation is valid for edmd: boxes smaller than three
-    // diameters use the single-cell mode with explicit periodic images.
+void validate(const Scene& s) {
+    // Every other scene that passes the common validation is valid for edmd: boxes smaller than
+    // three diameters use the single-cell mode with explicit periodic images.
+    const double side = s.derived.box_side / s.particles.diameter;
+    if (s.is_sheared() && side < 4.0)
+        throw ConfigError(fmt::format(
+            "edmd: shear.rate = {} 1/s in a box of {:.4g} diameters (particles.count = {}, box.solid_fraction = {}): "
+            "the Lees-Edwards cell scans need at least 4 diameters; use more particles or a lower solid fraction",
+            s.shear.rate, side, s.particles.count, s.box.solid_fraction));
 }
 
 std::string describe(const Scene& scene) {
     const double side = scene.derived.box_side / scene.particles.diameter;
     const double reach = scene.is_mixture() ? scene.derived.max_diameter / scene.particles.diameter : 1.0;
     const int cells = side >= 3.0 * reach ? static_cast<int>(side / reach) : 1;
-    std::string r = fmt::format("edmd loop                      : {} ({} cells per side)\n", loop_name(scene), cells);
+    std::string r = fmt::format("edmd loop                      : {} ({} cells per side)\n", loop_name(scene),
+                                scene.is_sheared() ? std::max(cells, 4) : cells);
     if (scene.is_driven())
         r += fmt::format("white-noise kicks              : a random pair every {:.4g} s (+d, -d; each sphere {:.4g} "
                          "times per second)\n",

@@ -17,6 +17,7 @@
 #include <cstring>
 #include <fmt/format.h>
 #include <numeric>
+#include <type_traits>
 
 #include "analysis/theory.hpp"
 #include "box.hpp"
@@ -29,21 +30,38 @@
 #include "huge_pages.hpp"
 #include "pair_scan.hpp"
 #include "io/checkpoint.hpp"
+#include "lees_edwards.hpp"
 #include "renumbering.hpp"
 #include "sizes.hpp"
 
 namespace gg::edmd {
 
-template <class Rule, class Forcing = NoForcing, class Sizes = EqualSpheres> class Loop final : public Simulation {
+/// What a sheared loop keeps (Boundary = LeesEdwards; theory.md 12): the slide events (the image
+/// offset passes a multiple of the cell width at slide k, and the band of cells across the
+/// sliding boundary moves by one), the work of the boundaries and the collisional stress sum
+/// r_ij (x) impulse_i since the last sample.
+struct ShearTally {
+    std::uint64_t slides = 0;
+    double next_slide = 0.0, work = 0.0;
+    std::array<double, 9> stress{};
+};
+struct NoShearTally {};
+
+template <class Rule, class Forcing = NoForcing, class Sizes = EqualSpheres, class Boundary = Periodic>
+class Loop final : public Simulation {
     static_assert(!(Forcing::kActive && Sizes::kActive), "the thermostat's kicks assume equal masses");
+    static_assert(!Boundary::kActive || (!Forcing::kActive && !Sizes::kActive),
+                  "shear: spheres of one size, no thermostat");
 
 public:
-    Loop(const Scene& scene, ParticleState st, Rule rule, Options opt, Forcing forcing = {})
-        : rule_(rule), opt_(opt), forcing_(forcing), n_(st.size()), box_{st.box_side}, L_(st.box_side),
+    Loop(const Scene& scene, ParticleState st, Rule rule, Options opt, Forcing forcing = {}, Boundary boundary = {})
+        : rule_(rule), opt_(opt), forcing_(forcing), boundary_(boundary), n_(st.size()), box_{st.box_side}, L_(st.box_side),
           nu_(scene.box.solid_fraction), t_unit_(scene.units().time()) {
         if constexpr (Sizes::kActive) sizes_ = Sizes(scene, st);
         // A driven gas keeps its energy scale: no velocity rescaling (its kicks are in physical units).
         if constexpr (Forcing::kActive) opt_.rescale_threshold = 0.0;
+        // Nor a sheared one (the shear rate sets it).
+        if constexpr (Boundary::kActive) opt_.rescale_threshold = 0.0;
         body_.resize(n_);
         for (std::size_t i = 0; i < n_; ++i) body_[i] = {st.position[i], 0.0, st.velocity[i], 0};
         image_ = std::move(st.image);
@@ -70,7 +88,10 @@ public:
         nc_ = std::max(nc_, std::min(3, static_cast<int>(std::floor(L_ / reach))));
         if (nc_ < 3) nc_ = 1;
         nc_ = std::min(nc_, kMaxCellsPerSide); // wider cells beyond: still correct
+        // Shear: the band of 4 cells across the sliding boundary must be 4 distinct cells (edmd::validate).
+        if constexpr (Boundary::kActive) nc_ = std::max(nc_, 4);
         cw_ = L_ / nc_;
+        if constexpr (Boundary::kActive) shear_.next_slide = cw_ / boundary_.jump();
         make_offsets();
         prefetch_ = n_ >= kReorderThreshold;
         occ_.assign(static_cast<std::size_t>(nc_) * nc_ * nc_, 0);
@@ -115,6 +136,7 @@ public:
     const Stats& stats() const override { return stats_; }
     double injected_energy() const override {
         if constexpr (Forcing::kActive) return forcing_.injected;
+        else if constexpr (Boundary::kActive) return shear_.work;
         else return 0.0;
     }
     void record_collisions(std::vector<CollisionRecord>* log) override { log_ = log; }
@@ -245,6 +267,12 @@ public:
             w.put("edmd.forcing_rng", forcing_.rng.save());
         }
         if constexpr (Sizes::kActive) w.put_vector("edmd.pair_collisions", sizes_.pair_collisions);
+        if constexpr (Boundary::kActive) {
+            const double sh[] = {boundary_.rate, shear_.next_slide, shear_.work};
+            w.put("edmd.shear", sh);
+            w.put("edmd.shear.slides", shear_.slides);
+            w.put("edmd.shear.stress", shear_.stress);
+        }
     }
     void load(const CheckpointReader& r) override {
         const auto body = r.get_vector<SavedBody>("edmd.body", n_);
@@ -292,6 +320,18 @@ public:
             forcing_.next = f[2];
             forcing_.injected = f[3];
             forcing_.rng.restore(r.get<std::array<std::uint64_t, 6>>("edmd.forcing_rng"));
+        }
+        if constexpr (Boundary::kActive) {
+            const auto sh = r.get<std::array<double, 3>>("edmd.shear");
+            r.require(sh[0] == boundary_.rate, "edmd.shear: the checkpoint's shear rate differs from the scene's "
+                                               "(shear.rate may not change on resume)");
+            shear_.slides = r.get<std::uint64_t>("edmd.shear.slides");
+            shear_.next_slide = sh[1];
+            shear_.work = sh[2];
+            shear_.stress = r.get<std::array<double, 9>>("edmd.shear.stress");
+            bool ok = std::isfinite(shear_.work) && std::isfinite(shear_.next_slide) && shear_.next_slide >= now_;
+            for (double x : shear_.stress) ok = ok && std::isfinite(x);
+            r.require(ok, "edmd.shear: next slide, boundary work or stress out of range");
         }
         validate_loaded(r, cell, events);
         if constexpr (Sizes::kActive) sizes_.arrange(id_); // the permutation is valid now
@@ -667,21 +707,107 @@ private:
         p.partner = -1;
         const Vec3 ri = body_[i].r + body_[i].v * (now_ - body_[i].t);
         static constexpr int lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
-        scan_block<27>(i, ri, lo, hi, -1, p);
+        if constexpr (Boundary::kActive) {
+            if (at_sliding_face(p)) scan_sheared(i, ri, p);
+            else scan_block<27>(i, ri, lo, hi, -1, p);
+        } else {
+            scan_block<27>(i, ri, lo, hi, -1, p);
+        }
         predict_crossing(i, p);
         schedule(i);
+    }
+    /// Shear: whether the cell of p touches the sliding boundary (y = 0 or L).
+    bool at_sliding_face(const Pending& p) const { return p.cc[1] == 0 || p.cc[1] == nc_ - 1; }
+    /// The scan of a cell at the sliding boundary (theory.md 12.1): the 18 cells on its side as in
+    /// scan_block (periodic in x and z), and across the boundary, in the layer at the other face, the
+    /// 4 x 3 cells that the image k periods up (k = +1 above the top, -1 below the bottom, offset k o)
+    /// brings within one cell of this one while the offset stays in [s w, (s + 1) w), s = slides mod
+    /// nc: x cells cx - 2 - s .. cx + 1 - s above, cx - 1 + s .. cx + 2 + s below. An image's position
+    /// is r_j + k (o, L, 0) and its velocity v_j + k J x. The slide event that moves s renews these
+    /// scans (slide()). Scalar, as it concerns 2/nc of the particles; ties by id as in scan_block.
+    void scan_sheared(int i, const Vec3& ri, Pending& p) {
+        const std::int16_t* cc = ev_[i].cc;
+        const double o = boundary_.offset(now_), jump = boundary_.jump();
+        const int s = static_cast<int>(shear_.slides % static_cast<std::uint64_t>(nc_));
+        const Vec3 vi = body_[i].v;
+        double best_t = p.coll_t;
+        int best_j = p.partner;
+        auto consider = [&](int c, int up) {
+            const int* b = block(c);
+            for (int q = 0, m = occ_[c]; q < m; ++q) {
+                const int j = b[q];
+                if (j == i) continue;
+                const Body& bj = body_[j];
+                Vec3 dr = bj.r + bj.v * (now_ - bj.t) - ri;
+                Vec3 dv = bj.v - vi;
+                dr.y += up * L_;
+                dr.x += up * o;
+                dv.x += up * jump;
+                dr.x -= L_ * std::nearbyint(dr.x / L_);
+                dr.z -= L_ * std::nearbyint(dr.z / L_);
+                const double t = now_ + contact_time(dr, dv, 1.0);
+                if (t < best_t || (t == best_t && best_j >= 0 && id_[j] < id_[best_j])) {
+                    best_t = t;
+                    best_j = j;
+                }
+            }
+        };
+        for (int dz = -1; dz <= 1; ++dz) {
+            const int z = wrap_cell(cc[2] + dz);
+            for (int dy = -1; dy <= 1; ++dy) {
+                const int y = cc[1] + dy;
+                if (y >= 0 && y < nc_) {
+                    for (int dx = -1; dx <= 1; ++dx) consider((z * nc_ + y) * nc_ + wrap_cell(cc[0] + dx), 0);
+                    continue;
+                }
+                const int up = y < 0 ? -1 : 1, yy = y < 0 ? nc_ - 1 : 0;
+                for (int dx = -2; dx <= 1; ++dx) {
+                    const int x = up > 0 ? cc[0] + dx - s : cc[0] - dx + s;
+                    consider((z * nc_ + yy) * nc_ + ((x % nc_) + nc_) % nc_, up);
+                }
+            }
+        }
+        if (best_j >= 0 && (best_t < p.coll_t || best_j != p.partner)) {
+            p.coll_t = best_t;
+            p.partner = best_j;
+            p.shift = 13;
+            p.partner_count = static_cast<std::uint32_t>(body_[best_j].count);
+        }
+    }
+    /// Shear: the image offset has passed a multiple of the cell width, so the band of cells across
+    /// the sliding boundary has moved by one for every cell of the two face layers; their
+    /// particles' predictions are renewed (a slide changes no velocity: others' predictions of
+    /// them stay valid).
+    void slide() {
+        now_ = shear_.next_slide;
+        ++shear_.slides;
+        shear_.next_slide = static_cast<double>(shear_.slides + 1) * cw_ / boundary_.jump();
+        ++stats_.events;
+        for (const int y : {0, nc_ - 1})
+            for (int z = 0; z < nc_; ++z)
+                for (int x = 0; x < nc_; ++x) {
+                    const int c = (z * nc_ + y) * nc_ + x;
+                    for (int q = 0; q < occ_[c]; ++q) predict_full(block(c)[q]);
+                }
     }
 
     // ---------------------------------------------------------------------------------- events
     /// The time of the next event: the queue's, or an earlier kick of the forcing.
     double next_time() const {
         if constexpr (Forcing::kActive) return std::min(queue_.top_time(), forcing_.next);
+        else if constexpr (Boundary::kActive) return std::min(queue_.top_time(), shear_.next_slide);
         else return queue_.top_time();
     }
     void process_one() {
         if constexpr (Forcing::kActive) {
             if (forcing_.next < queue_.top_time()) {
                 kick();
+                return;
+            }
+        }
+        if constexpr (Boundary::kActive) {
+            if (shear_.next_slide < queue_.top_time()) {
+                slide();
                 return;
             }
         }
@@ -771,7 +897,12 @@ private:
         stream(i);
         stream(j);
         Vec3 dr;
-        if (nc_ == 1) {
+        [[maybe_unused]] int up = 0; // shear: j's image is this many periods up
+        if constexpr (Boundary::kActive) {
+            (void)shift_code;
+            dr = body_[j].r - body_[i].r;
+            up = boundary_.minimum_image(dr, boundary_.offset(now_));
+        } else if (nc_ == 1) {
             const Vec3 s{((shift_code % 3) - 1) * L_, (((shift_code / 3) % 3) - 1) * L_, ((shift_code / 9) - 1) * L_};
             dr = body_[j].r + s - body_[i].r;
         } else {
@@ -785,6 +916,14 @@ private:
             wj = &w_[j];
         }
         [[maybe_unused]] const double tr_before = pair_translational(i, j);
+        [[maybe_unused]] Vec3 vi_before;
+        [[maybe_unused]] double shifted_before = 0.0;
+        if constexpr (Boundary::kActive) {
+            // The collision in the frame of j's image (v_j + up J x): momentum exchange is frame-free.
+            vi_before = body_[i].v;
+            body_[j].v.x += up * boundary_.jump();
+            shifted_before = pair_translational(i, j);
+        }
         Outcome o;
         if constexpr (Sizes::kActive) {
             // Unequal spheres (collision_rule.hpp): the rule's virial is per unit contact distance.
@@ -814,11 +953,21 @@ private:
         } else {
             o = rule_.collide(body_[i].v, body_[j].v, wi, wj, n);
         }
+        if constexpr (Boundary::kActive) {
+            // The pressure tensor's collisional part r_ij (x) impulse_i, r_ij = -dr (theory.md 12.3); the
+            // boundary's work is the box-frame energy change less that in the image's frame (12.2).
+            const Vec3 dp = body_[i].v - vi_before;
+            for (int a = 0; a < 3; ++a)
+                for (int b = 0; b < 3; ++b) shear_.stress[3 * a + b] -= dr[a] * dp[b];
+            const double shifted_after = pair_translational(i, j);
+            body_[j].v.x -= up * boundary_.jump();
+            if (up != 0) shear_.work += (pair_translational(i, j) - tr_before) - (shifted_after - shifted_before);
+        }
         ++body_[i].count;
         ++body_[j].count;
         ++stats_.collisions;
         // energy_ tracks the translational energy (it sets the time scale for rescaling).
-        if constexpr (Rule::kRotation) energy_ += pair_translational(i, j) - tr_before;
+        if constexpr (Rule::kRotation || Boundary::kActive) energy_ += pair_translational(i, j) - tr_before;
         else energy_ -= o.energy_loss;
         stats_.dissipated += o.energy_loss * inv_lambda_ * inv_lambda_;
         if (opt_.virial) {
@@ -881,6 +1030,12 @@ private:
         }
         int cc[3] = {p.cc[0], p.cc[1], p.cc[2]};
         int c = cc[d] + dir;
+        if constexpr (Boundary::kActive) {
+            if (d == 1 && (c < 0 || c >= nc_)) {
+                cross_sliding(i, dir);
+                return;
+            }
+        }
         if (c < 0) {
             c = nc_ - 1;
             body_[i].r[d] = L_;
@@ -899,6 +1054,12 @@ private:
             predict_full(i);
             return;
         }
+        if constexpr (Boundary::kActive) {
+            if (at_sliding_face(p)) { // its neighbourhood reaches across the sliding boundary
+                predict_full(i);
+                return;
+            }
+        }
         // Only the layer of 9 cells that entered the neighbourhood is new.
         int lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
         lo[d] = hi[d] = dir;
@@ -907,6 +1068,35 @@ private:
         face(i, d, c, p);
         pick_crossing(p);
         schedule(i);
+    }
+
+    /// Shear: i leaves through y = L (dir > 0) or y = 0 and re-enters at the other face, moved along x
+    /// by the image offset and its v_x by the velocity jump (theory.md 12.1); the kinetic energy this
+    /// changes is the boundary's work. Its velocity changed: others' predictions of it go stale.
+    void cross_sliding(int i, int dir) {
+        Body& b = body_[i];
+        const double vx = b.v.x, o = boundary_.offset(now_);
+        const int up = dir > 0 ? -1 : 1; // periods moved up
+        b.r.y = dir > 0 ? 0.0 : L_;
+        b.r.x += up * o;
+        b.v.x += up * boundary_.jump();
+        image_[i][1] -= up;
+        if (b.r.x < 0.0) {
+            b.r.x += L_;
+            --image_[i][0];
+        } else if (b.r.x >= L_) {
+            b.r.x -= L_;
+            ++image_[i][0];
+        }
+        if (!(b.r.x >= 0.0 && b.r.x < L_)) b.r.x = 0.0;
+        const double de = 0.5 * (b.v.x * b.v.x - vx * vx);
+        energy_ += de;
+        shear_.work += de;
+        ++b.count;
+        const auto xc = cell_coords(b.r);
+        remove(i);
+        insert(i, xc[0], dir > 0 ? 0 : nc_ - 1, ev_[i].cc[2]);
+        predict_full(i);
     }
 
     // ---------------------------------------------------- rescaling and collapse detection
@@ -1059,8 +1249,14 @@ private:
         if constexpr (Forcing::kActive) c.injected_energy = forcing_.injected;
         c.virial = virial_interval_;
         if constexpr (Sizes::kActive) c.pair_collisions = sizes_.pair_collisions;
-        if (setup.sampler.take(t_phys, pos_s_, vel_s_, ang_s_, img_s_, L_, c, final_sample))
+        if constexpr (Boundary::kActive) {
+            c.injected_energy = shear_.work;
+            c.stress = shear_.stress;
+        }
+        if (setup.sampler.take(t_phys, pos_s_, vel_s_, ang_s_, img_s_, L_, c, final_sample)) {
             virial_interval_ = 0.0; // a tally between samples leaves the interval running
+            if constexpr (Boundary::kActive) shear_.stress = {};
+        }
     }
 
     static constexpr std::size_t kReorderThreshold = 20000; // below, everything is in cache
@@ -1070,6 +1266,8 @@ private:
     Options opt_;
     [[no_unique_address]] Forcing forcing_;
     [[no_unique_address]] Sizes sizes_;
+    [[no_unique_address]] Boundary boundary_;
+    [[no_unique_address]] std::conditional_t<Boundary::kActive, ShearTally, NoShearTally> shear_;
     std::size_t n_;
     PeriodicBox box_;
     double L_, nu_, t_unit_; // t_unit_: s per reduced time unit d/v0 (messages)

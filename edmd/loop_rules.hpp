@@ -62,6 +62,18 @@ std::unique_ptr<Simulation> smooth_tc_ve_eb(const Scene&, ParticleState, Options
 std::unique_ptr<Simulation> rough_ve_eb(const Scene&, ParticleState, Options);
 std::unique_ptr<Simulation> rough_tc_ve_eb(const Scene&, ParticleState, Options);
 
+/// The loop of a rule between Lees-Edwards boundaries (instantiated in loops_sheared.cpp only).
+template <class Rule> std::unique_ptr<Simulation> make_sheared(const Scene& s, ParticleState st, Options o, Rule r) {
+    const LeesEdwards le{st.box_side, s.shear.rate * s.units().time()};
+    return std::make_unique<Loop<Rule, NoForcing, EqualSpheres, LeesEdwards>>(s, std::move(st), r, o, NoForcing{}, le);
+}
+// The sheared loops (Lees-Edwards boundaries, theory.md 12), in loops_sheared.cpp: smooth and rough
+// constant-e spheres, with or without TC.
+std::unique_ptr<Simulation> smooth_le(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> smooth_tc_le(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> rough_le(const Scene&, ParticleState, Options);
+std::unique_ptr<Simulation> rough_tc_le(const Scene&, ParticleState, Options);
+
 // The loops driven by the white-noise thermostat (forcing.hpp), in loops_driven.cpp: smooth and rough
 // spheres with constant e, under TC and the guard; the kicks act on the translations only.
 std::unique_ptr<Simulation> smooth_wn(const Scene&, ParticleState, Options);

@@ -1,4 +1,4 @@
-add_library(gg_softdem engine.cpp impact.cpp)
+add_library(gg_softdem engine.cpp impact.cpp sheared.cpp)
 target_include_directories(gg_softdem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR})
 target_link_libraries(gg_softdem PUBLIC gg_common)
 if(GG_OPENMP)

@@ -8,6 +8,7 @@
 #include "analysis/viscoelastic.hpp"
 #include "engine_impl.hpp"
 #include "error.hpp"
+#include "sheared.hpp"
 
 namespace gg::softdem {
 
@@ -344,8 +345,8 @@ std::string describe(const Scene& s) {
                        : s.is_driven()      ? "walton-braun, no rotation, white-noise kicks"
                        : s.is_mixture()     ? "walton-braun per pair of species, no rotation"
                                             : "walton-braun, no rotation";
-    std::string r = fmt::format("softdem loop                   : {} ({})\nbinary collision at this dt    : {}\n", loop, skin,
-                                binary);
+    std::string r = fmt::format("softdem loop                   : {}{} ({})\nbinary collision at this dt    : {}\n", loop,
+                                s.is_sheared() ? ", Lees-Edwards shear" : "", skin, binary);
     if (s.is_driven()) {
         const WhiteNoise w = white_noise(s, s.derived.time_step / s.units().time());
         r += fmt::format("white-noise kicks              : every {} steps ({:.4g} s), each sphere at once, the step's "
@@ -393,6 +394,8 @@ std::unique_ptr<Simulation> make_simulation(const Scene& s, ParticleState initia
             o.threads);
     }
     const ContactModel model = model_of(s);
+    if (s.is_sheared()) // one size, constant e, no thermostat (scene validation)
+        return make_sheared(s, std::move(initial), model, dt, skin, max_ov, dt_si, o.threads);
     if (s.is_mixture() && s.rough()) // constant-e spheres cooling freely (scene validation)
         return std::make_unique<Loop<true, WaltonBraun, CundallStrack, NoForcing, Mixture>>(
             s, std::move(initial), model, dt, skin, max_ov, s.derived.contact_duration, dt_si, o.threads, NoForcing{},

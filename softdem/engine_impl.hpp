@@ -23,6 +23,7 @@
 #include "error.hpp"
 #include "forcing.hpp"
 #include "io/checkpoint.hpp"
+#include "lees_edwards.hpp"
 #include "renumbering.hpp"
 #include "neighbor_list.hpp"
 #include "sizes.hpp"
@@ -31,9 +32,22 @@ namespace gg::softdem {
 
 struct NoHistory {};
 
+/// What a sheared loop tallies (Boundary = LeesEdwards; theory.md 12): the contact stress sum
+/// dt sum r_ij (x) F_i since the last sample (row-major xx, xy, xz, yx, ...), the work of the
+/// sliding boundaries (the energy it gave the gas), the image offset of the current step and the
+/// drifts since the last list build.
+struct ShearTally {
+    std::array<double, 9> stress{};
+    double work = 0.0, offset = 0.0;
+    std::uint64_t since_build = 0;
+};
+struct NoShearTally {};
+
 template <bool kFriction, class Normal = WaltonBraun, class Tangential = CundallStrack, class Forcing = NoForcing,
-          class Sizes = EqualSpheres>
+          class Sizes = EqualSpheres, class Boundary = Periodic>
 class Loop final : public Simulation {
+    static_assert(!Boundary::kActive || (!Forcing::kActive && !Sizes::kActive && !Normal::kRate),
+                  "shear: Walton-Braun (and Cundall-Strack) spheres of one size, no thermostat");
     static_assert(!Sizes::kActive || (!Forcing::kActive && ((std::is_same_v<Normal, WaltonBraun> &&
                                                               std::is_same_v<Tangential, CundallStrack>) ||
                                                              (std::is_same_v<Normal, HertzViscoelastic> && !kFriction))),
@@ -45,8 +59,8 @@ class Loop final : public Simulation {
 
 public:
     Loop(const Scene& sc, ParticleState st, const ContactModelOf<Normal, Tangential>& model, double dt, double skin, double max_overlap,
-         double tc_si, double dt_si, int threads = 1, Forcing forcing = {}, Sizes sizes = {})
-        : model_(model), forcing_(std::move(forcing)), sizes_(std::move(sizes)), dt_(dt), skin_(std::abs(skin)), max_overlap_(max_overlap), tc_si_(tc_si), dt_si_(dt_si),
+         double tc_si, double dt_si, int threads = 1, Forcing forcing = {}, Sizes sizes = {}, Boundary boundary = {})
+        : model_(model), forcing_(std::move(forcing)), sizes_(std::move(sizes)), boundary_(boundary), dt_(dt), skin_(std::abs(skin)), max_overlap_(max_overlap), tc_si_(tc_si), dt_si_(dt_si),
           n_(st.size()), box_{st.box_side}, list_(st.box_side, reach() + std::abs(skin), st.size()),
           adaptive_(skin < 0), max_skin_(std::abs(skin)), threads_(std::max(1, threads)) {
         (void)sc;
@@ -82,6 +96,7 @@ public:
     const Stats& stats() const override { return stats_; }
     double injected_energy() const override {
         if constexpr (Forcing::kActive) return forcing_.injected;
+        else if constexpr (Boundary::kActive) return shear_.work;
         else return 0.0;
     }
     ParticleState state() const override {
@@ -194,6 +209,12 @@ public:
             w.put("softdem.forcing_rng", forcing_.rng.save());
         }
         if constexpr (Sizes::kActive) w.put_vector("softdem.pair_contacts", sizes_.pair_contacts);
+        if constexpr (Boundary::kActive) {
+            w.put("softdem.shear.rate", boundary_.rate);
+            w.put("softdem.shear.stress", shear_.stress);
+            w.put("softdem.shear.work", shear_.work);
+            w.put("softdem.shear.since_build", shear_.since_build);
+        }
     }
     void load(const CheckpointReader& r) override {
         x_ = r.get_vector<Vec3>("softdem.x", n_);
@@ -254,6 +275,18 @@ public:
             forcing_.injected = f[2];
             forcing_.rng.restore(r.get<std::array<std::uint64_t, 6>>("softdem.forcing_rng"));
         }
+        if constexpr (Boundary::kActive) {
+            r.require(r.get<double>("softdem.shear.rate") == boundary_.rate,
+                      "softdem.shear: the checkpoint's shear rate differs from the scene's (shear.rate may not change "
+                      "on resume)");
+            shear_.stress = r.get<std::array<double, 9>>("softdem.shear.stress");
+            shear_.work = r.get<double>("softdem.shear.work");
+            shear_.since_build = r.get<std::uint64_t>("softdem.shear.since_build");
+            bool ok = std::isfinite(shear_.work);
+            for (double x : shear_.stress) ok = ok && std::isfinite(x);
+            r.require(ok, "softdem.shear: non-finite stress or boundary work");
+            shear_.offset = boundary_.offset(time());
+        }
         find_forced();
     }
 
@@ -293,7 +326,7 @@ private:
     template <class Stop> void advance(std::uint64_t k, Stop&& stop) {
         for (std::uint64_t s = 0;;) {
             kick_drift(s > 0);
-            if (drift_bound_ > 0.5 * skin_) rebuild(n_ >= kReorderThreshold && stats_.rebuilds % kReorderEvery == 0);
+            if (needs_rebuild()) rebuild(n_ >= kReorderThreshold && stats_.rebuilds % kReorderEvery == 0);
             compute_forces();
             ++stats_.steps;
             if constexpr (Forcing::kActive)
@@ -333,7 +366,12 @@ private:
         }
         forced_.clear();
         double vmax2 = 0.0;
-        if (threads_ > 1) {
+        if constexpr (Boundary::kActive) {
+            // Serial: the boundary work is summed in index order, the same bits for any threads.
+            shear_.offset = boundary_.offset(static_cast<double>(stats_.steps + 1) * dt_);
+            ++shear_.since_build;
+            vmax2 = drift_sheared();
+        } else if (threads_ > 1) {
             // Each particle on its own; the maximum does not depend on the order: the same bits
             // with any number of threads. (Only here: even an inactive parallel region costs a
             // serial step at N = 1000 a third of its time.)
@@ -354,11 +392,24 @@ private:
         drift_bound_ += step_drift_;
     }
 
+    /// Whether a pair outside the list may have come into contact: every sphere has moved at most
+    /// drift_bound_ since the build, so a pair's distance by at most twice that; under shear an
+    /// image across the sliding boundary also moves by J per unit time (theory.md 12.2).
+    bool needs_rebuild() const {
+        if constexpr (Boundary::kActive)
+            return drift_bound_ + 0.5 * boundary_.jump() * dt_ * static_cast<double>(shear_.since_build) > 0.5 * skin_;
+        else return drift_bound_ > 0.5 * skin_;
+    }
     /// A new Verlet list (with a new skin if adaptive), renumbering first if asked.
     void rebuild(bool reorder) {
         if (adaptive_) skin_ = choose_skin();
         if (reorder) renumber();
-        list_.build(x_, reach() + skin_);
+        if constexpr (Boundary::kActive) {
+            list_.build_sheared(x_, reach() + skin_, boundary_, shear_.offset);
+            shear_.since_build = 0;
+        } else {
+            list_.build(x_, reach() + skin_);
+        }
         ++stats_.rebuilds;
         stats_.skin = skin_;
         drift_bound_ = 0.0;
@@ -383,8 +434,10 @@ private:
         double best = max_skin_, best_cost = std::numeric_limits<double>::infinity();
         for (double s = std::min(kMinSkin, max_skin_);; s = std::min(s * 1.05, max_skin_)) {
             const double c3 = std::pow(reach() + s, 3);
+            double drift = step_drift_;
+            if constexpr (Boundary::kActive) drift += 0.5 * boundary_.jump() * dt_;
             const double cost = rho * (c3 - reach() * reach() * reach()) +
-                                (kBuildFixed + 13.5 * density * c3) * 2.0 * step_drift_ / s;
+                                (kBuildFixed + 13.5 * density * c3) * 2.0 * drift / s;
             if (cost < best_cost) best_cost = cost, best = s;
             if (s >= max_skin_) break;
         }
@@ -402,6 +455,32 @@ private:
             vmax2 = std::max(vmax2, norm2(v));
             for (int d = 0; d < 3; ++d) {
                 // One step moves far less than a box length.
+                if (x[d] < 0.0) {
+                    x[d] += L;
+                    --image_[i][d];
+                    if (x[d] >= L) x[d] = 0.0;
+                } else if (x[d] >= L) {
+                    x[d] -= L;
+                    ++image_[i][d];
+                }
+            }
+        }
+        return vmax2;
+    }
+
+    /// drift() with the Lees-Edwards wrap in y (x by the image offset, v_x by J; theory.md 12.1);
+    /// the kinetic energy a wrap changes is work of the boundary.
+    double drift_sheared() {
+        const double L = box_.side;
+        double vmax2 = 0.0;
+        for (std::size_t i = 0; i < n_; ++i) {
+            Vec3& v = v_[i];
+            Vec3& x = x_[i];
+            x += v * dt_;
+            vmax2 = std::max(vmax2, norm2(v));
+            const double vx = v.x;
+            if (boundary_.wrap_y(x, v, shear_.offset, image_[i]) != 0) shear_.work += 0.5 * (v.x * v.x - vx * vx);
+            for (int d = 0; d < 3; d += 2) {
                 if (x[d] < 0.0) {
                     x[d] += L;
                     --image_[i][d];
@@ -480,7 +559,7 @@ private:
             const int entry = partner[k];
             const int j = List::index(entry);
             const int i = owner[k];
-            const Vec3 d = box_.minimum_image(x_[j] - x_[i]);
+            const Vec3 d = displacement(i, j);
             const double r2 = norm2(d);
             if (r2 < contact2(i, j)) touching(k, i, j, d, r2);
             else if (List::live(entry)) {
@@ -517,9 +596,36 @@ private:
             for (const std::size_t k : part) {
                 const int j = List::index(list_.partners()[k]);
                 const int i = list_.owners()[k];
-                const Vec3 d = box_.minimum_image(x_[j] - x_[i]);
+                const Vec3 d = displacement(i, j);
                 contact(k, i, j, d, norm2(d), sums);
             }
+    }
+
+    /// r_j - r_i to j's nearest image: periodic, or sheared (Lees-Edwards at this step's offset).
+    Vec3 displacement(int i, int j) const {
+        if constexpr (Boundary::kActive) {
+            Vec3 d = x_[j] - x_[i];
+            boundary_.minimum_image(d, shear_.offset);
+            return d;
+        } else {
+            return box_.minimum_image(x_[j] - x_[i]);
+        }
+    }
+    /// The velocity of the image of j at displacement d from i: v_j, or under shear v_j + k J x
+    /// for an image k periods up.
+    Vec3 image_velocity(int i, int j, const Vec3& d) const {
+        if constexpr (Boundary::kActive) {
+            Vec3 v = v_[j];
+            v.x += image_periods(i, j, d) * boundary_.jump();
+            return v;
+        } else {
+            (void)i, (void)d;
+            return v_[j];
+        }
+    }
+    /// How many periods up j's image at displacement d from i is (Lees-Edwards).
+    int image_periods(int i, int j, const Vec3& d) const {
+        return static_cast<int>(std::nearbyint((d.y - (x_[j].y - x_[i].y)) / box_.side));
     }
 
     /// The squared contact distance of (i, j): 1, or (r_i + r_j)^2 in a mixture.
@@ -545,6 +651,7 @@ private:
         const double r = std::sqrt(r2);
         const double overlap = contact_distance(i, j) - r;
         const Vec3 n = d * (-1.0 / r); // from j to i
+        const Vec3 vj = image_velocity(i, j, d);
         // The tangential spring of a new contact stretches only for the part of this step since
         // the spheres touched, overlap / (approach speed): a full dt made beta converge at first
         // order in dt (studies/engines, docs/decisions.md 30).
@@ -554,13 +661,13 @@ private:
             ++sums.begun;
             if constexpr (Sizes::kActive) ++sizes_.pair_contacts[sizes_.pair(i, j)];
             if constexpr (kFriction) {
-                const double approach = -dot(v_[i] - v_[j], n);
+                const double approach = -dot(v_[i] - vj, n);
                 if (approach * dt_ > overlap) spring_dt = overlap / approach;
             }
         }
         mark_forced(i);
         mark_forced(j);
-        const auto nf = normal_force(i, j, n, overlap, h, sums);
+        const auto nf = normal_force(i, j, n, vj, overlap, h, sums);
         sums.lost += nf.dissipated;
         Vec3 force = n * nf.force;
         if constexpr (kFriction) {
@@ -575,15 +682,15 @@ private:
             // plane. Projected on this step's normal instead, g_t picks up -g_n dn/dt dt/2 of
             // the approach speed, a bias of one sign over the step that made beta converge at
             // first order in dt (docs/decisions.md 32).
-            const Vec3 dh = d - (v_[j] - v_[i]) * (0.5 * dt_);
+            const Vec3 dh = d - (vj - v_[i]) * (0.5 * dt_);
             const double rh = std::sqrt(norm2(dh));
             const Vec3 nh = dh * (-1.0 / rh);
             Vec3 gc;
             if constexpr (Sizes::kActive) {
                 const double half_h = 0.5 * (contact_distance(i, j) - rh);
-                gc = v_[i] - v_[j] - cross(w_[i] * (sizes_.radius[i] - half_h) + w_[j] * (sizes_.radius[j] - half_h), nh);
+                gc = v_[i] - vj - cross(w_[i] * (sizes_.radius[i] - half_h) + w_[j] * (sizes_.radius[j] - half_h), nh);
             } else {
-                gc = v_[i] - v_[j] - cross((w_[i] + w_[j]) * (0.5 * rh), nh);
+                gc = v_[i] - vj - cross((w_[i] + w_[j]) * (0.5 * rh), nh);
             }
             Vec3 gt = gc - nh * dot(gc, nh);
             gt -= n * dot(gt, n);
@@ -604,6 +711,13 @@ private:
         f_[i] += force;
         f_[j] -= force;
         sums.virial += r * nf.force;
+        if constexpr (Boundary::kActive) {
+            // The pressure tensor's contact part, r_ij (x) F_i with r_ij = -d (theory.md 12.3), and the
+            // power of the boundary: an image k periods up moves k J faster, so k J F_i,x (theory.md 12.2).
+            for (int a = 0; a < 3; ++a)
+                for (int b = 0; b < 3; ++b) shear_.stress[3 * a + b] -= d[a] * force[b] * dt_;
+            if (const int up = image_periods(i, j, d)) shear_.work += up * boundary_.jump() * force.x * dt_;
+        }
         // In diameters of the reference species, or (mixtures) of the pair's contact distance.
         if constexpr (Sizes::kActive) sums.max_overlap = std::max(sums.max_overlap, overlap / contact_distance(i, j));
         else sums.max_overlap = std::max(sums.max_overlap, overlap);
@@ -621,22 +735,22 @@ private:
     }
 
     /// The normal force and its energy terms; `sums.stored` gets the recoverable energy.
-    auto normal_force(int i, int j, const Vec3& n, double overlap, History& h, Sums& sums) {
+    auto normal_force(int i, int j, const Vec3& n, const Vec3& vj, double overlap, History& h, Sums& sums) {
         if constexpr (Normal::kRate) {
             // The overlap's rate from the mid-step velocities (v_ holds them here); the history's
             // one number holds the contact's previous force (hertz_viscoelastic.hpp).
             const Normal& model = normal_model(i, j);
-            const auto nf = model.force(overlap, -dot(v_[i] - v_[j], n), h.normal.max_overlap, dt_);
+            const auto nf = model.force(overlap, -dot(v_[i] - vj, n), h.normal.max_overlap, dt_);
             sums.stored += model.recoverable(overlap);
             return nf;
         } else if constexpr (Sizes::kActive) { // each pair of species its own spring (theory.md 11.5)
-            (void)n;
+            (void)n, (void)vj;
             const WaltonBraun& model = sizes_.pair_model[sizes_.pair(i, j)];
             const auto nf = model.force(overlap, h.normal.max_overlap);
             sums.stored += model.recoverable(overlap, h.normal.max_overlap);
             return nf;
         } else {
-            (void)i, (void)j, (void)n;
+            (void)i, (void)j, (void)n, (void)vj;
             const auto nf = model_.normal.force(overlap, h.normal.max_overlap);
             sums.stored += model_.normal.recoverable(overlap, h.normal.max_overlap);
             return nf;
@@ -668,11 +782,15 @@ private:
         s_x_.resize(n_);
         s_v_.resize(n_);
         s_img_ = prev_img_;
-        for (std::size_t i = 0; i < n_; ++i) {
-            Vec3 p = prev_x_[i] + box_.minimum_image(x_[i] - prev_x_[i]) * f;
-            for (int d = 0; d < 3; ++d) s_img_[i][d] += box_.wrap(p[d]);
-            s_x_[i] = p;
-            s_v_[i] = prev_v_[i] + (v_[i] - prev_v_[i]) * f;
+        if constexpr (Boundary::kActive) {
+            interpolate_sheared(f, boundary_.offset(ts));
+        } else {
+            for (std::size_t i = 0; i < n_; ++i) {
+                Vec3 p = prev_x_[i] + box_.minimum_image(x_[i] - prev_x_[i]) * f;
+                for (int d = 0; d < 3; ++d) s_img_[i][d] += box_.wrap(p[d]);
+                s_x_[i] = p;
+                s_v_[i] = prev_v_[i] + (v_[i] - prev_v_[i]) * f;
+            }
         }
         if constexpr (kFriction) {
             s_w_.resize(n_);
@@ -680,6 +798,30 @@ private:
             sample_now(setup, ts, s_x_, s_v_, s_w_, final_sample, &s_img_);
         } else {
             sample_now(setup, ts, s_x_, s_v_, fixed_spin_, final_sample, &s_img_);
+        }
+    }
+
+    /// The interpolation under shear: a sphere that crossed y = 0 or L in this step is taken back
+    /// to its image on the side it came from (position by the offset of the step's end, v_x by J)
+    /// before interpolating, and the result is wrapped with the offset at the sample time o.
+    void interpolate_sheared(double f, double o) {
+        for (std::size_t i = 0; i < n_; ++i) {
+            Vec3 x = x_[i], v = v_[i];
+            const int k = image_[i][1] - prev_img_[i][1]; // periods moved up: back to the old image
+            if (k != 0) {
+                x.y += k * box_.side;
+                x.x += k * shear_.offset;
+                v.x += k * boundary_.jump();
+            }
+            Vec3 dx = x - prev_x_[i];
+            for (int d = 0; d < 3; d += 2) dx[d] -= box_.side * std::nearbyint(dx[d] / box_.side);
+            Vec3 p = prev_x_[i] + dx * f;
+            Vec3 u = prev_v_[i] + (v - prev_v_[i]) * f;
+            s_img_[i] = prev_img_[i];
+            boundary_.wrap_y(p, u, o, s_img_[i]);
+            for (int d = 0; d < 3; d += 2) s_img_[i][d] += box_.wrap(p[d]);
+            s_x_[i] = p;
+            s_v_[i] = u;
         }
     }
 
@@ -719,8 +861,14 @@ private:
         c.contact_energy = stats_.contact_energy;
         c.virial = virial_interval_;
         if constexpr (Sizes::kActive) c.pair_collisions = sizes_.pair_contacts;
-        if (setup.sampler.take(t, out_x_, out_v_, out_w_, out_img_, box_.side, c, final_sample))
+        if constexpr (Boundary::kActive) {
+            c.injected_energy = shear_.work;
+            c.stress = shear_.stress;
+        }
+        if (setup.sampler.take(t, out_x_, out_v_, out_w_, out_img_, box_.side, c, final_sample)) {
             virial_interval_ = 0.0; // a tally between samples leaves the interval running
+            if constexpr (Boundary::kActive) shear_.stress = {};
+        }
     }
 
     static constexpr double kMinSkin = 0.01, kBuildFixed = 20.0; // see choose_skin()
@@ -729,6 +877,8 @@ private:
     ContactModelOf<Normal, Tangential> model_;
     [[no_unique_address]] Forcing forcing_;
     [[no_unique_address]] Sizes sizes_;
+    [[no_unique_address]] Boundary boundary_;
+    [[no_unique_address]] std::conditional_t<Boundary::kActive, ShearTally, NoShearTally> shear_;
     double dt_, skin_, max_overlap_, tc_si_, dt_si_;
     std::size_t n_;
     PeriodicBox box_;

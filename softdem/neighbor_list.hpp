@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "box.hpp"
+#include "lees_edwards.hpp"
 #include "vec3.hpp"
 
 namespace gg::softdem {
@@ -32,6 +33,17 @@ public:
     void build(const std::vector<Vec3>& x, double cutoff = 0.0) {
         if (cutoff > 0.0) cutoff_ = cutoff;
         find_pairs(x);
+        assemble();
+    }
+    /// The same under Lees-Edwards boundaries at image offset o (theory.md 12.2).
+    void build_sheared(const std::vector<Vec3>& x, double cutoff, const LeesEdwards& le, double o) {
+        cutoff_ = cutoff;
+        find_pairs_sheared(x, le, o);
+        assemble();
+    }
+
+private:
+    void assemble() {
         // Pairs (a < b) into CSR by a, each row sorted by b.
         std::fill(new_start_.begin(), new_start_.end(), 0);
         for (const auto& p : found_) ++new_start_[p.a + 1];
@@ -62,6 +74,8 @@ public:
         fill_owners();
         ++builds_;
     }
+
+public:
 
     /// Renumbers the particles: particle i becomes new_index[i]. Pairs in contact survive with
     /// their history (the next build() merges them as usual).
@@ -125,6 +139,29 @@ private:
         int a, b; // a < b
     };
 
+    /// Particles sorted into m^3 cells (a counting sort, positions copied in cell order).
+    void sort_into_cells(const std::vector<Vec3>& x, int m) {
+        const double inv_w = m / box_.side;
+        const std::size_t cells = static_cast<std::size_t>(m) * m * m;
+        cell_start_.assign(cells + 1, 0);
+        cell_of_.resize(n_);
+        for (std::size_t i = 0; i < n_; ++i) {
+            auto c = [&](double v) { return std::clamp(static_cast<int>(v * inv_w), 0, m - 1); };
+            const int cell = (c(x[i].z) * m + c(x[i].y)) * m + c(x[i].x);
+            cell_of_[i] = cell;
+            ++cell_start_[cell + 1];
+        }
+        for (std::size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
+        row_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+        sorted_id_.resize(n_);
+        sorted_x_.resize(n_);
+        for (std::size_t i = 0; i < n_; ++i) {
+            const int slot = row_fill_[cell_of_[i]]++;
+            sorted_id_[slot] = static_cast<int>(i);
+            sorted_x_[slot] = x[i];
+        }
+    }
+
     /// All pairs closer than the cutoff into found_: particles sorted into cells at least one
     /// cutoff wide (a counting sort, positions copied in cell order), then each cell against
     /// itself and its 13 "forward" neighbours, with the periodic shift of each neighbour cell
@@ -145,25 +182,7 @@ private:
                     }
             return;
         }
-        const double inv_w = m / L;
-        const std::size_t cells = static_cast<std::size_t>(m) * m * m;
-        cell_start_.assign(cells + 1, 0);
-        cell_of_.resize(n_);
-        for (std::size_t i = 0; i < n_; ++i) {
-            auto c = [&](double v) { return std::clamp(static_cast<int>(v * inv_w), 0, m - 1); };
-            const int cell = (c(x[i].z) * m + c(x[i].y)) * m + c(x[i].x);
-            cell_of_[i] = cell;
-            ++cell_start_[cell + 1];
-        }
-        for (std::size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
-        row_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
-        sorted_id_.resize(n_);
-        sorted_x_.resize(n_);
-        for (std::size_t i = 0; i < n_; ++i) {
-            const int slot = row_fill_[cell_of_[i]]++;
-            sorted_id_[slot] = static_cast<int>(i);
-            sorted_x_[slot] = x[i];
-        }
+        sort_into_cells(x, m);
         auto emit = [&](int p, int q, double r2) {
             const int a = sorted_id_[p], b = sorted_id_[q];
             found_.push_back(a < b ? Pair{a, b} : Pair{b, a});
@@ -199,6 +218,80 @@ private:
                 }
     }
 
+    /// find_pairs() under Lees-Edwards boundaries: the same cells, except that neighbours across the
+    /// sliding boundary y = 0 / L are not the cells above but, for a cell of the top layer, the 4 x
+    /// 3 cells of the bottom layer that its image offset o brings within reach (x cells cx - 2 - s
+    /// to cx + 1 - s for s = floor(o / w)): each such pair is found once, from the top cell, with the
+    /// sheared minimum image. Needs 4 cells per side (else all pairs).
+    void find_pairs_sheared(const std::vector<Vec3>& x, const LeesEdwards& le, double o) {
+        found_.clear();
+        touching_ = 0;
+        const double rc2 = cutoff_ * cutoff_;
+        const double L = box_.side;
+        const int m = static_cast<int>(std::floor(L / cutoff_));
+        auto pair_of = [&](int a, int b) {
+            Vec3 d = x[static_cast<std::size_t>(b)] - x[static_cast<std::size_t>(a)];
+            le.minimum_image(d, o);
+            return norm2(d);
+        };
+        if (m < 4) {
+            for (std::size_t i = 0; i < n_; ++i)
+                for (std::size_t j = i + 1; j < n_; ++j)
+                    if (const double r2 = pair_of(static_cast<int>(i), static_cast<int>(j)); r2 < rc2) {
+                        found_.push_back({static_cast<int>(i), static_cast<int>(j)});
+                        if (r2 < 1.0) ++touching_;
+                    }
+            return;
+        }
+        sort_into_cells(x, m);
+        auto emit = [&](int p, int q, double r2) {
+            const int a = sorted_id_[p], b = sorted_id_[q];
+            found_.push_back(a < b ? Pair{a, b} : Pair{b, a});
+            if (r2 < 1.0) ++touching_;
+        };
+        for (int cz = 0; cz < m; ++cz)
+            for (int cy = 0; cy < m; ++cy)
+                for (int cx = 0; cx < m; ++cx) {
+                    const int c = (cz * m + cy) * m + cx;
+                    const int p0 = cell_start_[c], p1 = cell_start_[c + 1];
+                    if (p0 == p1) continue;
+                    for (int p = p0; p < p1; ++p)
+                        for (int q = p + 1; q < p1; ++q)
+                            if (const double r2 = norm2(sorted_x_[q] - sorted_x_[p]); r2 < rc2) emit(p, q, r2);
+                    for (const auto& off : kForward) {
+                        const int ny = cy + off[1];
+                        if (ny < 0 || ny >= m) continue; // across the sliding boundary: below
+                        int nx = cx + off[0], nz = cz + off[2];
+                        Vec3 shift{};
+                        auto wrap = [&](int& v, double& sh) {
+                            if (v < 0) v += m, sh = -L;
+                            else if (v >= m) v -= m, sh = L;
+                        };
+                        wrap(nx, shift.x);
+                        wrap(nz, shift.z);
+                        const int nc = (nz * m + ny) * m + nx;
+                        for (int p = p0; p < p1; ++p) {
+                            const Vec3 xp = sorted_x_[p] - shift;
+                            for (int q = cell_start_[nc], q1 = cell_start_[nc + 1]; q < q1; ++q)
+                                if (const double r2 = norm2(sorted_x_[q] - xp); r2 < rc2) emit(p, q, r2);
+                        }
+                    }
+                    if (cy != m - 1) continue;
+                    const int s = std::clamp(static_cast<int>(std::floor(o * m / L)), 0, m - 1);
+                    for (int dz = -1; dz <= 1; ++dz)
+                        for (int dx = -2; dx <= 1; ++dx) {
+                            const int nx = ((cx + dx - s) % m + m) % m, nz = (cz + dz + m) % m;
+                            const int nc = nz * m * m + nx; // the bottom layer, cy = 0
+                            for (int p = p0; p < p1; ++p)
+                                for (int q = cell_start_[nc], q1 = cell_start_[nc + 1]; q < q1; ++q) {
+                                    Vec3 d = sorted_x_[q] - sorted_x_[p];
+                                    le.minimum_image(d, o);
+                                    if (const double r2 = norm2(d); r2 < rc2) emit(p, q, r2);
+                                }
+                        }
+                }
+    }
+
     /// Half of the 26 neighbour offsets: each pair of adjacent cells is visited once.
     static constexpr int kForward[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1},
                                             {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},
@@ -215,14 +308,19 @@ private:
     std::size_t builds_ = 0, touching_ = 0;
 };
 
-/// All pairs i < j within the cutoff, by brute force (the twin of NeighborList::build).
-inline std::vector<std::pair<int, int>> all_pairs_within(const std::vector<Vec3>& x, double side, double cutoff) {
+/// All pairs i < j within the cutoff, by brute force (the twin of NeighborList::build), with the
+/// sheared minimum image if le is given (offset o).
+inline std::vector<std::pair<int, int>> all_pairs_within(const std::vector<Vec3>& x, double side, double cutoff,
+                                                         const LeesEdwards* le = nullptr, double o = 0.0) {
     const PeriodicBox box{side};
     std::vector<std::pair<int, int>> out;
     for (std::size_t i = 0; i < x.size(); ++i)
-        for (std::size_t j = i + 1; j < x.size(); ++j)
-            if (norm2(box.minimum_image(x[j] - x[i])) < cutoff * cutoff)
-                out.emplace_back(static_cast<int>(i), static_cast<int>(j));
+        for (std::size_t j = i + 1; j < x.size(); ++j) {
+            Vec3 d = x[j] - x[i];
+            if (le) le->minimum_image(d, o);
+            else d = box.minimum_image(d);
+            if (norm2(d) < cutoff * cutoff) out.emplace_back(static_cast<int>(i), static_cast<int>(j));
+        }
     return out;
 }
 

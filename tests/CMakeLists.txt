@@ -10,7 +10,7 @@ add_executable(unit_tests
   unit/test_scene.cpp unit/test_initial_conditions.cpp unit/test_theory.cpp unit/test_fits.cpp
   unit/test_h5md.cpp unit/test_huge_pages.cpp unit/test_pair_scan.cpp unit/test_event_queue.cpp unit/test_rules.cpp unit/test_contact_time.cpp
   unit/test_observers.cpp unit/test_edmd.cpp unit/test_softdem.cpp unit/test_restart.cpp unit/test_fuzz_scene.cpp unit/test_fuzz_checkpoint.cpp
-  unit/test_thermostat.cpp unit/test_mixture.cpp unit/test_rough_mixture.cpp)
+  unit/test_thermostat.cpp unit/test_mixture.cpp unit/test_rough_mixture.cpp unit/test_shear.cpp)
 target_link_libraries(unit_tests PRIVATE gg_edmd gg_softdem gg_test_support ${HDF5_C_LIBRARIES})
 target_include_directories(unit_tests PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(unit_tests PRIVATE GG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

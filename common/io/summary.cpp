@@ -80,6 +80,23 @@ std::string RunSummary::to_json() const {
                                     value(steady_collision_rate), value(steady_pressure),
                                     steady_rough ? ", \"temperature_ratio\": " + value(steady_ratio) : std::string()));
     }
+    if (sheared) {
+        auto value = [&](const SteadyValue& v) {
+            return fmt::format("{{\"mean\": {}, \"error\": {}, \"theory\": {}}}", num(v.mean), num(v.error),
+                               num(v.theory));
+        };
+        field("shear", fmt::format(
+                           "{{\"from\": {}, \"from_detected\": {}, \"samples\": {}, \"theory\": {}, \"temperature\": {}, "
+                           "\"viscosity\": {}, \"temperature_scaled\": {}, \"viscosity_scaled\": {}, "
+                           "\"normal_stress_difference_1\": {}, \"normal_stress_difference_2\": {}, \"pressure\": {}, "
+                           "\"profile_chi2\": {}, \"navier_stokes\": {{\"theory\": {}, \"temperature\": {}, \"viscosity\": {}, "
+                           "\"temperature_scaled\": {}, \"viscosity_scaled\": {}}}}}",
+                           num(steady_from), steady_from_detected ? "true" : "false", steady_samples, quote(shear_theory),
+                           value(shear_temperature), value(shear_viscosity), value(shear_temperature_scaled),
+                           value(shear_viscosity_scaled), value(shear_n1), value(shear_n2), value(shear_pressure),
+                           value(shear_profile_chi2), quote(shear_theory_ns), num(shear_temperature_ns),
+                           num(shear_viscosity_ns), num(shear_temperature_scaled_ns), num(shear_viscosity_scaled_ns)));
+    }
     if (tails)
         field("tails", tail_power > 0 ? fmt::format("{{\"form\": \"{}\", \"A_theory\": {}, \"theory\": "
                                                     "\"van Noije & Ernst 1998, c = |v - u|/sqrt(2T/m) (docs/theory.md 10.5)\"}}",

@@ -40,6 +40,17 @@ struct RunSummary {
     SteadyValue steady_temperature, steady_a2, steady_a3, steady_collision_rate, steady_pressure;
     bool steady_rough = false; // rough spheres: T_rot/T_tr too (its theory: the driven ratio, theory.md 10.6)
     SteadyValue steady_ratio;
+    // Sheared scenes (shear.rate > 0): the same steady-state means (steady_from, steady_samples) of
+    // the rheology, beside the Enskog-Grad theory (shear_theory; docs/theory.md 12.4) and, for the
+    // temperature and viscosity, the Enskog Navier-Stokes one (shear_theory_ns). SI, and the
+    // shear-rate scaled T/(m sigma^2 gamma^2) and eta sigma/(m gamma); profile_chi2 against 1
+    // (a linear velocity profile with thermal noise).
+    bool sheared = false;
+    std::string shear_theory, shear_theory_ns;
+    SteadyValue shear_temperature, shear_viscosity, shear_temperature_scaled, shear_viscosity_scaled, shear_n1,
+        shear_n2, shear_pressure, shear_profile_chi2;
+    double shear_temperature_ns = 0, shear_viscosity_ns = 0, shear_temperature_scaled_ns = 0,
+           shear_viscosity_scaled_ns = 0;
     // observers.velocity_tails: the predicted tail f(c) ~ exp(-A c^p) (p = 0: no theory for this scene).
     bool tails = false;
     double tail_power = 0, tail_coefficient = 0;

@@ -335,6 +335,7 @@ std::unique_ptr<Observer> make_velocity_distribution(const Scene& s) {
     return std::make_unique<VelocityDistribution>(s);
 }
 std::unique_ptr<Observer> make_pair_correlation(const Scene& s) {
+    if (s.is_sheared()) return make_sheared_pair_correlation(s); // shear.cpp
     if (s.is_mixture()) return make_mixture_pair_correlation(s); // mixture.cpp
     return std::make_unique<PairCorrelation>(s);
 }

@@ -25,6 +25,10 @@ public:
             if (driven_) sum6 += u2 * u2 * u2;
             raw2 += norm2(v);
         }
+        if (!c.lab_velocity.empty()) { // sheared: the energies in the box frame, which the balance closes
+            raw2 = 0.0;
+            for (const auto& v : c.lab_velocity) raw2 += norm2(v);
+        }
         double rot2 = 0.0;
         for (const auto& w : c.angular_velocity) rot2 += norm2(w);
         const double e_unit = units_.energy();
@@ -43,7 +47,7 @@ public:
         sink.scalar("dissipated_energy", c.step, t, diss, "J");
         const double stored = c.counters.contact_energy * e_unit;
         sink.scalar("contact_energy", c.step, t, stored, "J");
-        const double injected = c.counters.injected_energy * e_unit; // 0 without a thermostat
+        const double injected = c.counters.injected_energy * e_unit; // 0 without a thermostat or shear
         sink.scalar("energy_balance", c.step, t, e_tr + e_rot + stored + diss - injected, "J");
         sink.scalar("sonine_a2", c.step, t, a2, "");
         if (driven_) {

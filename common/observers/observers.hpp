@@ -64,4 +64,13 @@ std::unique_ptr<Observer> make_mixture_pair_correlation(const Scene& scene);
 /// `speed_distribution_species`, one row per species) and each species' a2 (`sonine_a2_species`).
 std::unique_ptr<Observer> make_mixture_velocity_distribution(const Scene& scene);
 
+/// Sheared runs (shear.rate > 0, docs/theory.md 12.3): pressure_tensor (kinetic + collisional,
+/// xx yy zz xy xz yz), pressure_tensor_kinetic, shear_stress (-P_xy), shear_viscosity (-P_xy/gamma),
+/// normal_stress_difference_1 (P_xx - P_yy) and _2 (P_yy - P_zz), the shear-rate scaled
+/// temperature_scaled and viscosity_scaled, velocity_profile (mean peculiar v_x per layer of y, at
+/// velocity_profile_y), profile_chi2 and boundary_work.
+std::unique_ptr<Observer> make_shear(const Scene& scene);
+/// Sheared runs (chosen by make_pair_correlation): g(r) with the sheared minimum image.
+std::unique_ptr<Observer> make_sheared_pair_correlation(const Scene& scene);
+
 } // namespace gg::observers

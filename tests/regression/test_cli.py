@@ -303,4 +303,50 @@ r = run("run", mix, "--set", "contact.model=viscoelastic", "--set", "contact.fri
 check("rough viscoelastic mixture refused", r.returncode == 2 and "contact.model" in r.stderr and "friction" in r.stderr,
       r.stderr)
 
+# Uniform shear flow (docs/theory.md 12): a sheared run in each engine, its summary's rheology
+# beside the named theories, the energy books closed by the boundaries' work; bad input exit 2.
+shear = ["--set", "shear.rate=600", "--set", "contact.friction=0", "--set", "contact.restitution=0.8",
+         "--set", "run.duration=0.03", "--set", "softdem.dt=1e-7", "--set", "output.sampling=linear",
+         "--set", "output.energy_samples=100", "--set", "particles.count=300"]
+r = run("run", scene, *shear, "--output", os.path.join(tmp, "shear.h5"), "--summary", os.path.join(tmp, "shear.json"))
+check("sheared run exit 0", r.returncode == 0, r.stderr)
+if r.returncode == 0:
+    summary = json.load(open(os.path.join(tmp, "shear.json")))
+    sh = summary.get("shear", {})
+    check("shear summary names its theories", sh.get("theory") == "Enskog-Grad (theory.md 12.4)"
+          and sh.get("navier_stokes", {}).get("theory") == "Enskog Navier-Stokes (Garzo-Dufty 1999)", str(sh)[:400])
+    check("shear summary has the rheology", all(k in sh for k in ("temperature", "viscosity", "normal_stress_difference_1",
+                                                                   "profile_chi2", "temperature_scaled")), str(sh)[:400])
+    check("done line reports the steady shear", "steady shear from" in r.stderr and "Enskog-Grad" in r.stderr, r.stderr)
+    with h5py.File(os.path.join(tmp, "shear.h5"), "r") as f:
+        o = f["observables"]
+        check("shear observables written", all(k in o for k in ("pressure_tensor", "shear_viscosity", "velocity_profile",
+                                                               "boundary_work", "normal_stress_difference_2")), str(list(o)))
+        b = o["energy_balance/value"][:]
+        w = o["boundary_work/value"][:]
+        check("sheared energy books close with the boundary work",
+              w[-1] > 0 and np.max(np.abs(b - b[0])) < (1e-9 if name == "edmd" else 2e-3) * w[-1],
+              f"{np.max(np.abs(b - b[0]))} vs work {w[-1]}")
+        check("pressure tensor has 6 components", o["pressure_tensor/value"].shape[1] == 6)
+r = run("check", scene, *shear)
+check("check prints the steady shear theory", r.returncode == 0 and "Enskog-Grad" in r.stdout and "Lees-Edwards" in r.stdout,
+      r.stdout[-2000:])
+for assignment, fragments in {"thermostat.kind=white_noise": ["thermostat.kind", "shear.rate"],
+                              "contact.model=viscoelastic": ["contact.model", "shear.rate"],
+                              "run.energy_ratio=0.1": ["run.energy_ratio", "shear.rate"],
+                              "observers.structure=true": ["observers.structure", "shear.rate"],
+                              "shear.rate=-3": ["shear.rate", "-3"],
+                              "shear.average_from=5": ["shear.average_from", "run.duration"]}.items():
+    r = run("run", scene, *shear, "--set", assignment, "--output", os.path.join(tmp, "bad.h5"))
+    check(f"shear {assignment} exit 2", r.returncode == 2 and all(f in r.stderr for f in fragments), r.stderr)
+    check(f"shear {assignment} runs nothing", not os.path.exists(os.path.join(tmp, "bad.h5")))
+r = run("run", scene, "--set", "shear.average_from=0.1", "--output", os.path.join(tmp, "bad.h5"))
+check("shear.average_from without shear exit 2", r.returncode == 2 and "shear.average_from" in r.stderr, r.stderr)
+r = run("run", mix, "--set", "shear.rate=100", "--output", os.path.join(tmp, "bad.h5"))
+check("sheared mixture exit 2", r.returncode == 2 and "[[species]]" in r.stderr and "shear.rate" in r.stderr, r.stderr)
+if name == "edmd":
+    r = run("run", scene, "--set", "shear.rate=100", "--set", "particles.count=8", "--set", "box.solid_fraction=0.3",
+            "--output", os.path.join(tmp, "bad.h5"))
+    check("edmd sheared box under 4 diameters exit 2", r.returncode == 2 and "4 diameters" in r.stderr, r.stderr)
+
 check.finish()
