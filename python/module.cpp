@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "analysis/cooling_theory.hpp"
+#include "analysis/shear_flow.hpp"
 #include "analysis/mixture.hpp"
 #include "driver.hpp"
 #include "edmd/engine.hpp"
@@ -165,6 +166,35 @@ PYBIND11_MODULE(_core, m) {
                 out["pressure_bmcsl"] = gg::theory::bmcsl_pressure(mix, t0);
                 // Rough mixtures (theory.md 11.6): each species' HCS T_rot/T_tr (inf where rotation freezes).
                 if (s.rough()) out["rotation_ratio"] = s.derived.rotation_ratio;
+            }
+            // Sheared scenes (theory.md 12.4): the steady uniform shear flow of each level of theory, reduced
+            // (a* = gamma/nu0, T/(m sigma^2 gamma^2), eta/eta0, eta sigma/(m gamma), p/(nT), N1/(nT), N2/(nT)) and
+            // the SI steady T (J) and eta (Pa s); smooth constant-e spheres with e < 1 (None otherwise).
+            if (s.is_sheared()) {
+                const bool smooth = !s.rough() && s.contact.restitution < 1.0;
+                py::dict sh;
+                const double phi = s.box.solid_fraction, e = s.contact.restitution, g = s.shear.rate;
+                const double mass = s.particles.mass, sigma = s.particles.diameter;
+                for (const auto& st : {gg::analysis::usf_enskog_grad(phi, e), gg::analysis::usf_enskog_ns(phi, e),
+                                       gg::analysis::usf_grad_dilute(phi, e)}) {
+                    py::dict d;
+                    d["theory"] = st.theory;
+                    d["reduced_rate"] = st.reduced_rate;
+                    d["temperature_scaled"] = st.temperature;
+                    d["viscosity_reduced"] = st.viscosity;
+                    d["viscosity_scaled"] = st.viscosity_rate;
+                    d["pressure_reduced"] = st.pressure;
+                    d["n1_reduced"] = st.n1;
+                    d["n2_reduced"] = st.n2;
+                    d["temperature"] = st.temperature * mass * sigma * sigma * g * g;
+                    d["viscosity"] = st.viscosity_rate * mass * g / sigma;
+                    const char* key = st.theory.rfind("Enskog-Grad", 0) == 0   ? "enskog_grad"
+                                      : st.theory.rfind("Enskog Navier", 0) == 0 ? "navier_stokes"
+                                                                                 : "grad_dilute";
+                    sh[key] = d;
+                }
+                sh["enskog_viscosity_elastic"] = gg::analysis::enskog_viscosity(phi, 1.0);
+                out["shear"] = smooth ? py::object(sh) : py::object(py::none());
             }
             // The tail f(c) ~ exp(-A c^p) of smooth constant-e spheres (theory.md 10.5; None otherwise).
             out["tail_power"] = th.tail_power > 0 ? py::object(py::float_(th.tail_power)) : py::object(py::none());

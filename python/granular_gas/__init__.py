@@ -148,7 +148,14 @@ def theory(scene, times=(), speeds=(), set=None):
     HCS T_1/T_0 of two species, None with more and for viscoelastic mixtures, which have no HCS;
     rough mixtures: that of Walton's rule per pair, theory.md 11.6), and per unordered pair of species (0,0), (0,1), ... 'contact_values' (BMCSL) and
     'pair_collision_rates' (Enskog, per particle per s at T0), and 'pressure_bmcsl' (Pa, at T0);
-    rough mixtures also 'rotation_ratio' (each species' HCS T_rot/T_tr, inf where rotation freezes)."""
+    rough mixtures also 'rotation_ratio' (each species' HCS T_rot/T_tr, inf where rotation freezes).
+    Sheared scenes (shear.rate > 0, docs/theory.md 12) add 'shear': for 'enskog_grad' (the default
+    theory), 'navier_stokes' (Garzo-Dufty 1999) and 'grad_dilute' (Boltzmann Grad) a dict of
+    'theory' (its name), 'reduced_rate' (gamma/nu0), 'temperature_scaled' (T/(m sigma^2 gamma^2)),
+    'viscosity_reduced' (eta/eta0), 'viscosity_scaled' (eta sigma/(m gamma)), 'pressure_reduced',
+    'n1_reduced', 'n2_reduced' (over n T), 'temperature' (J) and 'viscosity' (Pa s); and
+    'enskog_viscosity_elastic' (eta/eta0 of elastic spheres at this phi). None for rough spheres or
+    e = 1 (no theory here)."""
     import numpy as np
     path, text, name = _scene_args(scene)
     out = _core.theory(path, text, name, _sets(set), [float(t) for t in times], [float(v) for v in speeds])

@@ -349,4 +349,25 @@ if name == "edmd":
             "--output", os.path.join(tmp, "bad.h5"))
     check("edmd sheared box under 4 diameters exit 2", r.returncode == 2 and "4 diameters" in r.stderr, r.stderr)
 
+# Viscous heating is the boundaries' work (docs/theory.md 12.2): over the steady window, the slope of
+# boundary_work equals gamma V <-P_xy>, the stress the observer measures (its collisional part averaged
+# over each interval, its kinetic part sampled). Tolerance: 4 standard errors of <-P_xy> from 10 batch means.
+r = run("run", scene, "--set", "shear.rate=400", "--set", "contact.friction=0", "--set", "contact.restitution=0.9",
+        "--set", "run.duration=0.1", "--set", "softdem.dt=6e-8", "--set", "output.sampling=linear",
+        "--set", "output.energy_samples=400", "--output", os.path.join(tmp, "heat.h5"))
+check("sheared heating run exit 0", r.returncode == 0, r.stderr)
+if r.returncode == 0:
+    with h5py.File(os.path.join(tmp, "heat.h5"), "r") as f:
+        o = f["observables"]
+        t, w = o["boundary_work/time"][:], o["boundary_work/value"][:]
+        tau = o["shear_stress/value"][:]
+        side = float(np.ravel(f["particles/all/box/edges/value"][()])[0])
+    i0 = int(np.searchsorted(t, 0.03))
+    window = tau[i0 + 1:]  # each sample's collisional stress averages the interval that ends there
+    batches = np.array_split(window, 10)
+    mean = float(np.mean(window))
+    se = float(np.std([b.mean() for b in batches], ddof=1) / np.sqrt(10))
+    heating = (w[-1] - w[i0]) / (t[-1] - t[i0]) / (400.0 * side ** 3)
+    check("viscous heating equals the boundary work", abs(heating - mean) < 4 * se, f"{heating} vs {mean} +- {se}")
+
 check.finish()

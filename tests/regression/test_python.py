@@ -85,6 +85,15 @@ dr = gg.theory(scene, set={"contact.friction": 0, "contact.restitution": 0.3, "t
 check("gg.theory: driven steady state and tail", abs(dr["temperature_steady"] / 1.308e-6 - 1) < 1e-9
       and abs(dr["a2_steady"] - 16 * 0.7 * 0.82 / (241 - 177 * 0.3 + 30 * 0.09 * 0.7)) < 1e-12
       and dr["tail_power"] == 1.5 and abs(dr["tail_coefficient"] - 1.908) < 5e-4, str(dr))
+# Sheared scenes (docs/theory.md 12.4): the three theories, in the units the summary uses.
+sh = gg.theory(scene, set={"contact.friction": 0, "contact.restitution": 0.9, "shear.rate": 400})["shear"]
+g = sh["enskog_grad"]
+check("gg.theory: shear theories named", g["theory"] == "Enskog-Grad (theory.md 12.4)"
+      and sh["navier_stokes"]["theory"].startswith("Enskog Navier-Stokes") and "Grad" in sh["grad_dilute"]["theory"], str(sh))
+check("gg.theory: shear SI from the scaled values", abs(g["temperature"] / (g["temperature_scaled"] * 1.308e-6 * 1e-6 * 400 ** 2) - 1)
+      < 1e-12 and abs(g["viscosity"] / (g["viscosity_scaled"] * 1.308e-6 * 400 / 1e-3) - 1) < 1e-12, str(g))
+check("gg.theory: no shear theory for rough spheres",
+      gg.theory(scene, set={"shear.rate": 400})["shear"] is None and "shear" not in gg.theory(scene))
 check("gg.theory: no tail theory for rough spheres", gg.theory(scene)["tail_power"] is None
       and "temperature_steady" not in gg.theory(scene))
 try:

@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "analysis/cooling_theory.hpp"
+#include "analysis/shear_flow.hpp"
 #include "analysis/steady.hpp"
 #include "edmd/engine.hpp"
 #include "initial_conditions.hpp"
@@ -374,4 +375,62 @@ TEST(MixtureEngines, ViscoelasticSameCoolingAndTemperatureRatio) {
     std::printf("viscoelastic softdem/edmd: ratio %.4f +- %.4f (not asserted, see above), energy %.4f +- %.4f\n", r, r_se,
                 e, e_se);
     EXPECT_NEAR(e, 1.0, 4 * e_se + 0.01);
+}
+
+namespace {
+/// The peculiar temperature m <|v - gamma (y - L/2) x - U|^2>/3 of a sheared state (reduced).
+double peculiar_temperature(const ParticleState& st, double rate) {
+    const double half = 0.5 * st.box_side;
+    Vec3 mean{};
+    std::vector<Vec3> c(st.size());
+    for (std::size_t i = 0; i < st.size(); ++i) {
+        c[i] = st.velocity[i];
+        c[i].x -= rate * (st.position[i].y - half);
+        mean += c[i];
+    }
+    mean *= 1.0 / static_cast<double>(st.size());
+    double sum = 0;
+    for (const auto& v : c) sum += norm2(v - mean);
+    return sum / (3.0 * static_cast<double>(st.size()));
+}
+} // namespace
+
+// Uniform shear flow (docs/theory.md 12): N = 1000 smooth spheres, phi = 0.1, e = 0.9, sheared at the
+// rate where the Enskog-Grad theory puts the steady T at T0 (reduced rate 1/sqrt(T*)), from one
+// initial state per seed in both engines (softdem at dt = t_c/50), ~500 collisions per particle:
+// both reach the same steady temperature, averaged over 0.1-0.4 s and over 3 seeds. Tolerance: 3
+// standard errors of the difference of the seed means (the seed-to-seed scatter, ~1 % per run:
+// theory.md 12.3) plus 1 % for the soft contacts (t_c times the collision rate is 0.006 here: the
+// time the soft spheres spend in contact, by which their collision rate and so their cooling
+// differ from hard spheres'; theory.md 5.5). Measured: edmd 6.33, softdem 6.27 (studies/shear).
+TEST(ShearEngines, SameSteadyTemperature) {
+    std::vector<double> hard, soft;
+    const double t_star = analysis::usf_enskog_grad(0.1, 0.9).temperature;
+    for (unsigned seed = 1; seed <= 3; ++seed) {
+        const auto sc = test::scene(fmt::format("[box]\nsolid_fraction = 0.1\n[contact]\nrestitution = 0.9\nfriction = 0\n"
+                                                "[initial]\nseed = {}\n[shear]\nrate = {}\n",
+                                                seed, 1.0 / (1e-3 * std::sqrt(t_star))));
+        const double unit_t = sc.units().time(), rate = sc.shear.rate * unit_t;
+        const auto init = make_initial_state(sc);
+        auto h = edmd::make_simulation(sc, init);
+        auto s = softdem::make_simulation(sc, init);
+        const double dt = s->time_step();
+        double th = 0, ts = 0;
+        const int samples = 150;
+        for (int k = 1; k <= samples; ++k) {
+            const double t = (0.1 + 0.3 * k / samples) / unit_t;
+            h->advance_to(t);
+            const auto steps = static_cast<std::uint64_t>(std::max(0.0, std::round((t - s->time()) / dt)));
+            if (steps > 0) s->advance_steps(steps);
+            th += peculiar_temperature(h->state(), rate) / (rate * rate) / samples;
+            ts += peculiar_temperature(s->state(), rate) / (rate * rate) / samples;
+        }
+        hard.push_back(th);
+        soft.push_back(ts);
+    }
+    const auto [mh, eh] = mean_se(hard);
+    const auto [ms, es] = mean_se(soft);
+    std::printf("sheared steady T/(m sigma^2 gamma^2): edmd %.4f +- %.4f, softdem %.4f +- %.4f, Enskog-Grad %.4f\n", mh, eh,
+                ms, es, t_star);
+    EXPECT_NEAR(ms, mh, 3.0 * std::hypot(eh, es) + 0.01 * mh);
 }
