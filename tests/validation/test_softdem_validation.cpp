@@ -402,7 +402,7 @@ double peculiar_temperature(const ParticleState& st, double rate) {
 // standard errors of the difference of the seed means (the seed-to-seed scatter, ~1 % per run:
 // theory.md 12.3) plus 1 % for the soft contacts (t_c times the collision rate is 0.006 here: the
 // time the soft spheres spend in contact, by which their collision rate and so their cooling
-// differ from hard spheres'; theory.md 5.5). Measured: edmd 6.33, softdem 6.27 (studies/shear).
+// differ from hard spheres'; theory.md 5.6). Measured: edmd 6.264 +- 0.048, softdem 6.242 +- 0.021.
 TEST(ShearEngines, SameSteadyTemperature) {
     std::vector<double> hard, soft;
     const double t_star = analysis::usf_enskog_grad(0.1, 0.9).temperature;
