@@ -453,19 +453,20 @@ private:
             Vec3& x = x_[i];
             x += v * dt_;
             vmax2 = std::max(vmax2, norm2(v));
-            for (int d = 0; d < 3; ++d) {
-                // One step moves far less than a box length.
-                if (x[d] < 0.0) {
-                    x[d] += L;
-                    --image_[i][d];
-                    if (x[d] >= L) x[d] = 0.0;
-                } else if (x[d] >= L) {
-                    x[d] -= L;
-                    ++image_[i][d];
-                }
-            }
+            for (int d = 0; d < 3; ++d) wrap_periodic(x[d], L, image_[i][d]);
         }
         return vmax2;
+    }
+    /// Wraps one coordinate back into [0, L) (one step moves far less than a box length).
+    static void wrap_periodic(double& x, double L, std::int32_t& image) {
+        if (x < 0.0) {
+            x += L;
+            --image;
+            if (x >= L) x = 0.0;
+        } else if (x >= L) {
+            x -= L;
+            ++image;
+        }
     }
 
     /// drift() with the Lees-Edwards wrap in y (x by the image offset, v_x by J; theory.md 12.1);
@@ -480,16 +481,7 @@ private:
             vmax2 = std::max(vmax2, norm2(v));
             const double vx = v.x;
             if (boundary_.wrap_y(x, v, shear_.offset, image_[i]) != 0) shear_.work += 0.5 * (v.x * v.x - vx * vx);
-            for (int d = 0; d < 3; d += 2) {
-                if (x[d] < 0.0) {
-                    x[d] += L;
-                    --image_[i][d];
-                    if (x[d] >= L) x[d] = 0.0;
-                } else if (x[d] >= L) {
-                    x[d] -= L;
-                    ++image_[i][d];
-                }
-            }
+            for (int d = 0; d < 3; d += 2) wrap_periodic(x[d], L, image_[i][d]);
         }
         return vmax2;
     }

@@ -167,77 +167,30 @@ private:
     /// itself and its 13 "forward" neighbours, with the periodic shift of each neighbour cell
     /// known in advance (no minimum image per candidate). Fewer than 3 cells per side: all pairs
     /// with the minimum image.
-    void find_pairs(const std::vector<Vec3>& x) {
-        found_.clear();
-        touching_ = 0;
-        const double rc2 = cutoff_ * cutoff_;
-        const double L = box_.side;
-        const int m = static_cast<int>(std::floor(L / cutoff_));
-        if (m < 3) {
-            for (std::size_t i = 0; i < n_; ++i)
-                for (std::size_t j = i + 1; j < n_; ++j)
-                    if (const double r2 = norm2(box_.minimum_image(x[j] - x[i])); r2 < rc2) {
-                        found_.push_back({static_cast<int>(i), static_cast<int>(j)});
-                        if (r2 < 1.0) ++touching_;
-                    }
-            return;
-        }
-        sort_into_cells(x, m);
-        auto emit = [&](int p, int q, double r2) {
-            const int a = sorted_id_[p], b = sorted_id_[q];
-            found_.push_back(a < b ? Pair{a, b} : Pair{b, a});
-            if (r2 < 1.0) ++touching_;
-        };
-        for (int cz = 0; cz < m; ++cz)
-            for (int cy = 0; cy < m; ++cy)
-                for (int cx = 0; cx < m; ++cx) {
-                    const int c = (cz * m + cy) * m + cx;
-                    const int p0 = cell_start_[c], p1 = cell_start_[c + 1];
-                    if (p0 == p1) continue;
-                    for (int p = p0; p < p1; ++p)
-                        for (int q = p + 1; q < p1; ++q)
-                            if (const double r2 = norm2(sorted_x_[q] - sorted_x_[p]); r2 < rc2) emit(p, q, r2);
-                    for (const auto& o : kForward) {
-                        int nx = cx + o[0], ny = cy + o[1], nz = cz + o[2];
-                        Vec3 shift{};
-                        auto wrap = [&](int& v, double& s) {
-                            if (v < 0) v += m, s = -L;
-                            else if (v >= m) v -= m, s = L;
-                        };
-                        wrap(nx, shift.x);
-                        wrap(ny, shift.y);
-                        wrap(nz, shift.z);
-                        const int nc = (nz * m + ny) * m + nx;
-                        const int q0 = cell_start_[nc], q1 = cell_start_[nc + 1];
-                        for (int p = p0; p < p1; ++p) {
-                            const Vec3 xp = sorted_x_[p] - shift; // the image next to cell nc
-                            for (int q = q0; q < q1; ++q)
-                                if (const double r2 = norm2(sorted_x_[q] - xp); r2 < rc2) emit(p, q, r2);
-                        }
-                    }
-                }
-    }
-
-    /// find_pairs() under Lees-Edwards boundaries: the same cells, except that neighbours across the
-    /// sliding boundary y = 0 / L are not the cells above but, for a cell of the top layer, the 4 x
-    /// 3 cells of the bottom layer that its image offset o brings within reach (x cells cx - 2 - s
-    /// to cx + 1 - s for s = floor(o / w)): each such pair is found once, from the top cell, with the
-    /// sheared minimum image. Needs 4 cells per side (else all pairs).
+    void find_pairs(const std::vector<Vec3>& x) { find_pairs_in<false>(x, LeesEdwards{}, 0.0); }
+    /// The same under Lees-Edwards boundaries at image offset o: neighbours across the sliding
+    /// boundary y = 0 / L are not the cells above but, for a cell of the top layer, the 4 x 3 cells
+    /// of the bottom layer that the offset brings within reach (x cells cx - 2 - s to cx + 1 - s for
+    /// s = floor(o / w)): each such pair is found once, from the top cell, with the sheared minimum
+    /// image. Needs 4 cells per side (else all pairs).
     void find_pairs_sheared(const std::vector<Vec3>& x, const LeesEdwards& le, double o) {
+        find_pairs_in<true>(x, le, o);
+    }
+    template <bool kSheared> void find_pairs_in(const std::vector<Vec3>& x, const LeesEdwards& le, double o) {
         found_.clear();
         touching_ = 0;
         const double rc2 = cutoff_ * cutoff_;
         const double L = box_.side;
         const int m = static_cast<int>(std::floor(L / cutoff_));
-        auto pair_of = [&](int a, int b) {
-            Vec3 d = x[static_cast<std::size_t>(b)] - x[static_cast<std::size_t>(a)];
-            le.minimum_image(d, o);
-            return norm2(d);
+        auto image = [&](Vec3 d) {
+            if constexpr (kSheared) le.minimum_image(d, o);
+            else d = box_.minimum_image(d);
+            return d;
         };
-        if (m < 4) {
+        if (m < (kSheared ? 4 : 3)) {
             for (std::size_t i = 0; i < n_; ++i)
                 for (std::size_t j = i + 1; j < n_; ++j)
-                    if (const double r2 = pair_of(static_cast<int>(i), static_cast<int>(j)); r2 < rc2) {
+                    if (const double r2 = norm2(image(x[j] - x[i])); r2 < rc2) {
                         found_.push_back({static_cast<int>(i), static_cast<int>(j)});
                         if (r2 < 1.0) ++touching_;
                     }
@@ -259,36 +212,38 @@ private:
                         for (int q = p + 1; q < p1; ++q)
                             if (const double r2 = norm2(sorted_x_[q] - sorted_x_[p]); r2 < rc2) emit(p, q, r2);
                     for (const auto& off : kForward) {
-                        const int ny = cy + off[1];
-                        if (ny < 0 || ny >= m) continue; // across the sliding boundary: below
-                        int nx = cx + off[0], nz = cz + off[2];
+                        int nx = cx + off[0], ny = cy + off[1], nz = cz + off[2];
+                        if constexpr (kSheared)
+                            if (ny < 0 || ny >= m) continue; // across the sliding boundary: below
                         Vec3 shift{};
                         auto wrap = [&](int& v, double& sh) {
                             if (v < 0) v += m, sh = -L;
                             else if (v >= m) v -= m, sh = L;
                         };
                         wrap(nx, shift.x);
+                        wrap(ny, shift.y);
                         wrap(nz, shift.z);
                         const int nc = (nz * m + ny) * m + nx;
+                        const int q0 = cell_start_[nc], q1 = cell_start_[nc + 1];
                         for (int p = p0; p < p1; ++p) {
-                            const Vec3 xp = sorted_x_[p] - shift;
-                            for (int q = cell_start_[nc], q1 = cell_start_[nc + 1]; q < q1; ++q)
+                            const Vec3 xp = sorted_x_[p] - shift; // the image next to cell nc
+                            for (int q = q0; q < q1; ++q)
                                 if (const double r2 = norm2(sorted_x_[q] - xp); r2 < rc2) emit(p, q, r2);
                         }
                     }
-                    if (cy != m - 1) continue;
-                    const int s = std::clamp(static_cast<int>(std::floor(o * m / L)), 0, m - 1);
-                    for (int dz = -1; dz <= 1; ++dz)
-                        for (int dx = -2; dx <= 1; ++dx) {
-                            const int nx = ((cx + dx - s) % m + m) % m, nz = (cz + dz + m) % m;
-                            const int nc = nz * m * m + nx; // the bottom layer, cy = 0
-                            for (int p = p0; p < p1; ++p)
-                                for (int q = cell_start_[nc], q1 = cell_start_[nc + 1]; q < q1; ++q) {
-                                    Vec3 d = sorted_x_[q] - sorted_x_[p];
-                                    le.minimum_image(d, o);
-                                    if (const double r2 = norm2(d); r2 < rc2) emit(p, q, r2);
-                                }
-                        }
+                    if constexpr (kSheared) {
+                        if (cy != m - 1) continue;
+                        const int s = std::clamp(static_cast<int>(std::floor(o * m / L)), 0, m - 1);
+                        for (int dz = -1; dz <= 1; ++dz)
+                            for (int dx = -2; dx <= 1; ++dx) {
+                                const int nx = ((cx + dx - s) % m + m) % m, nz = (cz + dz + m) % m;
+                                const int nc = nz * m * m + nx; // the bottom layer, cy = 0
+                                for (int p = p0; p < p1; ++p)
+                                    for (int q = cell_start_[nc], q1 = cell_start_[nc + 1]; q < q1; ++q)
+                                        if (const double r2 = norm2(image(sorted_x_[q] - sorted_x_[p])); r2 < rc2)
+                                            emit(p, q, r2);
+                            }
+                    }
                 }
     }
 

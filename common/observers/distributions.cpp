@@ -10,6 +10,19 @@
 
 namespace gg::observers {
 
+void write_pair_r_grid(ObservableSink& sink, std::size_t bins, double width, double length_unit, bool& written) {
+    if (written) return;
+    std::vector<double> r(bins);
+    for (std::size_t b = 0; b < bins; ++b) r[b] = (static_cast<double>(b) + 0.5) * width * length_unit;
+    sink.fixed("pair_distribution_r", r, "m");
+    written = true;
+}
+
+double pair_shell_volume(std::size_t bin, double width) {
+    const double r0 = static_cast<double>(bin) * width, r1 = r0 + width;
+    return 4.0 / 3.0 * std::numbers::pi * (r1 * r1 * r1 - r0 * r0 * r0);
+}
+
 void write_pressure(const SampleContext& c, ObservableSink& sink, const Units& units, double sum_mv2, double sum_mu2,
                     double n) {
     const double volume = c.box_side * c.box_side * c.box_side;
@@ -97,12 +110,7 @@ public:
     void sample(const SampleContext& c, ObservableSink& sink) override {
         if (c.index % every_ != 0) return;
         const double width = range_ / static_cast<double>(bins_);
-        if (!r_written_) {
-            std::vector<double> r(bins_);
-            for (std::size_t b = 0; b < bins_; ++b) r[b] = (static_cast<double>(b) + 0.5) * width * units_.length;
-            sink.fixed("pair_distribution_r", r, "m");
-            r_written_ = true;
-        }
+        write_pair_r_grid(sink, bins_, width, units_.length, r_written_);
         const std::size_t n = c.position.size();
         pos_.assign(c.position.begin(), c.position.end());
         std::vector<double> hist(bins_, 0.0);
@@ -126,11 +134,7 @@ public:
                 });
         }
         const double density = static_cast<double>(n) / (c.box_side * c.box_side * c.box_side);
-        for (std::size_t b = 0; b < bins_; ++b) {
-            const double r0 = static_cast<double>(b) * width, r1 = r0 + width;
-            const double shell = 4.0 / 3.0 * std::numbers::pi * (r1 * r1 * r1 - r0 * r0 * r0);
-            hist[b] /= static_cast<double>(refs) * density * shell;
-        }
+        for (std::size_t b = 0; b < bins_; ++b) hist[b] /= static_cast<double>(refs) * density * pair_shell_volume(b, width);
         sink.vector("pair_distribution", c.step, c.time * units_.time(), hist, "");
     }
 

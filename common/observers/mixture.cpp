@@ -203,12 +203,7 @@ public:
     void sample(const SampleContext& c, ObservableSink& sink) override {
         if (c.index % every_ != 0) return;
         const double width = range_ / static_cast<double>(bins_);
-        if (!r_written_) {
-            std::vector<double> r(bins_);
-            for (std::size_t b = 0; b < bins_; ++b) r[b] = (static_cast<double>(b) + 0.5) * width * units_.length;
-            sink.fixed("pair_distribution_r", r, "m");
-            r_written_ = true;
-        }
+        write_pair_r_grid(sink, bins_, width, units_.length, r_written_);
         const std::size_t n = c.position.size(), k = table_.size();
         pos_.assign(c.position.begin(), c.position.end());
         std::vector<double> hist(k * k * bins_, 0.0); // ordered (a, b)
@@ -233,8 +228,7 @@ public:
         double all_refs = 0.0;
         for (double r : refs) all_refs += r;
         for (std::size_t bin = 0; bin < bins_; ++bin) {
-            const double r0 = static_cast<double>(bin) * width, r1 = r0 + width;
-            const double shell = 4.0 / 3.0 * std::numbers::pi * (r1 * r1 * r1 - r0 * r0 * r0);
+            const double shell = pair_shell_volume(bin, width);
             double sum = 0.0;
             for (std::size_t a = 0; a < k; ++a)
                 for (std::size_t b = 0; b < k; ++b) sum += hist[(a * k + b) * bins_ + bin];

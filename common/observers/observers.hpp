@@ -45,6 +45,11 @@ std::unique_ptr<Observer> make_velocity_tails(const Scene& scene);
 
 /// The pressure's two series, for both pressure observers: p = (sum m v^2 + W/dt)/(3V) and
 /// Z = p V/(n T), T = sum m |v - u|^2/(3 n) (sum_mu2; equal spheres pass sum m v^2 again).
+/// The pair observers' r grid: writes the bin centres (m) once as pair_distribution_r (written: the
+/// observer's flag).
+void write_pair_r_grid(ObservableSink& sink, std::size_t bins, double width, double length_unit, bool& written);
+/// The volume of the shell of r bin b (width in diameters), the ideal-gas count's factor of g(r).
+double pair_shell_volume(std::size_t bin, double width);
 void write_pressure(const SampleContext& c, ObservableSink& sink, const Units& units, double sum_mv2, double sum_mu2,
                     double n);
 /// Mixtures ([[species]], docs/theory.md 11; chosen by make_energy, make_collisions and

@@ -100,12 +100,7 @@ public:
     void sample(const SampleContext& c, ObservableSink& sink) override {
         if (c.index % every_ != 0) return;
         const double width = range_ / static_cast<double>(bins_);
-        if (!r_written_) {
-            std::vector<double> r(bins_);
-            for (std::size_t b = 0; b < bins_; ++b) r[b] = (static_cast<double>(b) + 0.5) * width * units_.length;
-            sink.fixed("pair_distribution_r", r, "m");
-            r_written_ = true;
-        }
+        write_pair_r_grid(sink, bins_, width, units_.length, r_written_);
         const LeesEdwards le{c.box_side, rate_};
         const double o = le.offset(c.time);
         const std::size_t n = c.position.size();
@@ -122,11 +117,7 @@ public:
                 if (r2 < r2max) hist[static_cast<std::size_t>(std::sqrt(r2) / width)] += 1.0;
             }
         const double density = static_cast<double>(n) / (c.box_side * c.box_side * c.box_side);
-        for (std::size_t b = 0; b < bins_; ++b) {
-            const double r0 = static_cast<double>(b) * width, r1 = r0 + width;
-            const double shell = 4.0 / 3.0 * std::numbers::pi * (r1 * r1 * r1 - r0 * r0 * r0);
-            hist[b] /= static_cast<double>(refs) * density * shell;
-        }
+        for (std::size_t b = 0; b < bins_; ++b) hist[b] /= static_cast<double>(refs) * density * pair_shell_volume(b, width);
         sink.vector("pair_distribution", c.step, c.time * units_.time(), hist, "");
     }
 

@@ -125,6 +125,37 @@ c = content(out)
 check("SIGTERM resume identical", np.array_equal(a["kinetic_energy_total"][1], c["kinetic_energy_total"][1])
       and np.array_equal(a["position"], c["position"]))
 
+# Uniform shear flow (docs/theory.md 12): a sheared run killed after a checkpoint resumes bit for bit
+# (slides, y-crossings, the stress tally and the boundary work in the checkpoint), and a resume with
+# another shear rate is refused.
+sheared = ["--set", "shear.rate=400", "--set", "contact.restitution=0.9", "--set", "output.sampling=linear",
+           "--set", "output.energy_samples=100", "--set", "softdem.dt=6e-8"]
+sheared += ["--set", "run.duration=0.05"] if name == "edmd" else ["--set", "run.duration=0.02"]
+shear_ref = os.path.join(tmp, "shear_ref.h5")
+r = subprocess.run([engine, "run", scene, *sheared, "--output", shear_ref, "--quiet"], capture_output=True, text=True,
+                   timeout=600)
+check("sheared reference run", r.returncode == 0, r.stderr)
+sh_out, sh_ckpt = os.path.join(tmp, "shear_killed.h5"), os.path.join(tmp, "shear_killed.ckpt")
+p = subprocess.Popen([engine, "run", scene, *sheared, "--output", sh_out, "--checkpoint", sh_ckpt, "--checkpoint-every", "0.004",
+                      "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+deadline = time.time() + 300
+while not os.path.exists(sh_ckpt) and p.poll() is None and time.time() < deadline:
+    time.sleep(0.002)
+time.sleep(0.05)
+if p.poll() is None:
+    p.send_signal(signal.SIGKILL)
+p.communicate(timeout=300)
+r = run("--resume", sh_ckpt, "--quiet")
+check("sheared resume after SIGKILL", r.returncode == 0, r.stderr)
+a_sh, c_sh = content(shear_ref), content(sh_out)
+check("sheared resume identical", set(a_sh) == set(c_sh) and all(
+    (np.array_equal(a_sh[k][0], c_sh[k][0]) and np.array_equal(a_sh[k][1], c_sh[k][1], equal_nan=True))
+    if isinstance(a_sh[k], tuple) else np.array_equal(a_sh[k], c_sh[k]) for k in a_sh),
+      str([k for k in a_sh if isinstance(a_sh[k], tuple) and not np.array_equal(a_sh[k][1], c_sh.get(k, (0, 0))[1],
+                                                                                 equal_nan=True)]))
+r = run(scene, *sheared, "--set", "shear.rate=500", "--resume", sh_ckpt)
+check("changed shear rate exit 2", r.returncode == 2 and "shear.rate" in r.stderr, r.stderr)
+
 # Refusals: changed physics, another engine's checkpoint, a corrupt file.
 r = run(scene, *sets, "--set", "contact.restitution=0.5", "--resume", ckpt)
 check("changed physics exit 2", r.returncode == 2 and "contact.restitution" in r.stderr, r.stderr)
