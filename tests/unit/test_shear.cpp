@@ -183,6 +183,41 @@ TEST(ShearSoftdem, BoundaryWorkClosesTheEnergyBooks) {
     }
 }
 
+TEST(ShearEngines, MomentumBooksCountTheWraps) {
+    // Collisions and contacts conserve momentum in any frame (the image's included), and a wrap
+    // through y = L takes J from v_x (through y = 0 gives it): so P_x + J sum_i n_y,i, n_y the
+    // periods crossed upward, stays at its initial value, and P_y, P_z do not change (to rounding).
+    for (const double mu : {0.0, 0.2}) {
+        const Scene sc = sheared(300, 0.2, 0.8, 1.0, mu);
+        const ParticleState init = make_initial_state(sc);
+        const double jump = sc.shear.rate * sc.units().time() * init.box_side;
+        auto books = [&](const ParticleState& st, long& crossings) {
+            Vec3 p{};
+            crossings = 0;
+            for (std::size_t i = 0; i < st.size(); ++i) {
+                p += st.velocity[i];
+                crossings += std::abs(st.image[i][1]);
+            }
+            for (const auto& im : st.image) p.x += jump * im[1];
+            return p;
+        };
+        long c0 = 0, c1 = 0, c2 = 0;
+        const Vec3 p0 = books(init, c0);
+        auto e = edmd::make_simulation(sc, init);
+        e->advance_collisions(20000);
+        auto d = softdem::make_simulation(sc, init);
+        d->advance_steps(60000);
+        const Vec3 pe = books(e->state(), c1), pd = books(d->state(), c2);
+        EXPECT_GT(c1, 50); // spheres that have wrapped (net), so the books were tested
+        EXPECT_GT(c2, 15);
+        const double scale = 1e-11 * (static_cast<double>(init.size()) + jump * static_cast<double>(c1 + c2));
+        for (int k = 0; k < 3; ++k) {
+            EXPECT_NEAR(pe[k], p0[k], scale) << "edmd mu " << mu << " component " << k;
+            EXPECT_NEAR(pd[k], p0[k], scale) << "softdem mu " << mu << " component " << k;
+        }
+    }
+}
+
 TEST(ShearSoftdem, NeighbourListHoldsEveryPairAcrossTheSlidingBoundary) {
     // build_sheared against the brute-force sheared pairs, for offsets over a whole period and
     // boxes of 4 cells up to many.
