@@ -61,28 +61,29 @@ struct LeesEdwards {
         if (r.y >= side) {
             r.y -= side;
             if (r.y >= side) r.y = 0.0;
-            r.x -= o;
-            v.x -= jump();
             k = -1;
         } else if (r.y < 0.0) {
             r.y += side;
             if (r.y >= side) r.y = 0.0; // round-off at the upper face
-            r.x += o;
-            v.x += jump();
             k = 1;
         }
-        if (k != 0) {
-            img[1] -= k;
-            if (r.x < 0.0) {
-                r.x += side;
-                --img[0];
-            } else if (r.x >= side) {
-                r.x -= side;
-                ++img[0];
-            }
-            if (r.x >= side || r.x < 0.0) r.x = 0.0;
-        }
+        if (k != 0) move_along(r, v, k, o, img);
         return k;
+    }
+    /// The x and v_x of a sphere taken k periods up or down through y (its y moved by the caller):
+    /// x by k o, rewrapped into [0, L), v_x by k J, and the image counts.
+    template <class Image> void move_along(Vec3& r, Vec3& v, int k, double o, Image& img) const {
+        r.x += k * o;
+        v.x += k * jump();
+        img[1] -= k;
+        if (r.x < 0.0) {
+            r.x += side;
+            --img[0];
+        } else if (r.x >= side) {
+            r.x -= side;
+            ++img[0];
+        }
+        if (r.x >= side || r.x < 0.0) r.x = 0.0;
     }
     /// The imposed flow velocity at height y (box coordinates).
     double flow(double y) const { return rate * (y - 0.5 * side); }

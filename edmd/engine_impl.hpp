@@ -38,7 +38,8 @@ namespace gg::edmd {
 
 /// What a sheared loop keeps (Boundary = LeesEdwards; theory.md 12): the slide events (the image
 /// offset passes a multiple of the cell width at slide k, and the band of cells across the
-/// sliding boundary moves by one), the work of the boundaries and the collisional stress sum
+/// sliding boundary moves by one; next_slide caches the time of the next), the work of the
+/// boundaries and the collisional stress sum
 /// r_ij (x) impulse_i since the last sample.
 struct ShearTally {
     std::uint64_t slides = 0;
@@ -91,7 +92,7 @@ public:
         // Shear: the band of 4 cells across the sliding boundary must be 4 distinct cells (edmd::validate).
         if constexpr (Boundary::kActive) nc_ = std::max(nc_, 4);
         cw_ = L_ / nc_;
-        if constexpr (Boundary::kActive) shear_.next_slide = cw_ / boundary_.jump();
+        if constexpr (Boundary::kActive) shear_.next_slide = slide_time(1);
         make_offsets();
         prefetch_ = n_ >= kReorderThreshold;
         occ_.assign(static_cast<std::size_t>(nc_) * nc_ * nc_, 0);
@@ -268,7 +269,7 @@ public:
         }
         if constexpr (Sizes::kActive) w.put_vector("edmd.pair_collisions", sizes_.pair_collisions);
         if constexpr (Boundary::kActive) {
-            const double sh[] = {boundary_.rate, shear_.next_slide, shear_.work};
+            const double sh[] = {boundary_.rate, shear_.work};
             w.put("edmd.shear", sh);
             w.put("edmd.shear.slides", shear_.slides);
             w.put("edmd.shear.stress", shear_.stress);
@@ -322,16 +323,16 @@ public:
             forcing_.rng.restore(r.get<std::array<std::uint64_t, 6>>("edmd.forcing_rng"));
         }
         if constexpr (Boundary::kActive) {
-            const auto sh = r.get<std::array<double, 3>>("edmd.shear");
+            const auto sh = r.get<std::array<double, 2>>("edmd.shear");
             r.require(sh[0] == boundary_.rate, "edmd.shear: the checkpoint's shear rate differs from the scene's "
                                                "(shear.rate may not change on resume)");
             shear_.slides = r.get<std::uint64_t>("edmd.shear.slides");
-            shear_.next_slide = sh[1];
-            shear_.work = sh[2];
+            shear_.next_slide = slide_time(shear_.slides + 1);
+            shear_.work = sh[1];
             shear_.stress = r.get<std::array<double, 9>>("edmd.shear.stress");
-            bool ok = std::isfinite(shear_.work) && std::isfinite(shear_.next_slide) && shear_.next_slide >= now_;
+            bool ok = std::isfinite(shear_.work) && slide_time(shear_.slides) <= now_ && shear_.next_slide >= now_;
             for (double x : shear_.stress) ok = ok && std::isfinite(x);
-            r.require(ok, "edmd.shear: next slide, boundary work or stress out of range");
+            r.require(ok, "edmd.shear: slide count, boundary work or stress out of range");
         }
         validate_loaded(r, cell, events);
         if constexpr (Sizes::kActive) sizes_.arrange(id_); // the permutation is valid now
@@ -774,6 +775,9 @@ private:
             p.partner_count = static_cast<std::uint32_t>(body_[best_j].count);
         }
     }
+    /// Shear: the time of slide k, when the image offset J t passes k cell widths (next_slide caches
+    /// that of the next one).
+    double slide_time(std::uint64_t k) const { return static_cast<double>(k) * cw_ / boundary_.jump(); }
     /// Shear: the image offset has passed a multiple of the cell width, so the band of cells across
     /// the sliding boundary has moved by one for every cell of the two face layers; their
     /// particles' predictions are renewed (a slide changes no velocity: others' predictions of
@@ -781,7 +785,7 @@ private:
     void slide() {
         now_ = shear_.next_slide;
         ++shear_.slides;
-        shear_.next_slide = static_cast<double>(shear_.slides + 1) * cw_ / boundary_.jump();
+        shear_.next_slide = slide_time(shear_.slides + 1);
         ++stats_.events;
         for (const int y : {0, nc_ - 1})
             for (int z = 0; z < nc_; ++z)
@@ -921,8 +925,10 @@ private:
         if constexpr (Boundary::kActive) {
             // The collision in the frame of j's image (v_j + up J x): momentum exchange is frame-free.
             vi_before = body_[i].v;
-            body_[j].v.x += up * boundary_.jump();
-            shifted_before = pair_translational(i, j);
+            if (up != 0) {
+                body_[j].v.x += up * boundary_.jump();
+                shifted_before = pair_translational(i, j);
+            }
         }
         Outcome o;
         if constexpr (Sizes::kActive) {
@@ -959,9 +965,11 @@ private:
             const Vec3 dp = body_[i].v - vi_before;
             for (int a = 0; a < 3; ++a)
                 for (int b = 0; b < 3; ++b) shear_.stress[3 * a + b] -= dr[a] * dp[b];
-            const double shifted_after = pair_translational(i, j);
-            body_[j].v.x -= up * boundary_.jump();
-            if (up != 0) shear_.work += (pair_translational(i, j) - tr_before) - (shifted_after - shifted_before);
+            if (up != 0) {
+                const double shifted_after = pair_translational(i, j);
+                body_[j].v.x -= up * boundary_.jump();
+                shear_.work += (pair_translational(i, j) - tr_before) - (shifted_after - shifted_before);
+            }
         }
         ++body_[i].count;
         ++body_[j].count;
@@ -1075,20 +1083,9 @@ private:
     /// changes is the boundary's work. Its velocity changed: others' predictions of it go stale.
     void cross_sliding(int i, int dir) {
         Body& b = body_[i];
-        const double vx = b.v.x, o = boundary_.offset(now_);
-        const int up = dir > 0 ? -1 : 1; // periods moved up
-        b.r.y = dir > 0 ? 0.0 : L_;
-        b.r.x += up * o;
-        b.v.x += up * boundary_.jump();
-        image_[i][1] -= up;
-        if (b.r.x < 0.0) {
-            b.r.x += L_;
-            --image_[i][0];
-        } else if (b.r.x >= L_) {
-            b.r.x -= L_;
-            ++image_[i][0];
-        }
-        if (!(b.r.x >= 0.0 && b.r.x < L_)) b.r.x = 0.0;
+        const double vx = b.v.x;
+        b.r.y = dir > 0 ? 0.0 : L_; // exactly at the face it enters
+        boundary_.move_along(b.r, b.v, dir > 0 ? -1 : 1, boundary_.offset(now_), image_[i]);
         const double de = 0.5 * (b.v.x * b.v.x - vx * vx);
         energy_ += de;
         shear_.work += de;

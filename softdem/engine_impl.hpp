@@ -603,21 +603,21 @@ private:
             return box_.minimum_image(x_[j] - x_[i]);
         }
     }
-    /// The velocity of the image of j at displacement d from i: v_j, or under shear v_j + k J x
-    /// for an image k periods up.
-    Vec3 image_velocity(int i, int j, const Vec3& d) const {
+    /// How many periods up j's image at displacement d from i is (Lees-Edwards; 0 when periodic).
+    int image_periods(int i, int j, const Vec3& d) const {
+        if constexpr (Boundary::kActive) return static_cast<int>(std::nearbyint((d.y - (x_[j].y - x_[i].y)) / box_.side));
+        else return (void)i, (void)j, (void)d, 0;
+    }
+    /// The velocity of j's image `up` periods up: v_j, or under shear v_j + up J x.
+    Vec3 image_velocity(int j, int up) const {
         if constexpr (Boundary::kActive) {
             Vec3 v = v_[j];
-            v.x += image_periods(i, j, d) * boundary_.jump();
+            v.x += up * boundary_.jump();
             return v;
         } else {
-            (void)i, (void)d;
+            (void)up;
             return v_[j];
         }
-    }
-    /// How many periods up j's image at displacement d from i is (Lees-Edwards).
-    int image_periods(int i, int j, const Vec3& d) const {
-        return static_cast<int>(std::nearbyint((d.y - (x_[j].y - x_[i].y)) / box_.side));
     }
 
     /// The squared contact distance of (i, j): 1, or (r_i + r_j)^2 in a mixture.
@@ -643,7 +643,8 @@ private:
         const double r = std::sqrt(r2);
         const double overlap = contact_distance(i, j) - r;
         const Vec3 n = d * (-1.0 / r); // from j to i
-        const Vec3 vj = image_velocity(i, j, d);
+        [[maybe_unused]] const int up = image_periods(i, j, d);
+        const Vec3 vj = image_velocity(j, up);
         // The tangential spring of a new contact stretches only for the part of this step since
         // the spheres touched, overlap / (approach speed): a full dt made beta converge at first
         // order in dt (studies/engines, docs/decisions.md 30).
@@ -708,7 +709,7 @@ private:
             // power of the boundary: an image k periods up moves k J faster, so k J F_i,x (theory.md 12.2).
             for (int a = 0; a < 3; ++a)
                 for (int b = 0; b < 3; ++b) shear_.stress[3 * a + b] -= d[a] * force[b] * dt_;
-            if (const int up = image_periods(i, j, d)) shear_.work += up * boundary_.jump() * force.x * dt_;
+            if (up != 0) shear_.work += up * boundary_.jump() * force.x * dt_;
         }
         // In diameters of the reference species, or (mixtures) of the pair's contact distance.
         if constexpr (Sizes::kActive) sums.max_overlap = std::max(sums.max_overlap, overlap / contact_distance(i, j));

@@ -119,7 +119,6 @@ def analyse(rows, outdir=HERE):
             continue
         sh = s["shear"]
         t_s, eta_s = sh["temperature_scaled"]["mean"], sh["viscosity_scaled"]["mean"]
-        n_t = sh["pressure"]["mean"] / sh["pressure"]["theory"] * 1.0  # p/p_theory, for N1/(nT) below
         n = 6 * p["box.solid_fraction"] / math.pi / SIGMA ** 3
         temp = sh["temperature"]["mean"]
         runs.append({"engine": p["engine"], "phi": p["box.solid_fraction"], "e": p["contact.restitution"],
@@ -130,7 +129,7 @@ def analyse(rows, outdir=HERE):
                      "eta_reduced": eta_s / (5 / 16 * math.sqrt(t_s / math.pi)),
                      "n1_reduced": sh["normal_stress_difference_1"]["mean"] / (n * temp),
                      "n2_reduced": sh["normal_stress_difference_2"]["mean"] / (n * temp),
-                     "pressure_ratio": n_t, "profile_chi2": sh["profile_chi2"]["mean"],
+                     "pressure_ratio": sh["pressure"]["mean"] / sh["pressure"]["theory"], "profile_chi2": sh["profile_chi2"]["mean"],
                      "collisions_per_particle": s["collisions_per_particle"], "wall_s": s["wall_seconds"]})
     if not runs:
         print(f"shear: no finished runs in {outdir}/runs to analyse (run the study first)")
