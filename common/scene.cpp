@@ -893,6 +893,9 @@ void derive(Scene& s) {
         d.shear_viscosity = grad.viscosity_rate * m * g / sigma;
         d.shear_temperature_ns = ns.temperature * m * sigma * sigma * g * g;
         d.shear_viscosity_ns = ns.viscosity_rate * m * g / sigma;
+        if (s.rough()) // the theories are of smooth spheres
+            d.shear_temperature = d.shear_viscosity = d.shear_temperature_ns = d.shear_viscosity_ns =
+                std::numeric_limits<double>::quiet_NaN();
     }
 
     // Hertz contact of two identical spheres (theory.md 5.2) at the match velocity.
@@ -1439,7 +1442,10 @@ std::string Scene::derived_report() const {
         r += fmt::format("uniform shear (Lees-Edwards)   : du_x/dy = {:.6g} 1/s, boundary speed jump {:.6g} m/s, "
                          "strain per mean free time at T0 {:.3g}\n",
                          g, g * L, g * d.mean_free_time);
-        if (std::isfinite(d.shear_temperature))
+        if (rough())
+            r += "steady shear (theory.md 12)    : no theory here for rough spheres (the theories are of smooth "
+                 "ones; the run's summary names none)\n";
+        else if (std::isfinite(d.shear_temperature))
             r += fmt::format("steady shear (theory.md 12)    : T = {:.6g} J (velocity std {:.6g} m/s), eta = {:.6g} Pa s "
                              "[Enskog-Grad (theory.md 12.4)]; T = {:.6g} J, eta = {:.6g} Pa s [Enskog Navier-Stokes "
                              "(Garzo-Dufty 1999)]\n",

@@ -47,7 +47,7 @@ struct DerivedQuantities {
     double thermostat_ratio = 0;       // rough spheres: the theory's steady T_rot/T_tr (theory.md 10.6)
     // Uniform shear flow (shear.rate > 0; theory.md 12): the steady temperature (J) and shear viscosity
     // (Pa s) of the Enskog-Grad theory (theory.md 12.4) and of the Enskog Navier-Stokes one (Garzo-Dufty
-    // 1999); inf for e = 1 (the elastic sheared gas heats for ever).
+    // 1999); inf for e = 1 (the elastic sheared gas heats for ever); NaN for rough spheres (no theory).
     double shear_temperature = 0, shear_viscosity = 0;
     double shear_temperature_ns = 0, shear_viscosity_ns = 0;
     // Mixtures ([[species]]; theory.md 11): the Garzo-Dufty HCS temperature ratio T_1/T_0 of a

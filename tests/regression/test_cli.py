@@ -328,6 +328,9 @@ if r.returncode == 0:
               w[-1] > 0 and np.max(np.abs(b - b[0])) < (1e-9 if name == "edmd" else 2e-3) * w[-1],
               f"{np.max(np.abs(b - b[0]))} vs work {w[-1]}")
         check("pressure tensor has 6 components", o["pressure_tensor/value"].shape[1] == 6)
+r = run("check", scene, *shear, "--set", "contact.friction=0.2")
+check("check names no shear theory for rough spheres", r.returncode == 0 and "no theory here for rough spheres" in r.stdout
+      and "Enskog-Grad" not in r.stdout, r.stdout[-2000:])
 r = run("check", scene, *shear)
 check("check prints the steady shear theory", r.returncode == 0 and "Enskog-Grad" in r.stdout and "Lees-Edwards" in r.stdout,
       r.stdout[-2000:])
@@ -335,6 +338,8 @@ for assignment, fragments in {"thermostat.kind=white_noise": ["thermostat.kind",
                               "contact.model=viscoelastic": ["contact.model", "shear.rate"],
                               "run.energy_ratio=0.1": ["run.energy_ratio", "shear.rate"],
                               "observers.structure=true": ["observers.structure", "shear.rate"],
+                              "edmd.elastic_below=0.01": ["edmd.elastic_below", "shear.rate"],
+                              "observers.velocity_tails=true": ["observers.velocity_tails", "shear.rate"],
                               "shear.rate=-3": ["shear.rate", "-3"],
                               "shear.average_from=5": ["shear.average_from", "run.duration"]}.items():
     r = run("run", scene, *shear, "--set", assignment, "--output", os.path.join(tmp, "bad.h5"))
