@@ -266,6 +266,8 @@ public:
             const double f[] = {forcing_.interval, forcing_.sigma, forcing_.next, forcing_.injected};
             w.put("edmd.forcing", f);
             w.put("edmd.forcing_rng", forcing_.rng.save());
+            w.put_vector("edmd.forcing_order", forcing_.order);
+            w.put("edmd.forcing_pos", static_cast<std::uint64_t>(forcing_.pos));
         }
         if constexpr (Sizes::kActive) w.put_vector("edmd.pair_collisions", sizes_.pair_collisions);
         if constexpr (Boundary::kActive) {
@@ -321,6 +323,16 @@ public:
             forcing_.next = f[2];
             forcing_.injected = f[3];
             forcing_.rng.restore(r.get<std::array<std::uint64_t, 6>>("edmd.forcing_rng"));
+            forcing_.order = r.get_vector<int>("edmd.forcing_order", n_);
+            const auto pos = r.get<std::uint64_t>("edmd.forcing_pos");
+            std::vector<char> seen(n_, 0);
+            for (const int q : forcing_.order) {
+                r.require(q >= 0 && static_cast<std::size_t>(q) < n_ && !seen[static_cast<std::size_t>(q)],
+                          "edmd.forcing_order is not a permutation of the spheres");
+                seen[static_cast<std::size_t>(q)] = 1;
+            }
+            r.require(pos <= n_, "edmd.forcing_pos beyond the round");
+            forcing_.pos = static_cast<std::size_t>(pos);
         }
         if constexpr (Boundary::kActive) {
             const auto sh = r.get<std::array<double, 2>>("edmd.shear");
@@ -997,9 +1009,7 @@ private:
         forcing_.next += forcing_.interval;
         ++stats_.events;
         auto& rng = forcing_.rng;
-        const auto i = static_cast<int>(rng.below(n_));
-        auto j = static_cast<int>(rng.below(n_ - 1));
-        if (j >= i) ++j;
+        const auto [i, j] = forcing_.next_pair();
         stream(i);
         stream(j);
         const double s = forcing_.sigma;
@@ -1126,6 +1136,7 @@ private:
         const auto order = order_by_key(key);
         permute(order, body_, image_, window_counts_, id_, w_, last_, fixed_spin_);
         if constexpr (Sizes::kActive) sizes_.arrange(id_);
+        if constexpr (Forcing::kActive) forcing_.renumber(order);
         clear_cells();
         for (std::size_t i = 0; i < n_; ++i) {
             const auto c = cell_coords(body_[i].r);

@@ -36,6 +36,7 @@ inline PairKicks pair_kicks(const Scene& s) {
     k.sigma = std::sqrt(2.0 * noise / rate);
     k.rng = Rng(s.initial.seed, 2); // streams 0 and 1 draw the initial state
     k.next = k.interval;
+    k.start(static_cast<std::size_t>(s.particles.count));
     return k;
 }
 /// The loop of a rule driven by the pair kicks (instantiated in loops_driven.cpp and

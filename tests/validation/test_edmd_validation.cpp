@@ -16,6 +16,7 @@
 #include "edmd/engine.hpp"
 #include "error.hpp"
 #include "initial_conditions.hpp"
+#include "dsmc_white_noise.hpp"
 #include "test_support.hpp"
 
 using namespace gg;
@@ -322,6 +323,37 @@ TEST(DrivenSteadyState, TemperatureAndA2FollowEnskogWithTheDrivenSonineCorrectio
         EXPECT_NEAR(T.mean / ts, 1.0, 4 * T.error / ts + 0.02);
         EXPECT_NEAR(A2.mean, a2_th, 4 * A2.error + 0.005);
         EXPECT_NEAR(W.mean / w_th, 1.0, 4 * W.error / w_th + 0.02);
+    }
+}
+
+// The kicks reproduce Gaussian white noise (docs/theory.md 10.1, issue 33): edmd's driven a2 at e = 0.5,
+// at the default 10 kicks per collision time and at 3, against an exact solution of the homogeneous
+// Boltzmann equation with Gaussian noise (DSMC, tests/support/dsmc_white_noise.hpp). At solid
+// fraction 0.01 velocity correlations are negligible (at 0.1 both edmd and softdem sit 0.006 above
+// Enskog's a2), so the gas must match the DSMC's a2 within the runs' error: 4 seeds of 415
+// collisions per particle for each K (block error ~0.002 each, 0.001 pooled) and DSMC's 20000
+// velocities over 400 mean free times (~0.0004); tolerance 4 combined standard errors plus 0.001 for
+// the remaining correlations. Kicking random pairs (a Poisson number of kicks per sphere) gave
+// a2 = 0.031 at K = 10 and 0.047 at K = 3 on this scene (bias ~0.06/K).
+TEST(DrivenSteadyState, KicksGiveTheA2OfGaussianWhiteNoise) {
+    const auto ref = test::dsmc_white_noise(0.5, 20000, 400.0, 3);
+    std::printf("Gaussian white noise (DSMC): a2 = %.4f +- %.4f; van Noije-Ernst (first Sonine) %.4f\n", ref.a2.mean,
+                ref.a2.error, theory::sonine_a2_driven(0.5));
+    for (const int kicks : {10, 3}) {
+        double sum = 0, var = 0;
+        const int seeds = 4;
+        for (int seed = 1; seed <= seeds; ++seed) {
+            const auto sc = test::scene(fmt::format(
+                "[particles]\ncount = 1000\n[box]\nsolid_fraction = 0.01\n[contact]\nfriction = 0\nrestitution = 0.5\n"
+                "[thermostat]\nkind = \"white_noise\"\nkicks_per_collision = {}\n[initial]\nseed = {}\n", kicks, seed));
+            const auto [t, temp, a2, ratio, rate] = driven_series(sc, 3.0, 600);
+            const auto A2 = analysis::steady_mean(t, a2, t[analysis::mser_start(temp)]);
+            sum += A2.mean / seeds;
+            var += A2.error * A2.error / (seeds * seeds);
+        }
+        const double err = std::sqrt(var + ref.a2.error * ref.a2.error);
+        std::printf("edmd, %d kicks per collision time: a2 = %.4f +- %.4f\n", kicks, sum, std::sqrt(var));
+        EXPECT_NEAR(sum, ref.a2.mean, 4 * err + 0.001) << kicks << " kicks per collision time";
     }
 }
 
