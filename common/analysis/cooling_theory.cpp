@@ -179,10 +179,10 @@ CoolingTheory cooling_theory(const Scene& s) {
             c.loss_initial = ve.a(c.ratio_initial, c.t_tr0);
             c.tau_viscoelastic = std::numeric_limits<double>::quiet_NaN();
             c.ratio_asymptotic = c.walton->asymptotic_ratio();
-            c.tau_asymptotic = c.walton->haff_tau(c.nu, c.sigma, c.mass, c.t_tr0,
-                                                  std::isfinite(c.ratio_asymptotic) ? c.ratio_asymptotic : 999.0);
-            double a_max = c.loss_initial;
-            for (double r = c.ratio_initial; r < 999.0; r = 1.1 * r + 0.01) a_max = std::max(a_max, ve.a(r, c.t_tr0));
+            // An infinite ratio (rotation freezes) is the R -> infinity limit of the theory's tables.
+            c.tau_asymptotic = c.walton->haff_tau(c.nu, c.sigma, c.mass, c.t_tr0, c.ratio_asymptotic);
+            double a_max = std::max(c.loss_initial, ve.a(std::numeric_limits<double>::infinity(), c.t_tr0));
+            for (double r = c.ratio_initial; r < 1e12; r = 1.1 * r + 0.01) a_max = std::max(a_max, ve.a(r, c.t_tr0));
             c.critical_box_size = theory::critical_box_size_for_rate(c.nu, 1.0, a_max) * c.sigma;
             return c;
         }
@@ -214,12 +214,11 @@ CoolingTheory cooling_theory(const Scene& s) {
                          s.contact.friction, s.contact.tangential_restitution, c.ratio_initial);
     c.tau = walton.haff_tau(c.nu, c.sigma, c.mass, c.t_tr0, c.ratio_initial);
     c.ratio_asymptotic = walton.asymptotic_ratio();
-    c.tau_asymptotic = std::isfinite(c.ratio_asymptotic)
-                           ? walton.haff_tau(c.nu, c.sigma, c.mass, c.t_tr0, c.ratio_asymptotic)
-                           : walton.haff_tau(c.nu, c.sigma, c.mass, c.t_tr0, 999.0);
-    // The largest translational cooling rate from the initial ratio on (the table's R grid).
-    double a_max = walton.a(c.ratio_initial);
-    for (double r = c.ratio_initial; r < 999.0; r = 1.1 * r + 0.01) a_max = std::max(a_max, walton.a(r));
+    // An infinite ratio (rotation freezes while translation cools on) is the R -> infinity limit.
+    c.tau_asymptotic = walton.haff_tau(c.nu, c.sigma, c.mass, c.t_tr0, c.ratio_asymptotic);
+    // The largest translational cooling rate from the initial ratio on, R -> infinity included.
+    double a_max = std::max(walton.a(c.ratio_initial), walton.a(std::numeric_limits<double>::infinity()));
+    for (double r = c.ratio_initial; r < 1e12; r = 1.1 * r + 0.01) a_max = std::max(a_max, walton.a(r));
     c.critical_box_size = theory::critical_box_size_for_rate(c.nu, e, a_max) * c.sigma;
     return c;
 }

@@ -196,7 +196,24 @@ double interpolate(const std::vector<double>& y, double step, double x) {
     const double f = u - static_cast<double>(k);
     return y[k] + f * (y[k + 1] - y[k]);
 }
-constexpr double kMaxU = 0.999; // R up to 999
+constexpr double kMaxU = 0.999; // the main table: R up to 999
+// Beyond R = 999 (Coulomb sliding lets T_rot/T_tr grow for ever) the tables go on over s = 1/sqrt(R)
+// from s(999) down to s = 0, R -> infinity: there the tangential impulse of a sliding impact tends to
+// mu (1 + e) g_n / 2, a to its finite limit and b/(1 + R) to zero like s, so both are smooth in s
+// and kTail points interpolate them linearly to ~1e-5 (second differences in s). s = 0 is evaluated
+// at R = 1e200, infinity to double precision (the spins' squares stay below the overflow).
+constexpr int kTail = 9;
+constexpr double kInfiniteRatio = 1e200;
+double tail_ratio(double s) { return s > 0.0 ? 1.0 / (s * s) : kInfiniteRatio; }
+// Linear interpolation in a tail table y[k] at s = s_max (1 - k/(kTail - 1)), clamped.
+double tail_interpolate(const double* y, double s_max, double s) {
+    const double u = std::clamp((1.0 - s / s_max) * (kTail - 1), 0.0, kTail - 1.0);
+    const auto k = std::min(static_cast<int>(u), kTail - 2);
+    const double f = u - k;
+    return y[k] + f * (y[k + 1] - y[k]);
+}
+// s of a ratio beyond the main table (infinity -> 0).
+double tail_s(double ratio) { return std::isfinite(ratio) ? 1.0 / std::sqrt(ratio) : 0.0; }
 } // namespace
 
 namespace {
@@ -239,9 +256,12 @@ std::vector<WaltonDraw> walton_draws(int samples) {
 
 // The means of Walton's rule over the draws at T_rot/T_tr = ratio: -<dE_tr> and <dE_rot> per
 // collision in units of T_tr; restitution(i) is draw i's e (constant, or e(g_n)).
+// `exact_sliding`: 1 + beta of a sliding impact taken as mu (1 + e)(1 + 1/q) g_n/g_t itself rather
+// than 1 + (-1 + that), which rounds to 0 once g_t/g_n passes ~1e16 (R beyond ~1e32): the tail
+// tables use it (the main table keeps its form, so that its values stay the same to the bit).
 template <class Restitution>
 std::pair<double, double> walton_means(const std::vector<WaltonDraw>& draws, double ratio, Restitution restitution,
-                                       double mu, double beta0, double q) {
+                                       double mu, double beta0, double q, bool exact_sliding = false) {
     const double a_rad = 0.5, inertia = q * a_rad * a_rad, spin = a_rad / inertia;
     const double wstd = std::sqrt(ratio / inertia); // T_rot = I <w_x^2>
     double d_tr = 0.0, d_rot = 0.0;
@@ -252,9 +272,13 @@ std::pair<double, double> walton_means(const std::vector<WaltonDraw>& draws, dou
         // g = (gx, gy, -gn) approaching along n = z; g_t = g_tr - a W x n, W x z = (W_y, -W_x, 0)
         const double tx = d.gx - a_rad * Wy, ty = d.gy + a_rad * Wx;
         const double gt = std::sqrt(tx * tx + ty * ty);
-        double beta = beta0;
-        if (gt > 0.0) beta = std::min(beta0, -1.0 + mu * (1.0 + e) * (1.0 + 1.0 / q) * d.gn / gt);
-        const double c = -0.5 * q / (1.0 + q) * (1.0 + beta);
+        double beta = beta0, one_plus_beta = 1.0 + beta0;
+        if (gt > 0.0) {
+            const double slide = mu * (1.0 + e) * (1.0 + 1.0 / q) * d.gn / gt;
+            beta = std::min(beta0, -1.0 + slide);
+            one_plus_beta = exact_sliding ? std::min(1.0 + beta0, slide) : 1.0 + beta;
+        }
+        const double c = -0.5 * q / (1.0 + q) * one_plus_beta;
         const double jx = c * tx, jy = c * ty, jz = 0.5 * (1.0 + e) * d.gn; // impulse on i (m = 1)
         // g' = g + 2J; the pair's translational energy about its centre of mass is |g|^2/4.
         const double gx2 = d.gx + 2 * jx, gy2 = d.gy + 2 * jy, gz2 = -d.gn + 2 * jz;
@@ -283,13 +307,42 @@ WaltonCooling::WaltonCooling(double e, double mu, double beta0, double q) {
     step_ = kMaxU / (kGrid - 1);
     a_.resize(kGrid);
     b_.resize(kGrid);
+    auto fill = [&](double ratio, double& a, double& b, bool tail) {
+        const auto [loss, gain] = walton_means(draws, ratio, [e](std::size_t) { return e; }, mu, beta0, q, tail);
+        a = loss;
+        b = gain / (1.0 + ratio);
+    };
     for (int k = 0; k < kGrid; ++k) {
-        const double u = step_ * k, ratio = u / (1.0 - u);
-        const auto [loss, gain] = walton_means(draws, ratio, [e](std::size_t) { return e; }, mu, beta0, q);
-        a_[k] = loss;
-        b_[k] = gain / (1.0 + ratio);
+        const double u = step_ * k;
+        fill(u / (1.0 - u), a_[k], b_[k], false);
     }
+    const double u_last = step_ * (kGrid - 1);
+    s_max_ = 1.0 / std::sqrt(u_last / (1.0 - u_last));
+    a_tail_.resize(kTail);
+    b_tail_.resize(kTail);
+    a_tail_[0] = a_[kGrid - 1], b_tail_[0] = b_[kGrid - 1];
+    for (int k = 1; k < kTail; ++k)
+        fill(tail_ratio(s_max_ * (1.0 - static_cast<double>(k) / (kTail - 1))), a_tail_[k], b_tail_[k], true);
     ratio_star_ = asymptotic_ratio_of(a_, b_, step_);
+    if (std::isinf(ratio_star_)) ratio_star_ = tail_zero_ratio([&](double s) {
+        const double r = tail_ratio(s);
+        return tail_interpolate(b_tail_.data(), s_max_, s) + r / (1.0 + r) * tail_interpolate(a_tail_.data(), s_max_, s);
+    });
+}
+
+double WaltonCooling::tail_zero_ratio(const std::function<double(double)>& f) const {
+    // From s_max (R = 999, where f > 0) toward s = 0 (R -> infinity): the first sign change.
+    for (int k = 1; k < kTail; ++k) {
+        const double s = s_max_ * (1.0 - static_cast<double>(k) / (kTail - 1));
+        if (f(s) > 0.0) continue;
+        double lo = s, hi = s_max_ * (1.0 - static_cast<double>(k - 1) / (kTail - 1)); // f(hi) > 0 >= f(lo)
+        for (int it = 0; it < 100; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            (f(mid) > 0.0 ? hi : lo) = mid;
+        }
+        return tail_ratio(0.5 * (lo + hi));
+    }
+    return std::numeric_limits<double>::infinity();
 }
 
 namespace {
@@ -316,8 +369,17 @@ double asymptotic_ratio_of(const std::vector<double>& a, const std::vector<doubl
 }
 } // namespace
 
-double WaltonCooling::a(double ratio) const { return interpolate(a_, step_, ratio / (1.0 + ratio)); }
+bool WaltonCooling::in_tail(double ratio) const {
+    return std::isinf(ratio) || ratio / (1.0 + ratio) / step_ > static_cast<double>(a_.size() - 1);
+}
+double WaltonCooling::a(double ratio) const {
+    if (in_tail(ratio)) return tail_interpolate(a_tail_.data(), s_max_, tail_s(ratio));
+    return interpolate(a_, step_, ratio / (1.0 + ratio));
+}
 double WaltonCooling::b(double ratio) const {
+    if (in_tail(ratio)) // b grows like sqrt(R): infinite at R = infinity, where only b/(1 + R) -> 0 is used
+        return std::isinf(ratio) ? std::numeric_limits<double>::infinity()
+                                 : (1.0 + ratio) * tail_interpolate(b_tail_.data(), s_max_, tail_s(ratio));
     return (1.0 + ratio) * interpolate(b_, step_, ratio / (1.0 + ratio));
 }
 
@@ -362,8 +424,10 @@ std::vector<std::pair<double, double>> WaltonCooling::temperatures(double nu, do
 }
 
 double WaltonCooling::driven_ratio() const {
-    // b/(1 + R) is tabulated on u = R/(1 + R): its first zero.
-    return first_zero_ratio([&](double uu) { return interpolate(b_, step_, uu); }, static_cast<int>(b_.size()), step_);
+    // b/(1 + R) is tabulated on u = R/(1 + R): its first zero, in the main table or its tail.
+    const double r = first_zero_ratio([&](double uu) { return interpolate(b_, step_, uu); }, static_cast<int>(b_.size()), step_);
+    if (!std::isinf(r)) return r;
+    return tail_zero_ratio([&](double s) { return tail_interpolate(b_tail_.data(), s_max_, s); });
 }
 
 ViscoelasticWaltonCooling::ViscoelasticWaltonCooling(double beta_ve, double mass, double t_tr0, double mu,
@@ -393,15 +457,37 @@ ViscoelasticWaltonCooling::ViscoelasticWaltonCooling(double beta_ve, double mass
             a_[static_cast<std::size_t>(j * grid_ + k)] = loss;
             b_[static_cast<std::size_t>(j * grid_ + k)] = gain / (1.0 + ratio);
         }
+        // The tail beyond R = 999, as WaltonCooling's.
+        a_tail_.resize(static_cast<std::size_t>(columns_ * kTail));
+        b_tail_.resize(a_tail_.size());
+        const double u_last = step_ * (grid_ - 1);
+        s_max_ = 1.0 / std::sqrt(u_last / (1.0 - u_last));
+        const auto t0 = static_cast<std::size_t>(j * kTail);
+        a_tail_[t0] = a_[static_cast<std::size_t>(j * grid_ + grid_ - 1)];
+        b_tail_[t0] = b_[static_cast<std::size_t>(j * grid_ + grid_ - 1)];
+        for (int k = 1; k < kTail; ++k) {
+            const double ratio = tail_ratio(s_max_ * (1.0 - static_cast<double>(k) / (kTail - 1)));
+            const auto [loss, gain] = walton_means(draws, ratio, [&e](std::size_t i) { return e[i]; }, mu, beta0, q, true);
+            a_tail_[t0 + static_cast<std::size_t>(k)] = loss;
+            b_tail_[t0 + static_cast<std::size_t>(k)] = gain / (1.0 + ratio);
+        }
     }
 }
 
-double ViscoelasticWaltonCooling::at(const std::vector<double>& table, double ratio, double t_tr) const {
-    // Bilinear in (u = R/(1 + R), ln lambda), clamped to the table.
+double ViscoelasticWaltonCooling::at(const std::vector<double>& table, const std::vector<double>& tail, double ratio,
+                                     double t_tr) const {
+    // Bilinear in (u = R/(1 + R), ln lambda), clamped to the table; beyond R = 999 in (s = 1/sqrt(R),
+    // ln lambda) on the tail.
     const double lambda = beta_ve_ * std::pow(std::max(t_tr, 1e-300) / mass_, 0.1);
     const double pos = std::clamp((l0_ - std::log(lambda)) / dl_, 0.0, columns_ - 1.0);
     const auto j = std::min(static_cast<int>(pos), columns_ - 2);
     const double fj = pos - j;
+    if (std::isinf(ratio) || ratio / (1.0 + ratio) / step_ > grid_ - 1.0) {
+        const double s = tail_s(ratio);
+        const double lo = tail_interpolate(&tail[static_cast<std::size_t>(j * kTail)], s_max_, s);
+        const double hi = tail_interpolate(&tail[static_cast<std::size_t>((j + 1) * kTail)], s_max_, s);
+        return lo + fj * (hi - lo);
+    }
     const double u = std::clamp(ratio / (1.0 + ratio) / step_, 0.0, grid_ - 1.0);
     const auto k = std::min(static_cast<int>(u), grid_ - 2);
     const double fk = u - k;
@@ -410,8 +496,11 @@ double ViscoelasticWaltonCooling::at(const std::vector<double>& table, double ra
     return lo + fj * (hi - lo);
 }
 
-double ViscoelasticWaltonCooling::a(double ratio, double t_tr) const { return at(a_, ratio, t_tr); }
-double ViscoelasticWaltonCooling::b(double ratio, double t_tr) const { return (1.0 + ratio) * at(b_, ratio, t_tr); }
+double ViscoelasticWaltonCooling::a(double ratio, double t_tr) const { return at(a_, a_tail_, ratio, t_tr); }
+double ViscoelasticWaltonCooling::b(double ratio, double t_tr) const {
+    if (std::isinf(ratio)) return std::numeric_limits<double>::infinity(); // b grows like sqrt(R)
+    return (1.0 + ratio) * at(b_, b_tail_, ratio, t_tr);
+}
 
 double ViscoelasticWaltonCooling::haff_tau(double nu, double sigma, double t_tr, double ratio) const {
     return walton_haff_tau(nu, sigma, mass_, t_tr, a(ratio, t_tr));

@@ -3,6 +3,7 @@
 // All formulas and their sources: docs/theory.md (section numbers below). Arguments are in
 // any consistent unit system; T is the granular temperature in energy units, T = m<v_x^2>.
 #include <utility>
+#include <functional>
 #include <vector>
 
 namespace gg::theory {
@@ -110,8 +111,12 @@ public:
                                                         const std::vector<double>& times, double heating = 0.0) const;
 
 private:
-    double step_ = 0.0, ratio_star_ = 0.0;
-    std::vector<double> a_, b_;
+    bool in_tail(double ratio) const;
+    /// R at the first zero of f(s) on the tail (s = 1/sqrt(R) from R = 999 to infinity); infinity if none.
+    double tail_zero_ratio(const std::function<double(double)>& f) const;
+    double step_ = 0.0, ratio_star_ = 0.0, s_max_ = 0.0;
+    std::vector<double> a_, b_;           // over u = R/(1 + R) up to R = 999; b / (1 + R)
+    std::vector<double> a_tail_, b_tail_; // over s = 1/sqrt(R) from R = 999 to infinity
 };
 
 /// Walton's rule for viscoelastic spheres (docs/theory.md 9.5): the averages of WaltonCooling with
@@ -133,10 +138,11 @@ public:
                                                         double t_rot0, const std::vector<double>& times) const;
 
 private:
-    double at(const std::vector<double>& table, double ratio, double t_tr) const;
-    double beta_ve_ = 0, mass_ = 0, l0_ = 0, dl_ = 0, step_ = 0;
+    double at(const std::vector<double>& table, const std::vector<double>& tail, double ratio, double t_tr) const;
+    double beta_ve_ = 0, mass_ = 0, l0_ = 0, dl_ = 0, step_ = 0, s_max_ = 0;
     int columns_ = 0, grid_ = 0;
-    std::vector<double> a_, b_; // [column * grid_ + k]; b / (1 + R)
+    std::vector<double> a_, b_;           // [column * grid_ + k]; b / (1 + R)
+    std::vector<double> a_tail_, b_tail_; // [column * 9 + k] over s = 1/sqrt(R) beyond R = 999
 };
 
 } // namespace gg::theory

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "analysis/theory.hpp"
@@ -104,6 +105,34 @@ TEST(Theory, WaltonCoolingCoulombSliding) {
     // Large friction approaches the always-sticking limit, which has a finite R*.
     const th::WaltonCooling rough(e, 5.0, 0.33);
     EXPECT_NEAR(rough.asymptotic_ratio(), stick.asymptotic_ratio(), 0.05 * stick.asymptotic_ratio());
+}
+
+// The theory follows R = T_rot/T_tr to the limit (issue 33: it stopped at R = 999, so a frozen-spin
+// gas cooled at a(999) for ever). Exactly, a -> (1 - e^2) - mu^2 (1 + e)^2 as R -> infinity, from
+// above like 1/sqrt(R) (the tangential impulse's correlation with the translational slip); the
+// tables' Halton quadrature of 2^16 impacts reproduces the limit to 1e-4 (7e-5 here, 3e-4 of a; its
+// error at R = 0 is of that order too). The default scene's late Haff time follows: 6/(w_E a) with
+// the limit's a, to the quadrature's 3e-4 (5e-4 allowed), where the table's old end was 2.3 % off.
+TEST(Theory, WaltonCoolingFollowsTheRatioToInfinity) {
+    const double e = 0.85, mu = 0.1;
+    const th::WaltonCooling w(e, mu, 0.33);
+    const double limit = (1 - e * e) - mu * mu * (1 + e) * (1 + e);
+    const double inf = std::numeric_limits<double>::infinity();
+    EXPECT_NEAR(w.a(inf), limit, 1e-4);
+    double last = w.a(999.0);
+    for (double r = 2000.0; r < 1e15; r *= 10) { // monotonic approach, no kink at the table's old end
+        const double a = w.a(r);
+        EXPECT_LT(a, last) << r;
+        EXPECT_GT(a, w.a(inf)) << r;
+        last = a;
+    }
+    EXPECT_NEAR(w.a(1e12), w.a(inf), 1e-5);
+    // tau at T0 for the default scene (phi 0.1, 1 mm, 1.308e-6 kg, T0 = m (1 m/s)^2): 0.013977 s,
+    // where the table's end gave 0.0136555 s.
+    const double m = 1.308e-6, t0 = m, sigma = 1e-3;
+    const double tau = 6.0 / (th::enskog_rate(0.1, sigma, m, t0) * limit);
+    EXPECT_NEAR(tau, 0.013977, 1e-6);
+    EXPECT_NEAR(w.haff_tau(0.1, sigma, m, t0, inf), tau, 5e-4 * tau);
 }
 
 // ---- Walton's rule with the viscoelastic e(g_n) (docs/theory.md 9.5) ----
