@@ -79,8 +79,9 @@ endif()
 # (docs/decisions.md 29).
 include(GNUInstallDirs)
 install(TARGETS edmd softdem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
-install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# Docs beside the data, under the one name granular-gas (GNUInstallDirs would say share/doc/granular_gas).
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/granular-gas)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/granular-gas)
 install(DIRECTORY studies/scenes DESTINATION ${CMAKE_INSTALL_DATADIR}/granular-gas)
 install(PROGRAMS studies/plot_run.py DESTINATION ${CMAKE_INSTALL_DATADIR}/granular-gas/studies)
 install(FILES studies/lib/plotting.py DESTINATION ${CMAKE_INSTALL_DATADIR}/granular-gas/studies/lib)

@@ -216,6 +216,7 @@ void Checkpointer::write_common(CheckpointWriter& w, double t) {
     w.put_string("scene", scene_.resolved_toml());
     w.put_string("output", writer_.path());
     if (!run_id_.empty()) w.put_string("run_id", run_id_);
+    if (!summary_.empty() && summary_ != "-") w.put_string("summary", summary_);
     w.put("time", t);
     sampler_.save(w);
     observers_.save(w);
@@ -295,6 +296,38 @@ TheoryCurves theory_curves(const analysis::CoolingTheory& th, const std::vector<
 constexpr double kPoorFit = 0.1;
 // Sheared runs: the profile's chi^2 per layer above which the summary calls it nonlinear.
 constexpr double kNonlinearProfile = 4.0;
+// The transverse velocity mode at k_min in units of its equipartition value (observers.structure):
+// the mean of six |j_k|^2/(N T), a Gamma(6, 1/6) variable in an uncorrelated gas, passes 5 with
+// probability 2e-8 per sample. A cooling gas's shear fluctuations at k_min grow as the box nears the
+// critical size (the HCS's long-range velocity correlations: van Noije, Ernst, Brito & Orza, PRL 79,
+// 411 (1997)): the default scene, just below it (L/L_c = 0.99), peaks at 5.0 over its 187 Haff
+// times and stays homogeneous. Past 10 the mode grows rather than fluctuates (issue 33: 0.7 -> 11
+// in a rough box at L/L_c = 1.1; here 1.13 reaches 6 in 0.1 s and goes on growing).
+constexpr double kLostHomogeneity = 10.0;
+
+// Whether the cooling run stayed homogeneous, as its own transverse mode and the theory's L/L_c say;
+// empty when it did (the note goes into the warnings and beside a mixture's temperature ratio).
+std::string homogeneity_note(const Scene& scene, const ObserverSet& obs, const analysis::CoolingTheory& theory) {
+    double peak = 0.0;
+    if (const auto* m = obs.transverse_mode_series())
+        for (double x : *m) peak = std::max(peak, x);
+    const double ratio = theory.critical_box_size > 0 ? scene.derived.box_side / theory.critical_box_size : 0.0;
+    if (peak > kLostHomogeneity)
+        return fmt::format("the transverse velocity mode at k_min grew to {:.3g} times its equipartition value "
+                           "(observables/transverse_velocity_mode; L/L_c = {:.3g}): the shear instability broke the "
+                           "homogeneous cooling state that the theory beside the measurements assumes, so measured "
+                           "and theory part from there on",
+                           peak, ratio);
+    if (ratio > 1.0)
+        return fmt::format("L/L_c = {:.3g}, L_c from the fastest cooling rate of the theory [{}] (docs/theory.md 6): "
+                           "the box is shear-unstable, so the homogeneous cooling state the theory assumes decays once "
+                           "the shear mode grows{}",
+                           ratio, theory.name,
+                           scene.observers.structure ? fmt::format(" (the transverse mode peaked at {:.3g} of "
+                                                                   "equipartition in this run)", peak)
+                                                     : std::string(" (observers.structure would track it)"));
+    return {};
+}
 
 // Driven scenes: the steady-state means of the summary, each beside its theory (docs/theory.md 10).
 void steady_state(RunSummary& s, const Scene& scene, const ObserverSet& obs, const analysis::CoolingTheory& theory) {
@@ -395,8 +428,12 @@ void shear_state(RunSummary& s, const Scene& scene, const ObserverSet& obs) {
     fill(s.shear_temperature_scaled, "temperature_scaled", grad.temperature);
     fill(s.shear_viscosity_scaled, "viscosity_scaled", grad.viscosity_rate);
     fill(s.shear_n1, "normal_stress_difference_1", grad.n1 * n * t_grad);
-    fill(s.shear_n2, "normal_stress_difference_2", grad.n2 * n * t_grad);
+    // N2 vanishes at the closure's order (collisional transfer gives the measured N2 at the next): no
+    // comparison value. The pressure is the closure's first order in the gradients (theory.md 12.5
+    // gives how far off it was measured).
+    fill(s.shear_n2, "normal_stress_difference_2", nan);
     fill(s.shear_pressure, "pressure", grad.pressure * n * t_grad);
+    s.shear_theory_accuracy = smooth ? analysis::usf_enskog_grad_accuracy() : "";
     fill(s.shear_profile_chi2, "profile_chi2", 1.0);
     s.shear_profile_chi2.theory = 1.0; // a linear profile whatever the spheres
     s.shear_temperature_ns = smooth ? scene.derived.shear_temperature_ns : nan;
@@ -506,6 +543,10 @@ RunSummary summarize(const Scene& scene, std::string_view engine, const EngineRe
                                                                      static_cast<double>(k - 1)))
                                        : std::numeric_limits<double>::quiet_NaN();
         }
+        if (!scene.is_driven() && !scene.is_sheared()) {
+            s.homogeneity = homogeneity_note(scene, obs, theory);
+            if (!s.homogeneity.empty()) s.warnings.push_back(s.homogeneity);
+        }
         if (scene.is_driven()) {
             steady_state(s, scene, obs, theory);
             return s;
@@ -517,8 +558,10 @@ RunSummary summarize(const Scene& scene, std::string_view engine, const EngineRe
         if (n.ok() && n.rms_log_residual > kPoorFit)
             s.warnings.push_back(fmt::format(
                 "E_total(t) is not one power law over the fit window (rms log residual {:.2g} > {}): {} "
-                "bends at t ~ tau = {:.3g} s, so n depends on the window; the local exponent n_eff(t) in the "
-                "output (observables/local_exponent_total) shows how it runs",
+                "bends at t ~ tau_0 = {:.3g} s (haff_tau_theory_initial: the theory's Haff time at the start; "
+                "haff_tau_theory is the Haff fit of the theory's whole curve, haff_tau_fit the run's), so n "
+                "depends on the window; the local exponent n_eff(t) in the output "
+                "(observables/local_exponent_total) shows how it runs",
                 n.rms_log_residual, kPoorFit,
                 theory.viscoelastic ? "the viscoelastic cooling (Haff-like, then t^-5/3)" : "Haff's law", theory.tau));
         if (theory.rough && s.energy_final > 0 && s.rotational_energy_final > 0.5 * s.energy_final)
@@ -601,7 +644,11 @@ int do_check(const Options& o, const EngineInfo& engine) {
     validate_placement(scene);
     fmt::print("# {} check: {} is valid\n# resolved scene\n{}\n# derived quantities\n{}{}", engine.name,
                o.scene, scene.resolved_toml(), scene.derived_report(), engine.describe(scene));
-    fmt::print("# cooling theory for this scene\n{}", theory_report(scene, analysis::cooling_theory(scene)));
+    if (scene.is_sheared())
+        fmt::print("# cooling theory for this scene\nnone: a sheared gas heats to a steady state (its theory: \"steady "
+                   "shear\" above)\n");
+    else
+        fmt::print("# cooling theory for this scene\n{}", theory_report(scene, analysis::cooling_theory(scene)));
     if (engine.warnings)
         for (const auto& w : engine.warnings(scene)) {
             fmt::print("# warning: {}\n", w);
@@ -664,9 +711,10 @@ int do_run(const Options& o, const EngineInfo& engine) {
     }
     engine.validate(scene);
     if (!resume) validate_placement(scene);
+    // A resume writes the summary its run named (kept in the checkpoint) unless told otherwise.
     RunFiles files{scene.output.file,
                    !o.checkpoint.empty() ? o.checkpoint : !o.resume.empty() ? o.resume : scene.output.file + ".ckpt",
-                   o.summary};
+                   !o.summary.empty() || !resume || !resume->has("summary") ? o.summary : resume->get_string("summary")};
     check_distinct({{"output.file", files.output},
                     {"--checkpoint", files.checkpoint},
                     {"the checkpoint's temporary file", files.checkpoint + ".tmp"},
@@ -724,14 +772,14 @@ int do_run(const Options& o, const EngineInfo& engine) {
     Sampler sampler(scene, observers, *writer);
     Checkpointer checkpointer(files.checkpoint, scene.units().to_reduced_time(o.checkpoint_every), o.checkpoint_wall,
                               engine.name, scene, observers, sampler, *writer, run_id);
+    checkpointer.set_summary(files.summary);
     if (resume) {
         observers.load(*resume);
         sampler.load(*resume);
         checkpointer.resume_after(resume->get<double>("time"));
     }
-    // edmd reports the translational energy (its rescaling clock), softdem the total kinetic one.
-    Progress progress(o.quiet, engine.name == "edmd" ? "events" : "steps",
-                      engine.name == "edmd" ? "E_tr/E0" : "E_kin/E0");
+    // Both engines report the translational energy over its initial value.
+    Progress progress(o.quiet, engine.name == "edmd" ? "events" : "steps", "E_tr/E0");
     progress.watch(&sampler);
     if (resume) progress.resumed();
     EngineResult result;
@@ -805,16 +853,22 @@ int do_run(const Options& o, const EngineInfo& engine) {
         std::fflush(nullptr);
         std::_Exit(code);
     }
+    try { // the summary goes into the output too (/parameters/summary), so the file says how its run ended
+        writer->parameter("summary", summary.to_json());
+    } catch (const IoError& err) {
+        fmt::print(stderr, "{}: warning: the summary was not stored in {}: {}\n", engine.name, files.output, err.what());
+    }
     writer.reset(); // closes the output before the summary says it is complete
     write_summary(summary, files.summary);
     if (code != kExitOk) {
         fmt::print(stderr, "{}: run stopped: {}\n  output up to t = {:.6g} s is in {}\n", engine.name, message,
                    result.t_end, files.output);
-        if (status == "interrupted")
-            fmt::print(stderr, "  continue with: {} run --resume {}\n", engine.name, files.checkpoint);
+        if (status == "interrupted") // the checkpoint keeps the summary path: the resume writes it too
+            fmt::print(stderr, "  continue with: {} run --resume {}{}\n", engine.name, files.checkpoint,
+                       files.summary.empty() || files.summary == "-" ? std::string() : " (summary: " + files.summary + ")");
         return code;
     }
-    if (!o.quiet) {
+    {   // The result and the warnings are printed whatever --quiet says (it silences the progress only).
         const auto& n = summary.cooling_exponent;
         const std::string fit = n.ok() ? fmt::format("{:.3f} (fit over [{:.3g}, {:.3g}] s, rms log residual {:.2g})",
                                                      n.exponent, n.t_lo, n.t_hi, n.rms_log_residual)
@@ -835,6 +889,16 @@ int do_run(const Options& o, const EngineInfo& engine) {
                        summary.shear_theory_ns, pm(summary.shear_viscosity), pm(summary.shear_viscosity_scaled),
                        summary.shear_viscosity_scaled.theory, summary.shear_viscosity_scaled_ns, pm(summary.shear_n1),
                        summary.shear_n1.theory, pm(summary.shear_profile_chi2), files.output);
+        } else if (summary.steady) {
+            auto pm = [](const RunSummary::SteadyValue& v) { return fmt::format("{:.5g} +- {:.2g}", v.mean, v.error); };
+            fmt::print(stderr,
+                       "{}: done: t = {:.4g} s, {} collisions ({:.1f} per particle); driven steady state from t = {:.4g} s "
+                       "({} samples): T = {} J vs {:.5g}, a2 = {} vs {:.4g}, collision rate = {} 1/s vs {:.5g} "
+                       "[theory: {}]; output {}\n",
+                       engine.name, result.t_end, result.collisions, summary.collisions_per_particle, summary.steady_from,
+                       summary.steady_samples, pm(summary.steady_temperature), summary.steady_temperature.theory,
+                       pm(summary.steady_a2), summary.steady_a2.theory, pm(summary.steady_collision_rate),
+                       summary.steady_collision_rate.theory, summary.theory, files.output);
         } else
         fmt::print(stderr,
                    "{}: done: t = {:.4g} s, {} collisions ({:.1f} per particle, theory {:.1f}), E_total/E0 = {:.4g}, n = {} vs "
@@ -848,7 +912,7 @@ int do_run(const Options& o, const EngineInfo& engine) {
                                "theory {:.4g} ({})\n",
                        engine.name, summary.species_ratio_name, summary.mixture_ratio, summary.mixture_ratio_sd,
                        summary.mixture_samples, RunSummary::kMixtureFrom, summary.mixture_ratio_theory,
-                       summary.mixture_theory);
+                       summary.mixture_theory + (summary.homogeneity.empty() ? "" : "; not homogeneous, see the warning"));
         for (const auto& w : summary.warnings) fmt::print(stderr, "{}: warning: {}\n", engine.name, w);
     }
     return kExitOk;

@@ -137,6 +137,8 @@ public:
     }
     std::size_t written() const { return written_; }
     const std::string& path() const { return path_; }
+    /// The run's --summary path, kept in each checkpoint so that a resume writes the same summary.
+    void set_summary(std::string path) { summary_ = std::move(path); }
     /// Continues the simulated-time schedule after a checkpoint at t (reduced) on resume.
     void resume_after(double t_reduced);
     static void install_signal_handlers();
@@ -146,7 +148,7 @@ private:
     void write_common(CheckpointWriter& w, double t_reduced);
     std::string path_;
     double every_ = 0, every_wall_ = 0, next_ = 0, last_cost_ = 0; // last_cost_: s the last write took
-    std::string engine_, run_id_;
+    std::string engine_, run_id_, summary_;
     const Scene& scene_;
     ObserverSet& observers_;
     Sampler& sampler_;

@@ -107,7 +107,10 @@ public:
                                                          "temperature_ratio", "shear_viscosity",
                                                          "normal_stress_difference_1", "normal_stress_difference_2",
                                                          "temperature_scaled", "viscosity_scaled", "profile_chi2",
-                                                         "shear_stress"};
+                                                         "shear_stress", "transverse_velocity_mode"};
+    /// The transverse velocity mode at k_min in units of its equipartition value (observers.structure), kept
+    /// in every scene: the summary warns when it grows, the homogeneous state lost (nullptr if off).
+    const std::vector<double>* transverse_mode_series() const { return steady_series("transverse_velocity_mode"); }
     /// Mixtures: the series of T_1/T_0 (two species; nullptr otherwise), for the summary.
     const std::vector<double>* ratio_series() const { return steady_series("temperature_ratio"); }
     std::size_t size() const { return observers_.size(); }
@@ -128,6 +131,7 @@ private:
     std::vector<Vec3> peculiar_;              // sheared runs: the peculiar velocities of the sample
     SampleContext peculiar(const SampleContext& in);
     std::vector<char> steady_seen_;
+    std::vector<char> steady_wanted_; // which of kSteadySeries this scene keeps
 };
 
 } // namespace gg

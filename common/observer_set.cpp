@@ -34,11 +34,12 @@ constexpr Entry kObservers[] = {
 // Forwards to the run's sink and keeps the steady-state series (driven scenes).
 class RecordingSink final : public ObservableSink {
 public:
-    RecordingSink(ObservableSink& out, std::vector<std::vector<double>>& keep, std::vector<char>& seen)
-        : out_(out), keep_(keep), seen_(seen) {}
+    RecordingSink(ObservableSink& out, std::vector<std::vector<double>>& keep, std::vector<char>& seen,
+                  const std::vector<char>& wanted)
+        : out_(out), keep_(keep), seen_(seen), wanted_(wanted) {}
     void scalar(std::string_view name, std::int64_t step, double time, double value, std::string_view unit) override {
         for (std::size_t k = 0; k < std::size(ObserverSet::kSteadySeries); ++k)
-            if (name == ObserverSet::kSteadySeries[k]) {
+            if (wanted_[k] && name == ObserverSet::kSteadySeries[k]) {
                 keep_[k].push_back(value);
                 seen_[k] = 1;
             }
@@ -57,13 +58,18 @@ private:
     ObservableSink& out_;
     std::vector<std::vector<double>>& keep_;
     std::vector<char>& seen_;
+    const std::vector<char>& wanted_;
 };
 
 ObserverSet::ObserverSet(const Scene& scene)
     : units_(scene.units()), n_(static_cast<double>(scene.particles.count)), driven_(scene.is_driven()),
       shear_rate_(scene.shear.rate * scene.units().time()) {
-    // Driven and sheared scenes keep their steady-state series, mixtures their temperature ratio.
-    steady_.resize(driven_ || scene.is_sheared() || scene.is_mixture() ? std::size(kSteadySeries) : 0);
+    // Driven and sheared scenes keep their steady-state series, mixtures their temperature ratio, and
+    // every scene the transverse mode (the summary's check of homogeneity).
+    const bool steady = driven_ || scene.is_sheared() || scene.is_mixture();
+    steady_.resize(std::size(kSteadySeries));
+    steady_wanted_.assign(steady_.size(), steady ? 1 : 0);
+    steady_wanted_.back() = 1; // transverse_velocity_mode
     if (scene.is_mixture()) {
         const SpeciesTable t = species_table(scene);
         mass_.resize(t.of.size());
@@ -115,12 +121,8 @@ const std::vector<double>* ObserverSet::steady_series(std::string_view name) con
 
 void ObserverSet::sample(const SampleContext& in, ObservableSink& sink) {
     const SampleContext ctx = shear_rate_ > 0.0 ? peculiar(in) : in;
-    if (!steady_.empty()) {
-        RecordingSink rec(sink, steady_, steady_seen_);
-        for (auto& o : observers_) o->sample(ctx, rec);
-    } else {
-        for (auto& o : observers_) o->sample(ctx, sink);
-    }
+    RecordingSink rec(sink, steady_, steady_seen_, steady_wanted_);
+    for (auto& o : observers_) o->sample(ctx, rec);
     double tr = 0.0, rot = 0.0;
     if (mass_.empty()) {
         for (const auto& v : ctx.velocity) tr += norm2(v);

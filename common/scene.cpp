@@ -165,6 +165,9 @@ const std::vector<KeySpec>& key_table() {
          "", "k_t / K1 of the Cundall-Strack spring", GG_F(softdem.tangential_stiffness_ratio)},
         {"softdem.dt", Type::Float, std::nullopt, 0, kInf, true, true, {}, "s",
          "time step; absent = contact duration / 50", GG_OPT_F(softdem.dt)},
+        {"softdem.coarse_step", Type::Boolean, Value{false}, -kInf, kInf, false, false, {}, "",
+         "accept a step that resolves a contact with fewer than 5 steps or biases a binary collision's e by more "
+         "than 0.01 (refused otherwise; studies of the step error need it)", GG_B(softdem.coarse_step)},
         {"softdem.max_overlap", Type::Float, Value{0.05}, 0, 0.5, true, false, {}, "",
          "stop (exit 3) when an overlap exceeds this fraction of the diameter", GG_F(softdem.max_overlap)},
         {"softdem.skin", Type::Float, std::nullopt, 0, 2, true, false, {}, "",
@@ -319,13 +322,16 @@ const KeySpec* find_key(std::string_view name) {
 [[noreturn]] void unknown_key(std::string_view name) {
     const std::string near = nearest_key(name);
     if (!near.empty())
-        throw ConfigError(fmt::format("scene: unknown key '{}' (did you mean '{}'?)", name, near));
+        throw ConfigError(fmt::format("scene: unknown key '{}' (did you mean '{}'? every key, and the tables "
+                                      "[[species]], [[species_pairs]] and [polydisperse]: `keys`, docs/scene.md)",
+                                      name, near));
     std::string sections;
     for (const auto& k : key_table()) {
         const std::string sec(k.name.substr(0, k.name.find('.')));
         if (sections.find("[" + sec + "]") == std::string::npos) sections += (sections.empty() ? "[" : ", [") + sec + "]";
     }
-    throw ConfigError(fmt::format("scene: unknown key '{}'; the sections are {} (every key: `keys`, docs/scene.md)",
+    throw ConfigError(fmt::format("scene: unknown key '{}'; the sections are {}, and the tables [[species]], "
+                                  "[[species_pairs]] and [polydisperse] (every key: `keys`, docs/scene.md)",
                                   name, sections));
 }
 
@@ -453,6 +459,17 @@ void apply_override(toml::table& root, const std::string& assignment,
     const bool poly = key.starts_with("polydisperse.") && key.find('.', 13) == std::string::npos && key.size() > 13;
     if (!poly && !find_key(key)) unknown_key(key); // [polydisperse] checks its own keys (expand_polydisperse)
     record.emplace_back(key, text);
+    if (text.empty()) { // KEY= unsets the key: its default (or its derived value) applies, as if the file lacked it
+        toml::table* at = &root;
+        std::string_view path = key;
+        for (auto dot = path.find('.'); at && dot != std::string_view::npos; dot = path.find('.')) {
+            auto* sub = at->get(path.substr(0, dot));
+            at = sub ? sub->as_table() : nullptr;
+            path.remove_prefix(dot + 1);
+        }
+        if (at) at->erase(path);
+        return;
+    }
     // Walk/create the sections, then set the leaf.
     toml::table* tbl = &root;
     std::string_view rest = key;
@@ -1428,15 +1445,22 @@ std::string Scene::derived_report() const {
                                : rough()      ? " [smooth spheres; not this scene's theory]"
                                : is_mixture() ? " [mixture: Garzo-Dufty HCS cooling rate; no Sonine correction]"
                                               : "";
-    r += fmt::format("Haff time (Maxwellian)   tau   = {:.6g} s = {:.5g} t0 (t0 = d/v0){}\n", d.haff_tau,
-                     d.haff_tau / units().time(), smooth);
-    r += fmt::format("Haff time (Sonine a2)    tau   = {:.6g} s (a2 = {:.4g}){}\n", d.haff_tau_sonine,
-                     d.sonine_a2, smooth);
-    r += fmt::format("run duration / tau             = {:.5g}{}\n", run.duration / d.haff_tau, smooth);
-    r += fmt::format("critical box size (shear) L_c  = {:.6g} m = {:.5g} diameters; L/L_c = {:.3g} ({}){}\n",
-                     d.critical_box_size, d.critical_box_size / sigma,
-                     d.box_side / d.critical_box_size,
-                     d.box_side < d.critical_box_size ? "shear-stable" : "shear-unstable", smooth);
+    if (is_sheared() || is_driven()) {
+        // A steady state: the free-cooling times and the cooling state's shear instability do not apply.
+        r += fmt::format("free cooling (Haff, L_c)       : not this scene's ({} steady state below)\n",
+                         is_sheared() ? "a sheared" : "a driven");
+    } else {
+        r += fmt::format("Haff time (Maxwellian)   tau   = {:.6g} s = {:.5g} t0 (t0 = d/v0){}\n", d.haff_tau,
+                         d.haff_tau / units().time(), smooth);
+        r += fmt::format("Haff time (Sonine a2)    tau   = {:.6g} s (a2 = {:.4g}){}\n", d.haff_tau_sonine,
+                         d.sonine_a2, smooth);
+        r += fmt::format("run duration / tau             = {:.5g} (tau: the Maxwellian Haff time above){}\n",
+                         run.duration / d.haff_tau, smooth);
+        r += fmt::format("critical box size (shear) L_c  = {:.6g} m = {:.5g} diameters; L/L_c = {:.3g} ({}){}\n",
+                         d.critical_box_size, d.critical_box_size / sigma,
+                         d.box_side / d.critical_box_size,
+                         d.box_side < d.critical_box_size ? "shear-stable" : "shear-unstable", smooth);
+    }
     if (is_sheared()) {
         const double m = particles.mass, g = shear.rate, L = d.box_side;
         r += fmt::format("uniform shear (Lees-Edwards)   : du_x/dy = {:.6g} 1/s, boundary speed jump {:.6g} m/s, "
@@ -1447,10 +1471,10 @@ std::string Scene::derived_report() const {
                  "ones; the run's summary names none)\n";
         else if (std::isfinite(d.shear_temperature))
             r += fmt::format("steady shear (theory.md 12)    : T = {:.6g} J (velocity std {:.6g} m/s), eta = {:.6g} Pa s "
-                             "[Enskog-Grad (theory.md 12.4)]; T = {:.6g} J, eta = {:.6g} Pa s [Enskog Navier-Stokes "
+                             "[Enskog-Grad (theory.md 12.4), {}]; T = {:.6g} J, eta = {:.6g} Pa s [Enskog Navier-Stokes "
                              "(Garzo-Dufty 1999)]\n",
                              d.shear_temperature, std::sqrt(d.shear_temperature / m), d.shear_viscosity,
-                             d.shear_temperature_ns, d.shear_viscosity_ns);
+                             analysis::usf_enskog_grad_accuracy(), d.shear_temperature_ns, d.shear_viscosity_ns);
         else
             r += "steady shear (theory.md 12)    : none for e = 1 (the elastic sheared gas heats for ever)\n";
     }
@@ -1530,6 +1554,26 @@ std::string scene_keys_markdown() {
                            k.fallback ? format_value(*k.fallback) : "derived", range_text(k),
                            k.unit.empty() ? "-" : std::string(k.unit), k.help);
     }
+    // The tables of mixtures (read_mixture, expand_polydisperse; docs/scene.md "Mixtures").
+    out += "| `species[K].name` | string | s0, s1, ... | unique | - | [[species]] (2-16 tables): the species' name |\n"
+           "| `species[K].count` | integer | required | >= 1 | - | [[species]]: number of spheres of the species |\n"
+           "| `species[K].diameter` | float | required | > 0 | m | [[species]]: diameter |\n"
+           "| `species[K].mass` | float | mass or density | > 0 | kg | [[species]]: mass |\n"
+           "| `species[K].density` | float | mass or density | > 0 | kg/m^3 | [[species]]: material density (mass = "
+           "density pi d^3/6) |\n"
+           "| `species_pairs[K].species` | array of 2 strings | required | species names | - | [[species_pairs]]: the pair |\n"
+           "| `species_pairs[K].restitution` | float | contact.restitution | (0, 1] | - | [[species_pairs]]: the pair's "
+           "normal restitution |\n"
+           "| `species_pairs[K].friction` | float | contact.friction | [0, 10] | - | [[species_pairs]]: the pair's "
+           "Coulomb friction |\n"
+           "| `polydisperse.count` | integer | required | >= classes | - | [polydisperse]: number of spheres |\n"
+           "| `polydisperse.distribution` | string | lognormal | lognormal, uniform | - | [polydisperse]: the size "
+           "distribution |\n"
+           "| `polydisperse.mean_diameter` | float | required | > 0 | m | [polydisperse]: number-mean diameter |\n"
+           "| `polydisperse.width` | float | required | lognormal (0, 2], uniform (0, 0.99] | - | [polydisperse]: "
+           "relative std (lognormal) or half-width / mean (uniform) |\n"
+           "| `polydisperse.classes` | integer | 8 | [2, 16] | - | [polydisperse]: equal-count species it is split into |\n"
+           "| `polydisperse.density` | float | required | > 0 | kg/m^3 | [polydisperse]: material density |\n";
     return out;
 }
 

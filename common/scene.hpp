@@ -122,6 +122,7 @@ struct Scene {
         std::string match;
         double tangential_stiffness_ratio;
         std::optional<double> dt;
+        bool coarse_step; // accept a step below kMinStepsPerContact or beyond kMaxRestitutionBias (softdem/engine.hpp)
         double max_overlap;
         std::optional<double> skin; // absent = adaptive
     } softdem;

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <fmt/format.h>
 
+#include "analysis/theory.hpp"
 #include "analysis/viscoelastic.hpp"
 #include "engine_impl.hpp"
 #include "error.hpp"
@@ -152,6 +153,18 @@ void validate_step(const Scene& s) {
             "restitution {:.4g} (worst error {:.3g}) against e = {:.4g}; use dt <= t_c/50 = {:.4g} s",
             d.time_step, c.steps_per_contact, c.mean_restitution, c.worst_error, binary_collision_target(s),
             d.contact_duration / 50));
+    // An under-resolved contact: the run would not be the scene's material (issue 33: 1.96 steps per
+    // contact realised e = 0.938 for 0.85 and cooled four times too slowly, with a warning only).
+    const double bias = c.mean_restitution - binary_collision_target(s);
+    // (5 steps exactly may compute as 4.999...: the bound allows for the rounding of t_c/dt.)
+    if (!s.softdem.coarse_step && (c.steps_per_contact < kMinStepsPerContact * (1 - 1e-9) || std::abs(bias) > kMaxRestitutionBias))
+        throw ConfigError(fmt::format(
+            "softdem.dt = {:.4g} s resolves a contact (t_c = {:.4g} s) with {:.3g} steps and biases a binary "
+            "collision's realised restitution by {:+.3g} (mean {:.4g} against e = {:.4g}, worst error {:.3g}); the "
+            "run would not be this scene's material: at least {} steps per contact and a bias within {} are needed. "
+            "Use dt <= t_c/50 = {:.4g} s (omit softdem.dt), or set softdem.coarse_step = true to run it anyway",
+            d.time_step, d.contact_duration, c.steps_per_contact, bias, c.mean_restitution, binary_collision_target(s),
+            c.worst_error, kMinStepsPerContact, kMaxRestitutionBias, d.contact_duration / 50));
 }
 
 // contact.model = "viscoelastic": the Hertz contact's own limits (docs/theory.md 9).
@@ -323,6 +336,23 @@ std::vector<std::string> warnings(const Scene& s) {
             "for errors below {} use dt <= t_c/{:.0f} = {:.4g} s",
             s.derived.time_step, c.steps_per_contact, c.worst_error, c.mean_restitution, binary_collision_target(s),
             kResolvedRestitution, kResolvedStepsPerContact, s.derived.contact_duration / kResolvedStepsPerContact));
+    // Under shear the contacts' finite duration changes the steady state more than their overlap
+    // suggests (issue 33: dilute T* +4-6 % at a Young modulus / 100, +14 % at / 1000, with e exact):
+    // a contact must be short against the mean free time and the shear time at the steady T.
+    if (s.is_sheared()) {
+        const double t = std::isfinite(s.derived.shear_temperature) && s.derived.shear_temperature > 0
+                             ? s.derived.shear_temperature
+                             : s.derived.temperature0;
+        const double mft = 1.0 / theory::enskog_rate(s.box.solid_fraction, s.particles.diameter, s.particles.mass, t);
+        const double tc = s.derived.contact_duration, in_contact = tc / mft, strain = tc * s.shear.rate;
+        if (in_contact > kShearContactFraction || strain > kShearContactFraction)
+            w.push_back(fmt::format(
+                "under shear the contacts (t_c = {:.4g} s) last {:.3g} of the mean free time ({:.4g} s at the steady T "
+                "= {:.4g} J) and a strain gamma t_c = {:.3g}: soft contacts shift the sheared steady state beyond what "
+                "the realised e shows (studies/shear: -1.8 % in T at t_c/mean free time = 0.03; more for softer "
+                "springs); for the hard-sphere limit keep both below {} (stiffer springs)",
+                tc, in_contact, mft, t, strain, kShearContactFraction));
+    }
     return w;
 }
 

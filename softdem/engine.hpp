@@ -74,6 +74,15 @@ double binary_collision_target(const Scene& scene);
 inline constexpr double kResolvedRestitution = 1e-3;
 /// Steps per contact that the warning recommends (measured to keep the error below the above).
 inline constexpr double kResolvedStepsPerContact = 50.0;
+/// A step coarser than this many steps per contact, or whose binary collision's mean realised e is
+/// off by more than kMaxRestitutionBias, is refused unless softdem.coarse_step = true
+/// (docs/theory.md 5.4: 0.01 in e is 6 % in the cooling rate 1 - e^2 at e = 0.85, the paper's middle
+/// restitution, and ten times the error at which check and run already warn).
+inline constexpr double kMinStepsPerContact = 5.0;
+inline constexpr double kMaxRestitutionBias = 0.01;
+/// Under shear, a contact longer than this fraction of the mean free time (or than this strain,
+/// gamma t_c) is warned of: at 0.03 softdem's steady T was 1.8 % below edmd's (studies/shear).
+inline constexpr double kShearContactFraction = 0.01;
 /// Warnings about the scene (an under-resolved step), for check and run.
 std::vector<std::string> warnings(const Scene& scene);
 

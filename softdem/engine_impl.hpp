@@ -22,6 +22,7 @@
 #include "engine.hpp"
 #include "error.hpp"
 #include "forcing.hpp"
+#include "progress.hpp"
 #include "io/checkpoint.hpp"
 #include "lees_edwards.hpp"
 #include "renumbering.hpp"
@@ -63,7 +64,7 @@ public:
         : model_(model), forcing_(std::move(forcing)), sizes_(std::move(sizes)), boundary_(boundary), dt_(dt), skin_(std::abs(skin)), max_overlap_(max_overlap), tc_si_(tc_si), dt_si_(dt_si),
           n_(st.size()), box_{st.box_side}, list_(st.box_side, reach() + std::abs(skin), st.size()),
           adaptive_(skin < 0), max_skin_(std::abs(skin)), threads_(std::max(1, threads)) {
-        (void)sc;
+        v0_si_ = sc.initial.velocity_std;
         x_ = std::move(st.position);
         v_ = std::move(st.velocity);
         image_ = std::move(st.image);
@@ -172,10 +173,19 @@ public:
                 if ((stats_.steps & 1023) == 0) {
                     check_energy();
                     publish(t1);
-                    const double frac = by_duration ? t1 / t_stop
-                                        : e_stop > 0 ? std::log(tr0_ / translational()) / std::log(tr0_ / e_stop)
-                                                     : static_cast<double>(stats_.contacts) / contact_stop;
-                    setup.progress.update(u.to_si_time(t1), stats_.steps, (kinetic()) / energy0_,
+                    double frac;
+                    if (by_duration) {
+                        frac = t1 / t_stop;
+                    } else if (e_stop > 0) {
+                        frac = std::log(tr0_ / translational()) / std::log(tr0_ / e_stop);
+                    } else { // steps, not collisions, cost: the fraction of the time the count will take
+                        const auto c = static_cast<double>(stats_.contacts);
+                        frac = collision_stop_fraction(t1, c, (c - eta_contacts_) / std::max(t1 - eta_time_, 1e-300),
+                                                       contact_stop);
+                        eta_contacts_ = c;
+                        eta_time_ = t1;
+                    }
+                    setup.progress.update(u.to_si_time(t1), stats_.steps, translational() / tr0_,
                                           std::clamp(frac, 0.0, 1.0));
                 }
             }
@@ -751,11 +761,29 @@ private:
     }
 
     [[noreturn]] void fail_overlap() const {
-        throw PhysicsError(fmt::format(
-            "unstable time step: overlap {:.3g} diameters exceeds softdem.max_overlap = {} at t = {:.6g} "
-            "(reduced); the contact duration is t_c = {:.4g} s and dt = {:.4g} s resolves it with only {:.3g} "
-            "steps; use dt <= t_c/50 = {:.4g} s (omit softdem.dt) or softer springs",
-            step_max_overlap_, max_overlap_, time(), tc_si_, dt_si_, tc_si_ / dt_si_, tc_si_ / 50));
+        // The impact that compresses an equal-sphere contact this far on its elastic loading branch
+        // (the model's impact_speed; mixtures' pairs differ, so none is named there).
+        std::string cause;
+        if constexpr (requires { model_.normal.impact_speed(1.0); }) {
+            const double v = model_.normal.impact_speed(step_max_overlap_);
+            cause = fmt::format(": an impact at about {:.3g} m/s ({:.3g} initial velocity_std) compresses a contact "
+                                "that far",
+                                v * v0_si_, v);
+        }
+        const double steps = tc_si_ / dt_si_;
+        const std::string advice =
+            steps >= 20.0
+                ? fmt::format("the step resolves a contact (t_c = {:.4g} s) with {:.3g} steps, so the springs are too soft "
+                              "for this impact: give stiffer springs (softdem.young_modulus, softdem.loading_stiffness "
+                              "or viscoelastic.young_modulus) or a larger softdem.max_overlap (at most 0.5)",
+                              tc_si_, steps)
+                : fmt::format("the step resolves a contact (t_c = {:.4g} s) with only {:.3g} steps: use dt <= t_c/50 = "
+                              "{:.4g} s (omit softdem.dt); if it persists, stiffer springs or a larger "
+                              "softdem.max_overlap",
+                              tc_si_, steps, tc_si_ / 50);
+        throw PhysicsError(fmt::format("overlap {:.3g} diameters exceeds softdem.max_overlap = {} at t = {:.6g} "
+                                       "(reduced){}; {}",
+                                       step_max_overlap_, max_overlap_, time(), cause, advice));
     }
 
     void check_energy() const {
@@ -872,7 +900,8 @@ private:
     [[no_unique_address]] Sizes sizes_;
     [[no_unique_address]] Boundary boundary_;
     [[no_unique_address]] std::conditional_t<Boundary::kActive, ShearTally, NoShearTally> shear_;
-    double dt_, skin_, max_overlap_, tc_si_, dt_si_;
+    double dt_, skin_, max_overlap_, tc_si_, dt_si_, v0_si_ = 0;
+    double eta_contacts_ = 0, eta_time_ = 0; // the progress estimate's last (contacts, time)
     std::size_t n_;
     PeriodicBox box_;
     NeighborList<History> list_;

@@ -89,7 +89,7 @@ def main():
         x.semilogx(tt / tau, n, "C1-", label="n_eff, translational")
         tth, nth = local_exponent(t, th_tr)
         x.semilogx(tth / tau, nth, "k:", lw=1.2, label="theory, translational")
-        x.set_xlabel(f"t / tau  (tau = {tau:.3g} s, where the theory's E_tr/E0 = 1/4)")
+        x.set_xlabel(f"t / tau_1/4  (tau_1/4 = {tau:.3g} s: where the theory's E_tr/E0 = 1/4, the Haff time of Haff's law)")
         x.set_ylabel("-d ln E / d ln t")
         x.set_ylim(-0.5, 3)
         x.legend(fontsize=8)

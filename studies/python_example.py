@@ -19,7 +19,8 @@ os.makedirs(out, exist_ok=True)
 scene = os.path.join(HERE, "scenes", "default.toml")
 fig, ax = plt.subplots(figsize=(6, 4.5))
 for engine, color in (("edmd", "C0"), ("softdem", "C3")):
-    # Smooth spheres, 500 of them, 0.3 s: a few seconds per engine (softdem at its default t_c/50).
+    # Smooth spheres, 500 of them, 0.3 s: a few seconds per engine (softdem at the scene's pinned
+    # softdem.dt = 4e-7 s, the paper's step; "softdem.dt": "" would unset it for the default t_c/50).
     run = gg.run(scene, engine=engine, output=os.path.join(out, f"{engine}.h5"), overwrite=True,
                  set={"particles.count": 500, "contact.friction": 0, "run.duration": 0.3})
     e = run.observables["kinetic_energy_translational"]

@@ -61,6 +61,12 @@ ShearState usf_enskog_grad(double phi, double e) {
     return s;
 }
 
+const char* usf_enskog_grad_accuracy() {
+    return "approximate (measured against edmd, theory.md 12.5): T* within 2 % at phi 0.1 and 2-6 % high at phi 0.3 "
+           "for e >= 0.9, 9-29 % high at e = 0.5-0.7; eta within 4 % for e >= 0.9, 6-14 % high at e = 0.5-0.7; N1 "
+           "15-55 % low; p within 3 % for e >= 0.9, 12-15 % high at e = 0.5; N2 not computed (zero at this order)";
+}
+
 ShearState usf_enskog_ns(double phi, double e) {
     const double chi = theory::chi_cs(phi);
     const double zeta = 5.0 / 12.0 * chi * (1.0 - e * e);

@@ -42,6 +42,9 @@ struct ShearState {
 
 /// Enskog-Grad steady USF (theory.md 12.4) at solid fraction phi, restitution e < 1.
 ShearState usf_enskog_grad(double solid_fraction, double restitution);
+/// How far the Enskog-Grad closure was measured off the engines (theory.md 12.5): one line for the
+/// summary and `check`, beside its numbers.
+const char* usf_enskog_grad_accuracy();
 /// Enskog Navier-Stokes (Garzo-Dufty 1999) steady USF at solid fraction phi, restitution e < 1.
 ShearState usf_enskog_ns(double solid_fraction, double restitution);
 /// Boltzmann Grad (dilute) steady USF; phi only converts a* into T* (chi = 1).

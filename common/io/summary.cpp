@@ -86,13 +86,13 @@ std::string RunSummary::to_json() const {
                                num(v.theory));
         };
         field("shear", fmt::format(
-                           "{{\"from\": {}, \"from_detected\": {}, \"samples\": {}, \"theory\": {}, \"temperature\": {}, "
+                           "{{\"from\": {}, \"from_detected\": {}, \"samples\": {}, \"theory\": {}, \"theory_accuracy\": {}, \"temperature\": {}, "
                            "\"viscosity\": {}, \"temperature_scaled\": {}, \"viscosity_scaled\": {}, "
                            "\"normal_stress_difference_1\": {}, \"normal_stress_difference_2\": {}, \"pressure\": {}, "
                            "\"profile_chi2\": {}, \"navier_stokes\": {{\"theory\": {}, \"temperature\": {}, \"viscosity\": {}, "
                            "\"temperature_scaled\": {}, \"viscosity_scaled\": {}}}}}",
                            num(steady_from), steady_from_detected ? "true" : "false", steady_samples, quote(shear_theory),
-                           value(shear_temperature), value(shear_viscosity), value(shear_temperature_scaled),
+                           quote(shear_theory_accuracy), value(shear_temperature), value(shear_viscosity), value(shear_temperature_scaled),
                            value(shear_viscosity_scaled), value(shear_n1), value(shear_n2), value(shear_pressure),
                            value(shear_profile_chi2), quote(shear_theory_ns), num(shear_temperature_ns),
                            num(shear_viscosity_ns), num(shear_temperature_scaled_ns), num(shear_viscosity_scaled_ns)));
@@ -105,9 +105,10 @@ std::string RunSummary::to_json() const {
                                                     "viscoelastic spheres\"}"));
     if (mixture)
         field("mixture", fmt::format("{{\"ratio\": {}, \"temperature_ratio\": {}, \"sd\": {}, \"samples\": {}, \"from\": {}, "
-                                     "\"theory\": {}, \"theory_name\": {}}}",
+                                     "\"theory\": {}, \"theory_name\": {}, \"homogeneous\": {}}}",
                                      quote(species_ratio_name), num(mixture_ratio), num(mixture_ratio_sd), mixture_samples,
-                                     num(kMixtureFrom), num(mixture_ratio_theory), quote(mixture_theory)));
+                                     num(kMixtureFrom), num(mixture_ratio_theory), quote(mixture_theory),
+                                     homogeneity.empty() ? "true" : "false"));
     field("output", quote(output), true);
     return j + "}";
 }

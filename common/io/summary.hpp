@@ -47,6 +47,7 @@ struct RunSummary {
     // (a linear velocity profile with thermal noise).
     bool sheared = false;
     std::string shear_theory, shear_theory_ns;
+    std::string shear_theory_accuracy; // how far the closure was measured off (theory.md 12.5)
     SteadyValue shear_temperature, shear_viscosity, shear_temperature_scaled, shear_viscosity_scaled, shear_n1,
         shear_n2, shear_pressure, shear_profile_chi2;
     double shear_temperature_ns = 0, shear_viscosity_ns = 0, shear_temperature_scaled_ns = 0,
@@ -61,6 +62,7 @@ struct RunSummary {
     std::string species_ratio_name; // e.g. "T_large/T_small"
     double mixture_ratio = 0, mixture_ratio_theory = 0, mixture_ratio_sd = 0;
     std::string mixture_theory; // the theory of mixture_ratio_theory, by name
+    std::string homogeneity;    // cooling runs: why the homogeneous theory may not hold (empty if it does)
     std::size_t mixture_samples = 0;
     static constexpr double kMixtureFrom = 20.0;
 

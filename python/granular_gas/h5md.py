@@ -57,8 +57,8 @@ def _text(v):
 
 
 class Run:
-    """A run's output. ``path``; ``summary`` (the run summary, a dict, when the run was made by
-    :func:`granular_gas.run`); ``observables`` (name -> :class:`Observable`; files written before
+    """A run's output. ``path``; ``summary`` (the run summary, a dict, as stored in the file's
+    /parameters/summary when the run ended, or as returned by :func:`granular_gas.run`); ``observables`` (name -> :class:`Observable`; files written before
     2026-12-17 also hold the time-independent grids here, as numpy arrays); ``snapshots``
     (:class:`Snapshots`); ``parameters`` (scene_verbatim, scene_resolved, derived, overrides,
     status, the distributions' grids velocity_component_edges, speed_edges, pair_distribution_r
@@ -67,8 +67,22 @@ class Run:
 
     def __init__(self, path, summary=None):
         self.path = path
-        self.summary = summary
+        self._summary = summary
         self._observables = self._snapshots = self._parameters = None
+
+    @property
+    def summary(self):
+        """The run summary (a dict): the one the engine wrote into /parameters/summary when the run
+        ended (stopped runs too), or None for a run still going or one killed before its end."""
+        if self._summary is None:
+            text = self.parameters.get("summary")
+            if text:
+                self._summary = json.loads(text)
+        return self._summary
+
+    @summary.setter
+    def summary(self, value):
+        self._summary = value
 
     @property
     def observables(self):

@@ -41,6 +41,11 @@ struct HertzViscoelastic {
         previous = 0.0;
         return {0.0, -elastic * rate * dt};
     }
+    /// The approach speed that compresses the contact to `overlap` elastically (damping only
+    /// shortens it): m_eff v^2 / 2 = (2/5) rho xi^{5/2}.
+    double impact_speed(double overlap) const {
+        return std::sqrt(1.6 * rho * half_inv_mass * overlap * overlap * std::sqrt(overlap));
+    }
     double recoverable(double overlap) const { return 0.4 * rho * overlap * overlap * std::sqrt(overlap); }
 };
 

@@ -1,4 +1,5 @@
 #pragma once
+#include <cmath>
 // Walton-Braun linear hysteretic normal spring (Walton & Braun, J. Rheol. 30, 949 (1986);
 // docs/theory.md 5.1). Overlap delta = sigma - r > 0; per-contact history: the maximum overlap.
 //   loading (delta >= delta_max):        F = K1 delta,  delta_max := delta
@@ -23,6 +24,9 @@ struct WaltonBraun {
         double force;        // magnitude, repulsive, >= 0
         double dissipated;   // energy newly lost this step
     };
+    /// The approach speed that compresses an equal-sphere contact (m* = 1/2) to `overlap` on the
+    /// loading branch: delta = v sqrt(m*/K1).
+    double impact_speed(double overlap) const { return overlap * std::sqrt(2.0 * k1); }
     /// Updates the history (maximum overlap) and returns the normal force.
     Result force(double overlap, double& max_overlap) const {
         double lost = 0.0;

@@ -113,6 +113,8 @@ for mu in (0, 0.1):
             p = {"engine": "softdem", **BASE, "contact.friction": mu, "run.duration": T_W, "initial.seed": seed,
                  "softdem.dt": f"{TC / conv_steps(frac, seed):.6e}", "output.snapshots": 2,
                  "output.energy_samples": 8}
+            if conv_steps(frac, seed) < 5:  # below 5 steps per contact softdem runs only when told to (issue 33)
+                p["softdem.coarse_step"] = "true"
             POINTS.append(p)
             CONV[sweep.point_id(p)] = (mu, frac, seed)
 # The initial cooling rate, resolved for every method: correlated runs to T_W from the same initial
@@ -428,7 +430,8 @@ def impact_tables():
     def one(args):
         mu, frac, j = args
         r = subprocess.run([sweep.binary("softdem"), "impact", SCENE, "--set", f"contact.friction={mu}", "--set",
-                            f"softdem.dt={TC / (frac + 2.0 * (j + 0.5) / IMPACT_OFFSETS):.9e}", "--phases", "32",
+                            f"softdem.dt={TC / (frac + 2.0 * (j + 0.5) / IMPACT_OFFSETS):.9e}", "--set",
+                            "softdem.coarse_step=true", "--phases", "32",
                             "--angles", "0", "15", "30", "45", "60", "75", "--json"],
                            capture_output=True, text=True, check=True)
         return mu, frac, json.loads(r.stdout)["rows"]

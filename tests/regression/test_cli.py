@@ -375,4 +375,72 @@ if r.returncode == 0:
     heating = (w[-1] - w[i0]) / (t[-1] - t[i0]) / (400.0 * side ** 3)
     check("viscous heating equals the boundary work", abs(heating - mean) < 4 * se, f"{heating} vs {mean} +- {se}")
 
+# Issue 33: what independent use found (third round), each as a check that failed before.
+# --set KEY= unsets a key (its default or derived value applies): the default scene pins softdem.dt.
+r = run("check", scene, "--set", "softdem.dt=")
+check("--set softdem.dt= unsets the pinned step", r.returncode == 0 and "dt = 4e-07" not in r.stdout
+      and "dt = 4e-7" not in r.stdout, r.stdout[:3000] + r.stderr)
+# keys and the unknown-key message name the tables of mixtures
+r = run("keys")
+check("keys lists [[species]], [[species_pairs]] and [polydisperse]", r.returncode == 0
+      and all(k in r.stdout for k in ("species[K].diameter", "species_pairs[K].restitution", "polydisperse.width")),
+      r.stdout[-1500:])
+r = run("check", scene, "--set", "nosuchsection.key=1")
+check("unknown key message names the tables", r.returncode == 2 and "[[species]]" in r.stderr
+      and "[polydisperse]" in r.stderr, r.stderr)
+# --quiet silences the progress only: the done line and the warnings stay
+r = run("run", scene, "--set", "run.duration=0.05", "--output", os.path.join(tmp, "quiet.h5"), "--quiet",
+        "--summary", os.path.join(tmp, "quiet.json"))
+check("--quiet keeps the done line", r.returncode == 0 and f"{name}: done:" in r.stderr, r.stderr)
+# the summary is stored in the output
+if r.returncode == 0:
+    with h5py.File(os.path.join(tmp, "quiet.h5"), "r") as f:
+        stored = f["parameters/summary"][()]
+    stored = json.loads(stored.decode() if isinstance(stored, bytes) else stored)
+    written = json.load(open(os.path.join(tmp, "quiet.json")))
+    check("/parameters/summary is the run summary", stored == written, str(stored)[:300])
+# a driven run's done line reports the steady state against the driven theory, not a cooling fit
+r = run("run", scene, "--set", "thermostat.kind=white_noise", "--set", "contact.friction=0", "--set", "run.duration=0.02",
+        "--set", "output.sampling=linear", "--set", "particles.count=300", "--set", "softdem.dt=6e-8",
+        "--output", os.path.join(tmp, "driven.h5"), "--quiet")
+check("driven done line reports T and a2", r.returncode == 0 and "driven steady state" in r.stderr and "a2 =" in r.stderr
+      and "tau_fit" not in r.stderr, r.stderr)
+# check of a sheared scene names no cooling theory
+r = run("check", scene, *shear)
+check("sheared check prints no Haff time", r.returncode == 0 and "Haff time (Maxwellian)" not in r.stdout
+      and "run duration / tau" not in r.stdout and "a sheared gas heats to a steady state" in r.stdout, r.stdout[-2500:])
+check("sheared check marks the closure approximate", "approximate" in r.stdout, r.stdout[-2500:])
+if os.path.exists(os.path.join(tmp, "shear.json")):
+    sh = json.load(open(os.path.join(tmp, "shear.json"))).get("shear", {})
+    check("shear summary prints no N2 theory (the closure has none)", sh.get("normal_stress_difference_2", {}).get("theory", 0)
+          is None, str(sh.get("normal_stress_difference_2")))
+    check("shear summary states the closure's accuracy", "approximate" in sh.get("theory_accuracy", ""), str(sh)[:300])
+# a cooling run in a shear-unstable box warns (L/L_c = 1.13 for 1500 rough spheres of the default scene)
+r = run("run", scene, "--set", "particles.count=1500", "--set", "run.duration=0.02", "--set", "softdem.dt=6e-8",
+        "--output", os.path.join(tmp, "unstable.h5"), "--summary", os.path.join(tmp, "unstable.json"))
+if r.returncode == 0:
+    w = json.load(open(os.path.join(tmp, "unstable.json")))["warnings"]
+    check("shear-unstable box warned of", any("shear-unstable" in x or "transverse velocity mode" in x for x in w), str(w))
+else:
+    check("shear-unstable run exit 0", False, r.stderr)
+if name == "softdem":
+    # a step of 1.96 per contact is refused, naming the step, the bias and the key that accepts it
+    stiff = ["--set", "softdem.young_modulus=6.3e13", "--set", "softdem.dt=1e-7"]
+    r = run("check", scene, *stiff)
+    check("1.96 steps per contact refused", r.returncode == 2 and "softdem.dt" in r.stderr and "1.96 steps" in r.stderr
+          and "softdem.coarse_step" in r.stderr, r.stderr)
+    r = run("check", scene, *stiff, "--set", "softdem.coarse_step=true")
+    check("softdem.coarse_step accepts it", r.returncode == 0, r.stderr)
+    # soft contacts under shear are warned of (issue 33: T* +14 % at a Young modulus / 1000, e exact)
+    r = run("check", scene, *shear, "--set", "softdem.young_modulus=6.3e7", "--set", "softdem.dt=")
+    check("soft contacts under shear warned of", r.returncode == 0 and "under shear the contacts" in r.stdout + r.stderr,
+          r.stderr[-1500:])
+    # an overlap beyond softdem.max_overlap at a resolved step: the advice is stiffer springs or a larger
+    # max_overlap, and the impact speed is named
+    r = run("run", scene, "--set", "softdem.max_overlap=0.005", "--set", "softdem.dt=", "--set", "run.duration=0.02",
+            "--output", os.path.join(tmp, "overlap.h5"))
+    check("overlap exit 3 names the impact and the remedy", r.returncode == 3 and "m/s" in r.stderr
+          and "stiffer springs" in r.stderr and "softdem.max_overlap" in r.stderr and "softer springs" not in r.stderr,
+          r.stderr)
+
 check.finish()

@@ -19,7 +19,7 @@ r = subprocess.run(["cmake", "--install", build, "--prefix", prefix], capture_ou
 check("cmake --install", r.returncode == 0, r.stdout + r.stderr)
 scene = os.path.join(prefix, "share", "granular-gas", "scenes", "default.toml")
 check("scenes installed", os.path.exists(scene))
-check("docs installed", os.path.exists(os.path.join(prefix, "share", "doc", "granular_gas", "cli.md")),
+check("docs installed", os.path.exists(os.path.join(prefix, "share", "doc", "granular-gas", "cli.md")),
       str(os.listdir(os.path.join(prefix, "share", "doc"))) if os.path.isdir(os.path.join(prefix, "share", "doc")) else "")
 env = dict(os.environ, PATH=os.path.join(prefix, "bin") + os.pathsep + os.environ.get("PATH", ""))
 work = tempfile.mkdtemp(prefix="gg_install_run_")

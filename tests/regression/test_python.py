@@ -53,6 +53,10 @@ for engine in gg.ENGINES:
     check(f"{engine}: module and command line bit-identical ({len(da)} datasets)", not diff, f"{diff[:5]}")
     check(f"{engine}: summary status ok", run.summary["status"] == "ok", str(run.summary.get("message")))
     check(f"{engine}: summary output path", os.path.samefile(run.summary["output"], a), run.summary["output"])
+    stored = gg.read(a).summary  # the run's summary, stored in its file (issue 33)
+    check(f"{engine}: read(path).summary is the run's summary", stored is not None and
+          {k: v for k, v in stored.items() if k != "output"} == {k: v for k, v in run.summary.items() if k != "output"},
+          str(stored)[:200])
     e = run.observables["kinetic_energy_translational"]
     check(f"{engine}: observable as numpy arrays", isinstance(e.value, np.ndarray) and len(e.time) == len(e.value)
           and e.unit == "J" and e.time[0] == 0.0, repr(e))

@@ -125,6 +125,23 @@ c = content(out)
 check("SIGTERM resume identical", np.array_equal(a["kinetic_energy_total"][1], c["kinetic_energy_total"][1])
       and np.array_equal(a["position"], c["position"]))
 
+# A resume that follows the printed hint ("continue with: ENGINE run --resume CKPT") writes the summary
+# the stopped run was given (the checkpoint keeps its path), and the file stores it too (issue 33).
+out, ckpt = os.path.join(tmp, "hint.h5"), os.path.join(tmp, "hint.ckpt")
+summary = os.path.join(tmp, "hint.json")
+code, err, early = start_and_stop(out, ckpt, signal.SIGTERM, ["--summary", summary])
+if not early:
+    check("stopped run's summary says interrupted", json.load(open(summary))["status"] == "interrupted")
+    hint = [ln for ln in err.splitlines() if "continue with:" in ln]
+    check("the hint names the summary", hint and summary in hint[0], err)
+r = run("--resume", ckpt, "--quiet")
+check("resume as the hint says", r.returncode == 0, r.stderr)
+check("the resume rewrote the run's summary", json.load(open(summary))["status"] == "ok", open(summary).read()[:300])
+with h5py.File(out, "r") as f:
+    stored = f["parameters/summary"][()]
+check("the output stores the final summary", json.loads(stored.decode() if isinstance(stored, bytes) else stored)["status"]
+      == "ok")
+
 # Uniform shear flow (docs/theory.md 12): a sheared run killed after a checkpoint resumes bit for bit
 # (slides, y-crossings, the stress tally and the boundary work in the checkpoint), and a resume with
 # another shear rate is refused.

@@ -13,6 +13,7 @@
 #include "analysis/viscoelastic.hpp"
 #include "softdem/engine.hpp"
 #include "softdem/impact.hpp"
+#include "softdem/progress.hpp"
 #include "error.hpp"
 #include "initial_conditions.hpp"
 #include "models/mindlin.hpp"
@@ -700,4 +701,15 @@ TEST(SoftdemMindlin, RoughViscoelasticCollisionsConvergeAtSecondOrder) {
         else EXPECT_GT(coarse / fine, 128.0) << deg << " deg: pooled RMS error " << coarse << " at t_c/200, " << fine
                                              << " at t_c/3200";
     }
+}
+
+// The progress of a collision-count run (issue 33: softdem's ETA was 3-6x off, the collision rate
+// falling as the gas cools while the steps cost the same): for Haff's count c(t) = A ln(1 + t/tau)
+// the estimate from (t, c, dc/dt) is exact, t/t_stop; a constant rate gives c/c_stop.
+TEST(SoftdemProgress, CollisionStopFractionFollowsHaffsCount) {
+    const double a = 100.0, tau = 2.0, t = 3.0, t_stop = 10.0;
+    const double c = a * std::log1p(t / tau), r = a / (tau + t), c_stop = a * std::log1p(t_stop / tau);
+    EXPECT_NEAR(softdem::collision_stop_fraction(t, c, r, c_stop), t / t_stop, 1e-9);
+    EXPECT_NEAR(softdem::collision_stop_fraction(3.0, 30.0, 10.0, 120.0), 0.25, 1e-9); // constant rate
+    EXPECT_NEAR(softdem::collision_stop_fraction(0.0, 0.0, 0.0, 120.0), 0.0, 1e-12);   // the start
 }
