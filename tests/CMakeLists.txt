@@ -47,6 +47,10 @@ foreach(engine edmd softdem)
                    $<TARGET_FILE:${engine}> ${CMAKE_SOURCE_DIR})
   set_tests_properties(robustness_${engine} PROPERTIES LABELS cli TIMEOUT 900)
 endforeach()
+add_test(NAME docs_commands
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_docs.py $<TARGET_FILE:edmd>
+                 ${CMAKE_SOURCE_DIR})
+set_tests_properties(docs_commands PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME sweep_runner
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_sweep.py ${CMAKE_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR})

@@ -53,6 +53,8 @@ for engine in gg.ENGINES:
     check(f"{engine}: module and command line bit-identical ({len(da)} datasets)", not diff, f"{diff[:5]}")
     check(f"{engine}: summary status ok", run.summary["status"] == "ok", str(run.summary.get("message")))
     check(f"{engine}: summary output path", os.path.samefile(run.summary["output"], a), run.summary["output"])
+    check(f"{engine}: Run.parameters is a dict (docs/python.md)", isinstance(run.parameters, dict)
+          and "scene_resolved" in run.parameters, type(run.parameters).__name__)
     stored = gg.read(a).summary  # the run's summary, stored in its file (issue 33)
     check(f"{engine}: read(path).summary is the run's summary", stored is not None and
           {k: v for k, v in stored.items() if k != "output"} == {k: v for k, v in run.summary.items() if k != "output"},

@@ -304,7 +304,7 @@ DrivenSeries driven_series(const Scene& sc, double duration, int samples) {
 // seeds, sampled every 0.5 ms. Means after the MSER-5 cut, errors from block averaging
 // (analysis/steady.hpp). Tolerances: 4 standard errors plus the theory's neglect of velocity
 // correlations, which grow with dissipation (theory.md 10.4, runs of this scene at other e: T/T_Enskog
-// = 1.008 at e = 0.95, 1.047 at 0.5, 1.08 at 0.3; a2 above the formula by 0.001, 0.010, 0.018):
+// = 0.99-1.005 at e = 0.95, 1.054 at 0.5, 1.08 at 0.3; a2 above the formula by 0.005 at 0.5, 0.007 at 0.3):
 // 2 % for T and the collision rate, 0.005 for a2.
 TEST(DrivenSteadyState, TemperatureAndA2FollowEnskogWithTheDrivenSonineCorrection) {
     for (int seed = 1; seed <= 2; ++seed) {
