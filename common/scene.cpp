@@ -1213,7 +1213,11 @@ void validate_depth(const Scene& s) {
     }
     const double C = s.run.collisions_per_particle;
     const double loss = 1.0 - s.contact.restitution * s.contact.restitution;
-    if (C > 0.0 && loss > 0.0) {
+    // Haff's law bounds the depth of a freely cooling constant-e gas only: a driven or sheared gas
+    // holds its energy, and a viscoelastic one loses ever less per collision as it cools (e -> 1),
+    // so neither is judged by it (issue 34 found both refused); the engines' own guard stays.
+    const bool haff_bounds = !s.is_driven() && !s.is_sheared() && !s.is_viscoelastic();
+    if (C > 0.0 && loss > 0.0 && haff_bounds) {
         // The smooth-sphere loss is a lower bound for rough spheres, so this refuses only runs
         // that cannot fit; the engines' own guard covers the rest.
         const double log_ratio = -C * loss / 3.0;              // ln(E/E0)

@@ -137,7 +137,45 @@ void finite_positive(std::string_view what, double v, std::string_view unit, std
 // average (realised e above 1 by more than the 1 % that the energy guard of a run allows): no
 // contact model allows it (docs/theory.md 5.4). Elastic spheres at a coarse step scatter around
 // e = 1 and pass.
+// A run must end within a step budget that any machine can spend (issue 34: a Young modulus of 1e300
+// Pa derived steps of ~1e-120 s and ran for ever). The simulated time is a lower bound from the
+// stop, so that only what cannot end is refused: the duration; for a collision count the steady
+// collision rate (driven, sheared), Haff's law (smooth constant-e spheres), or else C mean free
+// times at T0 (a cooling gas collides ever more slowly); for an energy ratio Haff's law (smooth).
+constexpr double kMaxSteps = 1e12; // ~1e7 s of a 1000-sphere run at 10 us a step
+void validate_step_count(const Scene& s) {
+    const auto& d = s.derived;
+    const double tau = d.haff_tau, loss = 1.0 - s.contact.restitution * s.contact.restitution;
+    double t = s.run.duration, why_c = 0.0;
+    const char* by = "run.duration";
+    if (s.run.collisions_per_particle > 0) {
+        by = "run.collisions_per_particle";
+        why_c = s.run.collisions_per_particle;
+        const double steady = s.is_sheared() ? d.shear_temperature : s.is_driven() ? d.thermostat_temperature : 0.0;
+        const bool haff = !s.rough() && !s.is_viscoelastic() && !s.is_mixture() && std::isfinite(tau) && loss > 0;
+        if (std::isfinite(steady) && steady > 0)
+            t = why_c / theory::enskog_rate(s.box.solid_fraction, s.particles.diameter, s.particles.mass, steady);
+        else if (haff)
+            t = tau * std::expm1(std::min(why_c * loss / 6.0, 700.0));
+        else
+            t = why_c * d.mean_free_time;
+    } else if (s.run.energy_ratio > 0) {
+        if (!std::isfinite(tau) || s.rough() || s.is_viscoelastic() || s.is_mixture()) return; // no bound here
+        by = "run.energy_ratio";
+        t = tau * (1.0 / std::sqrt(s.run.energy_ratio) - 1.0);
+    }
+    const double steps = t / d.time_step;
+    if (!(steps <= kMaxSteps))
+        throw ConfigError(fmt::format(
+            "softdem.dt = {:.4g} s ({}) would take ~{:.3g} steps to reach the stop ({} = {}, ~{:.3g} s of simulated "
+            "time), more than any run can spend ({:.0e}); give softer springs, a larger step or a shorter run",
+            d.time_step, s.softdem.dt ? "given" : "t_c/50 of the contact", steps, by,
+            s.run.collisions_per_particle > 0 ? why_c : s.run.energy_ratio > 0 ? s.run.energy_ratio : s.run.duration,
+            t, kMaxSteps));
+}
+
 void validate_step(const Scene& s) {
+    validate_step_count(s);
     const auto& d = s.derived;
     const double jump = 5.0 * s.initial.velocity_std * d.time_step / s.particles.diameter;
     if (!(jump < s.softdem.max_overlap))

@@ -1,4 +1,5 @@
 #include "analysis/cooling_theory.hpp"
+#include "analysis/step_budget.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -254,10 +255,15 @@ std::vector<std::pair<double, double>> CoolingTheory::energies(const std::vector
         const double gain = 2.0 * mass * noise;
         auto f = [&](double T) { return gain - viscoelastic_rate(std::max(T, 1e-300)) * std::max(T, 0.0); };
         double t = 0.0, T = t_tr0;
+        theory::StepBudget budget;
         for (double target : times) {
-            while (t < target) {
+            while (t < target && budget.open()) {
                 const double rate = std::max(1.5 * viscoelastic_rate(std::max(T, 1e-300)), gain / std::max(T, 1e-300));
                 const double h = std::min(target - t, 0.01 / rate);
+                if (!budget.allows(t, h)) { // not computed from here on (step_budget.hpp)
+                    T = std::numeric_limits<double>::quiet_NaN();
+                    break;
+                }
                 const double k1 = f(T), k2 = f(T + 0.5 * h * k1), k3 = f(T + 0.5 * h * k2), k4 = f(T + h * k3);
                 T += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
                 t += h;
@@ -285,9 +291,14 @@ std::vector<std::pair<double, double>> CoolingTheory::energies(const std::vector
         // d ln T / dt = -zeta(T) by RK4 with steps of 1 % in T, along the (sorted) times.
         double t = 0.0, lt = std::log(t_tr0);
         auto f = [&](double l) { return -viscoelastic_rate(std::exp(l)); };
+        theory::StepBudget budget;
         for (double target : times) {
-            while (t < target) {
+            while (t < target && budget.open()) {
                 const double h = std::min(target - t, 0.01 / viscoelastic_rate(std::exp(lt)));
+                if (!budget.allows(t, h)) { // not computed from here on (step_budget.hpp)
+                    lt = std::numeric_limits<double>::quiet_NaN();
+                    break;
+                }
                 const double k1 = f(lt), k2 = f(lt + 0.5 * h * k1), k3 = f(lt + 0.5 * h * k2), k4 = f(lt + h * k3);
                 lt += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
                 t += h;

@@ -1,4 +1,5 @@
 #include "analysis/mixture_cooling.hpp"
+#include "analysis/step_budget.hpp"
 
 #include "analysis/viscoelastic.hpp"
 
@@ -283,10 +284,15 @@ std::vector<MixtureCooling::Temperatures> MixtureCooling::temperatures(const Tem
     out.reserve(times.size());
     Temperatures y = initial;
     double t = 0.0;
+    StepBudget budget;
     for (double target : times) {
-        while (t < target) {
+        while (t < target && budget.open()) {
             const double f = frequency(y);
             const double h = f > 0.0 ? std::min(target - t, 0.01 / f) : target - t;
+            if (!budget.allows(t, h)) { // not computed from here on (step_budget.hpp)
+                for (std::size_t i = 0; i < k; ++i) y.tr[i] = y.rot[i] = std::numeric_limits<double>::quiet_NaN();
+                break;
+            }
             const Temperatures k1 = rates(y), k2 = rates(axpy(y, k1, 0.5 * h)), k3 = rates(axpy(y, k2, 0.5 * h)),
                                k4 = rates(axpy(y, k3, h));
             for (std::size_t i = 0; i < k; ++i) {

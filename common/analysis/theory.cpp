@@ -5,6 +5,7 @@
 #include <limits>
 #include <numbers>
 
+#include "analysis/step_budget.hpp"
 #include "analysis/viscoelastic.hpp"
 #include "rng.hpp"
 
@@ -88,10 +89,15 @@ std::vector<double> driven_temperatures(double nu, double e, double sigma, doubl
     std::vector<double> out;
     out.reserve(times.size());
     double t = 0.0, T = t0;
+    StepBudget budget;
     for (double target : times) {
-        while (t < target) {
+        while (t < target && budget.open()) {
             const double rate = std::max(1.5 * k * std::sqrt(std::max(T, 0.0)), gain / std::max(T, 1e-300));
             const double h = std::min(target - t, 0.01 / rate);
+            if (!budget.allows(t, h)) {
+                T = std::numeric_limits<double>::quiet_NaN(); // not computed from here on (step_budget.hpp)
+                break;
+            }
             const double k1 = f(T), k2 = f(T + 0.5 * h * k1), k3 = f(T + 0.5 * h * k2), k4 = f(T + h * k3);
             T += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
             t += h;
@@ -155,9 +161,14 @@ std::vector<std::pair<double, double>> integrate_temperatures(Rhs rhs, Rate rate
                                                               const std::vector<double>& times) {
     std::vector<std::pair<double, double>> out;
     double t = 0.0;
+    StepBudget budget;
     for (double target : times) {
-        while (t < target && tt > 0.0) {
+        while (t < target && tt > 0.0 && budget.open()) {
             const double h = std::min(target - t, 0.01 / rate(tt));
+            if (!budget.allows(t, h)) { // not computed from here on (step_budget.hpp)
+                tt = tr = std::numeric_limits<double>::quiet_NaN();
+                break;
+            }
             double k1t, k1r, k2t, k2r, k3t, k3r, k4t, k4r;
             rhs(tt, tr, k1t, k1r);
             rhs(tt + 0.5 * h * k1t, tr + 0.5 * h * k1r, k2t, k2r);

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <string>
 
 #include "error.hpp"
 #include "io/files.hpp"
@@ -12,11 +13,26 @@ namespace gg {
 
 namespace {
 
+// The export is written whole or not at all (issue 34: a failed export left a partial file and,
+// with --overwrite, destroyed the one it replaced): into PATH.part beside the target, renamed over
+// it only when every frame is written and flushed; a failure removes the part file.
 struct File {
     std::FILE* f = nullptr;
     bool own = false;
+    std::string part, target; // own: the temporary file and the path it becomes
+    bool committed = false;
     ~File() {
         if (own && f) std::fclose(f);
+        if (own && !committed && !part.empty()) std::remove(part.c_str());
+    }
+    void commit() {
+        if (!own) return;
+        const bool ok = std::fflush(f) == 0 && std::fclose(f) == 0;
+        f = nullptr;
+        if (!ok) throw IoError(fmt::format("export: cannot write '{}' (disk full?)", target));
+        if (std::rename(part.c_str(), target.c_str()) != 0)
+            throw IoError(fmt::format("export: cannot put '{}' in place of '{}'", part, target));
+        committed = true;
     }
 };
 
@@ -82,9 +98,11 @@ std::size_t export_trajectory(const ExportOptions& o) {
     if (o.output == "-") {
         out.f = stdout;
     } else {
-        out.f = std::fopen(o.output.c_str(), "w");
+        out.part = o.output + ".part";
+        out.target = o.output;
+        out.f = std::fopen(out.part.c_str(), "w");
         out.own = true;
-        if (!out.f) throw ConfigError(fmt::format("export: cannot write '{}'", o.output));
+        if (!out.f) throw ConfigError(fmt::format("export: cannot write '{}' (its temporary file {})", o.output, out.part));
     }
     for (const auto k : pick) {
         const auto time = h5::read_frame_doubles(file, all + "/position/time", k)[0];
@@ -128,6 +146,7 @@ std::size_t export_trajectory(const ExportOptions& o) {
             throw IoError(fmt::format("export: cannot write '{}' (disk full?)", o.output));
     }
     if (std::fflush(out.f) != 0) throw IoError(fmt::format("export: cannot write '{}' (disk full?)", o.output));
+    out.commit();
     return pick.size();
 }
 

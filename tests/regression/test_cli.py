@@ -443,4 +443,39 @@ if name == "softdem":
           and "stiffer springs" in r.stderr and "softdem.max_overlap" in r.stderr and "softer springs" not in r.stderr,
           r.stderr)
 
+# Issue 34 (hostile input, third round), the items fixed so far.
+# Steady states and viscoelastic gases are not judged by Haff's depth law; a freely cooling e = 0.85 gas is.
+for extra, what in ((["--set", "thermostat.kind=white_noise", "--set", "contact.friction=0"], "driven"),
+                    (["--set", "shear.rate=400", "--set", "contact.friction=0"], "sheared"),
+                    (["--set", "contact.model=viscoelastic", "--set", "contact.friction=0"], "viscoelastic")):
+    r = run("check", scene, *extra, "--set", "run.collisions_per_particle=10000", "--set", "softdem.dt=")
+    check(f"{what} run of 10000 collisions per particle accepted", r.returncode == 0, r.stderr[-600:])
+r = run("check", scene, "--set", "run.collisions_per_particle=10000")
+check("cooling run of 10000 collisions per particle still refused", r.returncode == 2 and "too deep" in r.stderr, r.stderr)
+if name == "softdem":
+    for key in ("softdem.young_modulus=1e300", "softdem.loading_stiffness=1e300"):
+        r = run("check", scene, "--set", key, "--set", "softdem.dt=")
+        check(f"{key}: a run of ~1e120 steps refused", r.returncode == 2 and "steps" in r.stderr and "softdem.dt" in r.stderr,
+              r.stderr)
+# An export is written whole or not at all: a crafted file with fewer velocity frames than positions
+# fails (exit != 0) and leaves the file an --overwrite would have replaced as it was, and no part file.
+r = run("run", scene, "--set", "run.duration=0.02", "--set", "output.snapshots=3", "--set", "softdem.dt=",
+        "--output", os.path.join(tmp, "exp.h5"))
+if r.returncode == 0:
+    good = os.path.join(tmp, "exp.xyz")
+    r = run("export", os.path.join(tmp, "exp.h5"), "--output", good)
+    before = open(good).read()
+    crafted = os.path.join(tmp, "exp_crafted.h5")
+    with open(os.path.join(tmp, "exp.h5"), "rb") as a, open(crafted, "wb") as b:
+        b.write(a.read())
+    with h5py.File(crafted, "r+") as f:
+        v = f["particles/all/velocity/value"]
+        v.resize(1, axis=0)
+    r = run("export", crafted, "--output", good, "--overwrite")
+    check("export of a crafted file fails", r.returncode != 0, r.stderr)
+    check("a failed export leaves the file it would have replaced", open(good).read() == before)
+    check("a failed export leaves no part file", not os.path.exists(good + ".part"))
+else:
+    check("export run exit 0", False, r.stderr)
+
 check.finish()

@@ -260,3 +260,17 @@ TEST(Theory, ViscoelasticDrivenSteadyState) {
     const double d = th::enskog_rate(nu, sigma, m, t) / 3 * loss * t / (2 * m);
     EXPECT_NEAR(viscoelastic_driven_noise(nu, sigma, m, beta, t) / d, 1.0, 1e-3);
 }
+
+// No theory integration can hang a run (issue 34): a sample time of 1e300 s (a crafted checkpoint, a
+// run.duration of 1e120 s) would need ~1e300 RK4 steps, and steps below ulp(t) no longer move t.
+// The series stops at StepBudget::kMaxSteps (analysis/step_budget.hpp) and is NaN from there: the
+// theory is not computed there. Before, both calls below spun for ever.
+TEST(Theory, IntegrationsAreBoundedAndSayWhereTheyStopped) {
+    const auto T = th::driven_temperatures(0.1, 0.9, 1.0, 1.0, 1.0, 1.0, {1.0, 1e300});
+    EXPECT_TRUE(std::isfinite(T[0]));
+    EXPECT_TRUE(std::isnan(T[1]));
+    const th::WaltonCooling w(0.5, 10.0, -1.0);
+    const auto R = w.temperatures(0.1, 1.0, 1.0, 1.0, 0.0, {10.0, 1e300, 1e301});
+    EXPECT_TRUE(std::isfinite(R[0].first) && std::isfinite(R[0].second));
+    EXPECT_TRUE(std::isnan(R[1].first) && std::isnan(R[2].second));
+}
