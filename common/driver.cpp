@@ -688,6 +688,10 @@ void check_resume_stop(const Scene& scene, const CheckpointReader& ck) {
 }
 
 int do_run(const Options& o, const EngineInfo& engine) {
+    // NaN passes "positive" checks (issue 34): the intervals must be finite numbers, or 0 (off).
+    for (const auto& [flag, v] : {std::pair{"--checkpoint-every", o.checkpoint_every}, {"--checkpoint-wall", o.checkpoint_wall}})
+        if (!std::isfinite(v) || v < 0)
+            throw ConfigError(fmt::format("run: {} must be a finite positive number of seconds (got {})", flag, v));
     if (engine.max_threads > 0 && o.threads > engine.max_threads)
         throw ConfigError(fmt::format("--threads {}: {} runs on at most {} thread(s): {}", o.threads, engine.name,
                                       engine.max_threads, engine.serial_reason));

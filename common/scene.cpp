@@ -444,6 +444,9 @@ void apply_override(toml::table& root, const std::string& assignment,
     const auto eq = assignment.find('=');
     if (eq == std::string::npos || eq == 0)
         throw ConfigError(fmt::format("--set: expected KEY=VALUE (got '{}')", assignment));
+    if (assignment.find_first_of("\n\r") != std::string::npos) // TOML would read one line and drop the rest
+        throw ConfigError(fmt::format("--set {}: a value holds a line break; give one KEY=VALUE per --set",
+                                      assignment.substr(0, eq)));
     auto trim = [](std::string t) {
         const auto a = t.find_first_not_of(" \t"), b = t.find_last_not_of(" \t");
         return a == std::string::npos ? std::string() : t.substr(a, b - a + 1);
@@ -782,8 +785,22 @@ void derive_mixture(Scene& s) {
             t_mix += static_cast<double>(s.species[k].count) / static_cast<double>(s.particles.count) * hcs.ratio.tr[k];
         zeta = hcs.cooling_rate / std::sqrt(t_mix);
     } else {
-        d.temperature_ratio = mix.size() == 2 ? theory::hcs_temperature_ratio(mix, s.pair_restitution) : 0.0;
-        zeta = theory::mixture_hcs_cooling_rate(mix, s.pair_restitution, d.temperature0);
+        try {
+            d.temperature_ratio = mix.size() == 2 ? theory::hcs_temperature_ratio(mix, s.pair_restitution) : 0.0;
+            zeta = theory::mixture_hcs_cooling_rate(mix, s.pair_restitution, d.temperature0);
+        } catch (const std::runtime_error&) {
+            // Sizes or masses so far apart that the Garzo-Dufty ratio has no root in [1e-6, 1e6] (issue
+            // 34: species[1].diameter = 1e-6 beside 1 mm spheres, or mass = 1e30, ended with exit 1).
+            std::string what;
+            for (std::size_t k = 0; k < s.species.size(); ++k)
+                what += fmt::format("{}species[{}] ('{}'): diameter = {} m, mass = {} kg", k ? "; " : "", k,
+                                    s.species[k].name, format_double(s.species[k].diameter),
+                                    format_double(s.species[k].mass));
+            throw ConfigError(fmt::format(
+                "scene: the species' sizes and masses ({}) are beyond what the mixture's kinetic theory can follow: "
+                "the HCS temperature ratio has no root in [1e-6, 1e6] (Garzo-Dufty, docs/theory.md 11.3); bring "
+                "species[K].diameter and species[K].mass (or density) closer together", what));
+        }
     }
     d.haff_tau = zeta > 0.0 ? 2.0 / zeta : kInf;
     d.haff_tau_sonine = d.haff_tau; // no Sonine correction for mixtures here

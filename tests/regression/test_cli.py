@@ -478,4 +478,15 @@ if r.returncode == 0:
 else:
     check("export run exit 0", False, r.stderr)
 
+# Bad input that ended with exit 1 or passed: a mixture beyond its theory, NaN intervals, a line break in --set.
+r = run("check", mix, "--set", "species[1].diameter=1e-6")
+check("mixture beyond its theory: exit 2 naming the species", r.returncode == 2 and "species[1]" in r.stderr
+      and "diameter" in r.stderr, f"rc={r.returncode} {r.stderr}")
+for flag in ("--checkpoint-every", "--checkpoint-wall"):
+    r = run("run", scene, flag, "nan", "--output", os.path.join(tmp, "nan.h5"))
+    check(f"{flag} nan exit 2", r.returncode == 2 and flag in r.stderr and not os.path.exists(os.path.join(tmp, "nan.h5")),
+          f"rc={r.returncode} {r.stderr}")
+r = run("check", scene, "--set", "contact.restitution=0.5\nrun.duration=7")
+check("a line break inside --set exit 2", r.returncode == 2 and "line break" in r.stderr, r.stderr)
+
 check.finish()
