@@ -171,6 +171,13 @@ class Sweep:
             ok = ok and readable_result(os.path.join(d, "run.h5"))
         if ok:
             os.replace(part, os.path.join(d, "summary.json"))
+        elif rc == 2 and not self.stopping and not self.scene_refused(point):
+            # Refused for a reason of the moment (a full disk, the output in use by another run, an
+            # existing file): the scene itself is valid, so the point is left to do (issue 34).
+            with open(os.path.join(d, "log.txt"), "a") as log:
+                log.write("sweep: refused, but `check` accepts the scene: a refusal of the moment (disk, lock, "
+                          "files); the point runs again on the next call\n")
+            return point, -2, time.time() - t0
         elif rc == 2 and not self.stopping:
             # Refused as bad input (exit 2, nothing written): a documented outcome too, recorded
             # with the engine's message so that a study of extreme inputs can report it.
@@ -181,6 +188,16 @@ class Sweep:
                 json.dump({"engine": point["engine"], "status": "refused", "message": message}, f, indent=1)
             ok = True
         return point, rc if ok or rc not in (0, 3) else -1, time.time() - t0
+
+    def scene_refused(self, point):
+        """Whether the engine refuses the point's scene itself (`check`, which touches no file): a
+        result. Otherwise an exit 2 came from the moment (files, disk, locks) and is no result."""
+        cmd = [binary(point["engine"]), "check", self.scene]
+        for k, v in sorted(point.items()):
+            if k != "engine":
+                cmd += ["--set", f"{k}={v}"]
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        return r.returncode == 2
 
     def _install_stop_handlers(self):
         def stop(sig, _frame):
@@ -221,7 +238,8 @@ class Sweep:
                 elapsed = time.time() - start
                 eta = elapsed / k * (len(todo) - k)
                 label = {0: "ok", 2: "refused (exit 2)", 3: "physical failure (exit 3)",
-                         -1: "incomplete result"}.get(rc, f"rc={rc}")
+                         -1: "incomplete result", -2: "refused for now (disk, lock or files; the scene is valid)"
+                         }.get(rc, f"rc={rc}")
                 print(f"  [{k}/{len(todo)}] {point['engine']} {point_id(point)}: {label}, {wall:.1f} s; "
                       f"ETA {eta:.0f} s", file=sys.stderr)
         except KeyboardInterrupt:
@@ -230,6 +248,7 @@ class Sweep:
                   file=sys.stderr)
             sys.exit(1)
         pool.shutdown(wait=True)
+        self.incomplete = incomplete
         if incomplete:
             print(f"{self.name}: {incomplete} point(s) did not complete (see their log.txt); they run again on "
                   f"the next call", file=sys.stderr)
@@ -406,3 +425,5 @@ def main(sweep, study_script, analyse):
     if a.only is None:
         analyse(rows, sweep.outdir)
         print(f"{sweep.name}: results in {sweep.outdir}", file=sys.stderr)
+    if getattr(sweep, "incomplete", 0):
+        sys.exit(1)  # points are left to do: a batch system must not take the study as finished

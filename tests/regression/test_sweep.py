@@ -114,6 +114,34 @@ logs = "".join(open(g).read() for g in glob.glob(os.path.join(busy, "runs", "edm
 check("next runner resumes from the checkpoints", "--resume" in logs, logs[-500:])
 check("SIGTERM stops the runner and its engines", second.returncode == 1 and not engines_in(busy),
       f"rc={second.returncode} {err}")
+# A refusal of the moment is no result (issue 34): a point whose output another process holds (its
+# lock) is refused with exit 2, but `check` accepts its scene, so it stays to do, the runner exits 1,
+# and the next call runs it; a point whose scene is refused is a result ("refused", done).
+import fcntl  # noqa: E402
+out = os.path.join(tmp, "transient")
+sys.path.insert(0, os.path.join(source, "studies", "lib"))
+import sweep as sweep_lib  # noqa: E402
+pts = [{"engine": "edmd", "particles.count": 100, "run.duration": 0.005, "initial.seed": s} for s in range(1, 5)]
+held = os.path.join(out, "runs", "edmd", sweep_lib.point_id(pts[0]))
+os.makedirs(held, exist_ok=True)
+lock = open(os.path.join(held, "run.h5.lock"), "w")
+fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+r = run(["--jobs", "2"], out)
+check("a point refused for the moment is not done", r.returncode == 1 and "ANALYSED 3" in r.stdout
+      and not os.path.exists(os.path.join(held, "summary.json")), r.stdout + r.stderr[-800:])
+fcntl.flock(lock, fcntl.LOCK_UN)
+lock.close()
+r = run(["--jobs", "2"], out)
+check("the next call runs it", r.returncode == 0 and "ANALYSED 4" in r.stdout and "3 already done" in r.stderr,
+      r.stdout + r.stderr[-800:])
+bad_study = os.path.join(tmp, "bad_study.py")
+with open(bad_study, "w") as f:
+    f.write(open(study).read().replace('"initial.seed": s}', '"initial.seed": s, "contact.restitution": 1.5 if s == 1 else 0.9}'))
+r = subprocess.run(["/usr/bin/python3", bad_study, "--jobs", "2", os.path.join(tmp, "bad")], capture_output=True, text=True,
+                   env=env, timeout=300)
+refused = glob.glob(os.path.join(tmp, "bad", "runs", "edmd", "*", "summary.json"))
+check("a refused scene is a result", r.returncode == 0 and len(refused) == 4 and "ANALYSED 3" in r.stdout,
+      r.stdout + r.stderr[-800:])
 mpi_ok = shutil.which("mpirun") and subprocess.run(["/usr/bin/python3", "-c", "import mpi4py"]).returncode == 0
 if mpi_ok:
     mpi_env = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}
