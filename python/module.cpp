@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <csignal>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -31,22 +32,43 @@ const gg::EngineInfo& engine(const std::string& name) {
 }
 
 // The run installs its own SIGINT/SIGTERM handlers (a checkpoint, then a clean stop); Python's
-// are put back afterwards, and a stop request left over is cleared.
+// are put back afterwards, and a stop request left over is cleared. Runs may overlap in threads
+// (docs/python.md): the handlers belong to all of them, so the first run in saves Python's and the
+// last one out restores them and clears the request (issue 34: per-run save and restore left the
+// engine's handler installed, deaf Ctrl-C in Python, and a pending stop killed the next run).
 class SignalGuard {
 public:
     SignalGuard() {
-        for (int k = 0; k < 3; ++k) sigaction(kSignals[k], nullptr, &saved_[k]);
+        const std::lock_guard<std::mutex> lock(mutex());
+        if (active()++ == 0) {
+            for (int k = 0; k < 3; ++k) sigaction(kSignals[k], nullptr, &saved()[k]);
+            gg::clear_stop_request();
+        }
     }
     ~SignalGuard() {
-        for (int k = 0; k < 3; ++k) sigaction(kSignals[k], &saved_[k], nullptr);
-        gg::clear_stop_request();
+        const std::lock_guard<std::mutex> lock(mutex());
+        if (--active() == 0) {
+            for (int k = 0; k < 3; ++k) sigaction(kSignals[k], &saved()[k], nullptr);
+            gg::clear_stop_request();
+        }
     }
     SignalGuard(const SignalGuard&) = delete;
     SignalGuard& operator=(const SignalGuard&) = delete;
 
 private:
     static constexpr int kSignals[3] = {SIGINT, SIGTERM, SIGXFSZ};
-    struct sigaction saved_[3];
+    static std::mutex& mutex() {
+        static std::mutex m;
+        return m;
+    }
+    static int& active() {
+        static int n = 0;
+        return n;
+    }
+    static struct sigaction* saved() {
+        static struct sigaction s[3];
+        return s;
+    }
 };
 
 gg::Scene scene_of(const std::string& path, const std::string& text, const std::string& name,

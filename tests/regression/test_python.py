@@ -204,5 +204,35 @@ r = subprocess.run(["/usr/bin/python3", os.path.join(source, "studies", "python_
 check("studies/python_example.py runs", r.returncode == 0 and os.path.exists(os.path.join(ex, "python_example.png"))
       and r.stdout.count("n = ") == 2, r.stdout + r.stderr[-500:])
 
+# Runs that overlap in threads (issue 34): the handlers are shared, so after both Ctrl-C reaches
+# Python again and the next run is not stopped by a stale request. A starts first and ends first,
+# B starts while A runs: per-run save and restore left the engine's handler installed here.
+import threading  # noqa: E402
+results = {}
+
+
+def one(tag, duration, delay):
+    time.sleep(delay)
+    results[tag] = gg.run(scene, set={"run.duration": duration, "contact.friction": 0},
+                          output=os.path.join(work, f"thread_{tag}.h5"))
+
+
+threads = [threading.Thread(target=one, args=("a", 0.4, 0.0)), threading.Thread(target=one, args=("b", 3.0, 0.05))]
+for t in threads:
+    t.start()
+for t in threads:
+    t.join()
+check("overlapping runs in threads both finish", all(results[k].summary["status"] == "ok" for k in "ab"),
+      str({k: results[k].summary["status"] for k in results}))
+interrupted = False
+try:
+    os.kill(os.getpid(), signal.SIGINT)
+    time.sleep(0.5)
+except KeyboardInterrupt:
+    interrupted = True
+check("Ctrl-C reaches Python after threaded runs", interrupted)
+after = gg.run(scene, set=small, output=os.path.join(work, "after_threads.h5"))
+check("the next run is not stopped by a stale request", after.summary["status"] == "ok", str(after.summary.get("message")))
+
 shutil.rmtree(work, ignore_errors=True)
 check.finish()
