@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <limits>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -726,6 +727,16 @@ int do_run(const Options& o, const EngineInfo& engine) {
                     {"the output's lock file", files.output + ".lock"},
                     {"the scene file", o.scene},
                     {"--resume", files.checkpoint == o.resume ? std::string() : o.resume}});
+    // The folders of the files written later (the summary at the end, the checkpoints during the run)
+    // must exist now (issue 34: found only after the run or at the first checkpoint).
+    // (A checkpoint beside the output is covered by the output's own check, which names output.file.)
+    for (const auto& [role, path] : {std::pair{"--summary", files.summary}, {"--checkpoint", o.checkpoint}}) {
+        if (path.empty() || path == "-") continue;
+        const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+        std::error_code ec;
+        if (!folder.empty() && !std::filesystem::is_directory(folder, ec))
+            throw ConfigError(fmt::format("{} {}: the folder '{}' does not exist", role, path, folder.string()));
+    }
     // 2. One run per output: a second run (or a resume of a run still going) is refused here.
     OutputLock lock(files.output);
     refuse_existing(files, resume != nullptr, o.overwrite);

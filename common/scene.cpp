@@ -609,9 +609,13 @@ void read_species(const toml::table& root, Scene& s) {
         sp.name = k == 0 ? "0" : std::to_string(k);
         if (const toml::node* v = t.get("name")) {
             const auto str = v->value_exact<std::string>();
-            if (!str || str->empty() || str->size() > 32 || str->find_first_of(" \t/\"") != std::string::npos)
+            // Control characters (NUL, line breaks: issue 34, the export then wrote them) are refused too.
+            const bool control = str && std::any_of(str->begin(), str->end(), [](char c) {
+                                     return static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
+                                 });
+            if (!str || str->empty() || str->size() > 32 || str->find_first_of(" \t/\"") != std::string::npos || control)
                 throw ConfigError(fmt::format("scene: {}.name must be a non-empty string of at most 32 characters "
-                                              "without spaces, '/' or quotes", where));
+                                              "without spaces, '/', quotes or control characters", where));
             sp.name = *str;
         }
         const toml::node* cnode = t.get("count");
@@ -1302,11 +1306,19 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     std::ifstream in(path, std::ios::binary);
     if (!in)
         throw ConfigError(fmt::format("scene: cannot read scene file '{}' (missing or unreadable)", path));
-    std::ostringstream ss;
-    ss << in.rdbuf();
+    // Read with a bound (issue 34: /dev/zero as a scene was read until memory ran out): a scene is text
+    // of a few kB; kMaxSceneBytes leaves room for the largest mixtures.
+    constexpr std::size_t kMaxSceneBytes = 16u << 20;
+    std::string text(kMaxSceneBytes + 1, '\0');
+    in.read(text.data(), static_cast<std::streamsize>(text.size()));
     if (in.bad())
         throw ConfigError(fmt::format("scene: cannot read scene file '{}' (read error)", path));
-    return parse_scene(ss.str(), path, overrides);
+    text.resize(static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxSceneBytes)
+        throw ConfigError(fmt::format("scene: '{}' is longer than {} MiB: not a scene file", path, kMaxSceneBytes >> 20));
+    if (text.find('\0') != std::string::npos)
+        throw ConfigError(fmt::format("scene: '{}' holds NUL bytes: not a scene file (TOML is text)", path));
+    return parse_scene(text, path, overrides);
 }
 
 std::string Scene::resolved_toml() const {

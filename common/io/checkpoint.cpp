@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <fmt/format.h>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <unistd.h>
@@ -57,6 +58,16 @@ void CheckpointWriter::commit(const std::string& path) const {
 CheckpointReader::CheckpointReader(const std::string& path) : path_(path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw ConfigError(fmt::format("checkpoint: cannot read '{}' (missing or unreadable)", path));
+    // Only a regular file that starts as a checkpoint is read whole (issue 34: --resume /dev/zero
+    // read without bound).
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec))
+        throw ConfigError(fmt::format("checkpoint: '{}' is not a regular file", path));
+    char head[sizeof(kMagic)] = {};
+    in.read(head, sizeof head);
+    if (in.gcount() != static_cast<std::streamsize>(sizeof head) || std::memcmp(head, kMagic, sizeof head) != 0)
+        throw ConfigError(fmt::format("checkpoint: '{}' is not a granular-gas checkpoint", path));
+    in.seekg(0);
     std::ostringstream ss;
     ss << in.rdbuf();
     const std::string all = ss.str();

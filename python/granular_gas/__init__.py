@@ -98,6 +98,13 @@ def run(scene, engine="edmd", set=None, output=None, overwrite=False, quiet=True
     Raises ConfigError for bad input, PhysicsError when the run failed (its output is kept up to
     the failure, ``err.run``), KeyboardInterrupt when stopped by SIGINT/SIGTERM (a checkpoint was
     written; continue with ``resume=``)."""
+    # The engine refuses these too, but without the Python names (issue 34: threads=-1 and
+    # checkpoint_every=-1 were accepted here).
+    if not isinstance(threads, int) or isinstance(threads, bool) or threads < 1:
+        raise ConfigError(f"run: threads must be a whole number >= 1 (got {threads!r})")
+    for arg, v in (("checkpoint_every", checkpoint_every), ("checkpoint_wall", checkpoint_wall)):
+        if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v < 0:
+            raise ConfigError(f"run: {arg} must be a finite number of seconds >= 0 (0: off; got {v!r})")
     path, text, name = _scene_args(scene) if scene is not None else ("", "", "")
     fd, summary_path = tempfile.mkstemp(prefix="gg_summary_", suffix=".json")
     os.close(fd)

@@ -489,4 +489,20 @@ for flag in ("--checkpoint-every", "--checkpoint-wall"):
 r = run("check", scene, "--set", "contact.restitution=0.5\nrun.duration=7")
 check("a line break inside --set exit 2", r.returncode == 2 and "line break" in r.stderr, r.stderr)
 
+# Paths checked before anything runs; unbounded inputs refused; names without control characters.
+for flag in ("--summary", "--checkpoint"):
+    r = run("run", scene, flag, "/nonexistent-dir/x", "--output", os.path.join(tmp, "nodir.h5"))
+    check(f"{flag} in a missing folder refused first", r.returncode == 2 and "/nonexistent-dir" in r.stderr
+          and not os.path.exists(os.path.join(tmp, "nodir.h5")), f"rc={r.returncode} {r.stderr}")
+r = subprocess.run([engine, "check", "/dev/zero"], capture_output=True, text=True, timeout=60)
+check("/dev/zero as a scene refused", r.returncode == 2 and "/dev/zero" in r.stderr, r.stderr)
+r = subprocess.run([engine, "run", "--resume", "/dev/zero"], capture_output=True, text=True, timeout=60)
+check("/dev/zero as a checkpoint refused", r.returncode == 2 and "regular file" in r.stderr, r.stderr)
+r = run("check", mix, "--set", "species[0].name=a\nb")
+check("a species name with a line break refused", r.returncode == 2, r.stderr)
+with open(os.path.join(tmp, "nul.toml"), "w") as fh:
+    fh.write(open(mix).read().replace('name = "small"', 'name = "sm\\u0000all"'))
+r = run("check", os.path.join(tmp, "nul.toml"))
+check("a species name with NUL refused", r.returncode == 2 and "control characters" in r.stderr, r.stderr)
+
 check.finish()

@@ -204,6 +204,14 @@ r = subprocess.run(["/usr/bin/python3", os.path.join(source, "studies", "python_
 check("studies/python_example.py runs", r.returncode == 0 and os.path.exists(os.path.join(ex, "python_example.png"))
       and r.stdout.count("n = ") == 2, r.stdout + r.stderr[-500:])
 
+# The wrapper's own arguments are checked with their Python names (issue 34).
+for kw in ({"threads": -1}, {"threads": 0}, {"checkpoint_every": -1}, {"checkpoint_wall": float("nan")}):
+    try:
+        gg.run(scene, set=small, output=os.path.join(work, "badarg.h5"), **kw)
+        check(f"run({kw}) refused", False)
+    except gg.ConfigError as err:
+        check(f"run({kw}) refused naming it", list(kw)[0] in str(err), str(err))
+
 # Runs that overlap in threads (issue 34): the handlers are shared, so after both Ctrl-C reaches
 # Python again and the next run is not stopped by a stale request. A starts first and ends first,
 # B starts while A runs: per-run save and restore left the engine's handler installed here.
