@@ -1196,6 +1196,13 @@ void validate_derived(const Scene& s) {
                                       "double in those units",
                                       format_double(s.output.first_sample),
                                       format_double(u.to_reduced_time(s.output.first_sample))));
+    // A first sample beyond the end was replaced silently by a thousandth of the run (issue 34).
+    if (s.output.first_sample > 0.0 && s.run.collisions_per_particle <= 0 && s.run.energy_ratio <= 0 &&
+        !(s.output.first_sample < s.run.duration))
+        throw ConfigError(fmt::format("scene: output.first_sample = {} s is not before the end of the run "
+                                      "(run.duration = {} s); give a smaller first sample, or 0 (a hundredth of the mean "
+                                      "free time)",
+                                      format_double(s.output.first_sample), format_double(s.run.duration)));
     if (!std::isnormal(u.to_reduced_time(s.run.duration)))
         throw ConfigError(fmt::format("scene: run.duration = {} s is {} time units d/v0; it must be a normal double "
                                       "in those units",

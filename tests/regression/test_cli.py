@@ -505,4 +505,7 @@ with open(os.path.join(tmp, "nul.toml"), "w") as fh:
 r = run("check", os.path.join(tmp, "nul.toml"))
 check("a species name with NUL refused", r.returncode == 2 and "control characters" in r.stderr, r.stderr)
 
+r = run("check", scene, "--set", "output.first_sample=5", "--set", "run.duration=1")
+check("a first sample after the end refused", r.returncode == 2 and "output.first_sample" in r.stderr, r.stderr)
+
 check.finish()
