@@ -770,6 +770,7 @@ int do_run(const Options& o, const EngineInfo& engine) {
     try {
         if (resume) {
             writer = std::make_unique<H5mdWriter>(files.output, scene, *resume);
+            writer->parameter("summary", ""); // the stopped run's summary no longer holds: none until this one ends
         } else {
             if (is_regular_file(files.output)) std::remove(files.output.c_str()); // --overwrite
             if (is_regular_file(files.checkpoint)) std::remove(files.checkpoint.c_str());
