@@ -249,11 +249,13 @@ def analyse(rows, outdir=HERE):
             f.write(f"\nCooling: the fitted A is {c_['A_fit'] / c_['A_theory']:.3f} of the theory's from c = 2.5 and "
                     f"{c_['A_fit_from_3.5'] / c_['A_theory']:.3f} from c = 3.5, and the free exponent "
                     f"{c_['power_fit']:.3f} is still coming down toward 1. Driven: the exponent is "
-                    f"{d['power_fit']:.3f} against 3/2, and A is {d['A_fit'] / d['A_theory']:.3f} of the theory's: "
-                    f"the tail is fatter than predicted, as a2 is larger ({d['a2_measured'] / d['a2_theory']:.2f} of "
-                    f"van Noije & Ernst's) and the steady temperature is higher ({d['T_over_theory']:.4f} of Enskog's "
-                    "here; 1.08 at phi = 0.1, studies/driven) than the theory's molecular chaos allows: the strongly "
-                    "dissipative driven gas is correlated.\n")
+                    f"{d['power_fit']:.3f} against 3/2, and A is {d['A_fit'] / d['A_theory']:.3f} of the theory's "
+                    f"from c = 2.5 and {d['A_fit_from_3.5'] / d['A_theory']:.3f} from c = 3.5, with a2 at "
+                    f"{d['a2_measured'] / d['a2_theory']:.2f} of van Noije & Ernst's and the steady temperature at "
+                    f"{d['T_over_theory']:.4f} of Enskog's (1.08 at phi = 0.1, studies/driven, where correlations "
+                    "grow). Before issue 33 the thermostat kicked random pairs, a Poisson number of kicks per sphere "
+                    "(docs/theory.md 10.1): that made this driven tail 5 % fatter (A 0.949 of the theory's) and its "
+                    "a2 19 % larger, which this report then put down to correlations.\n")
         f.write("\nA is the coefficient of the asymptotic form (exp(-A c^{3/2}) driven, exp(-A c) cooling) from the "
                 "Boltzmann-Enskog loss term against the drift (cooling) or the velocity diffusion (driven) of the "
                 "scaled equation, with the first-Sonine cooling rate. The fitted A is the same form's coefficient "
