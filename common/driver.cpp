@@ -547,6 +547,17 @@ RunSummary summarize(const Scene& scene, std::string_view engine, const EngineRe
         if (!scene.is_driven() && !scene.is_sheared()) {
             s.homogeneity = homogeneity_note(scene, obs, theory);
             if (!s.homogeneity.empty()) s.warnings.push_back(s.homogeneity);
+            // A mixture's ratio departs from the homogeneous theory before the box is unstable: near
+            // L_c the long-wavelength correlations grow (issue 33: +3 % at phi 0.1, N 1000, L/L_c 0.92).
+            const double lc = theory.critical_box_size > 0 ? scene.derived.box_side / theory.critical_box_size : 0.0;
+            if (s.mixture)
+                s.mixture_note = !s.homogeneity.empty() ? "not homogeneous (see the warnings): the ratio departs from the "
+                                                          "homogeneous theory"
+                                 : lc > 0.8 ? fmt::format("L/L_c = {:.2f}, near the shear instability: long-wavelength "
+                                                          "correlations can shift the ratio by a few % from the "
+                                                          "homogeneous theory",
+                                                          lc)
+                                            : std::string();
         }
         if (scene.is_driven()) {
             steady_state(s, scene, obs, theory);
@@ -770,7 +781,6 @@ int do_run(const Options& o, const EngineInfo& engine) {
     try {
         if (resume) {
             writer = std::make_unique<H5mdWriter>(files.output, scene, *resume);
-            writer->parameter("summary", ""); // the stopped run's summary no longer holds: none until this one ends
         } else {
             if (is_regular_file(files.output)) std::remove(files.output.c_str()); // --overwrite
             if (is_regular_file(files.checkpoint)) std::remove(files.checkpoint.c_str());
@@ -928,7 +938,7 @@ int do_run(const Options& o, const EngineInfo& engine) {
                                "theory {:.4g} ({})\n",
                        engine.name, summary.species_ratio_name, summary.mixture_ratio, summary.mixture_ratio_sd,
                        summary.mixture_samples, RunSummary::kMixtureFrom, summary.mixture_ratio_theory,
-                       summary.mixture_theory + (summary.homogeneity.empty() ? "" : "; not homogeneous, see the warning"));
+                       summary.mixture_theory + (summary.mixture_note.empty() ? "" : "; " + summary.mixture_note));
         for (const auto& w : summary.warnings) fmt::print(stderr, "{}: warning: {}\n", engine.name, w);
     }
     return kExitOk;

@@ -105,10 +105,10 @@ std::string RunSummary::to_json() const {
                                                     "viscoelastic spheres\"}"));
     if (mixture)
         field("mixture", fmt::format("{{\"ratio\": {}, \"temperature_ratio\": {}, \"sd\": {}, \"samples\": {}, \"from\": {}, "
-                                     "\"theory\": {}, \"theory_name\": {}, \"homogeneous\": {}}}",
+                                     "\"theory\": {}, \"theory_name\": {}, \"homogeneous\": {}, \"note\": {}}}",
                                      quote(species_ratio_name), num(mixture_ratio), num(mixture_ratio_sd), mixture_samples,
                                      num(kMixtureFrom), num(mixture_ratio_theory), quote(mixture_theory),
-                                     homogeneity.empty() ? "true" : "false"));
+                                     homogeneity.empty() ? "true" : "false", quote(mixture_note)));
     field("output", quote(output), true);
     return j + "}";
 }

@@ -63,6 +63,7 @@ struct RunSummary {
     double mixture_ratio = 0, mixture_ratio_theory = 0, mixture_ratio_sd = 0;
     std::string mixture_theory; // the theory of mixture_ratio_theory, by name
     std::string homogeneity;    // cooling runs: why the homogeneous theory may not hold (empty if it does)
+    std::string mixture_note;   // beside a mixture's ratio: lost or marginal homogeneity (empty: none)
     std::size_t mixture_samples = 0;
     static constexpr double kMixtureFrom = 20.0;
 

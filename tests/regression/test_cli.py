@@ -258,6 +258,7 @@ if True:
     else:  # 4 collisions per particle: no samples from 20 on, said as null
         check("summary's mixture ratio without samples is null", mx.get("samples") == 0 and mx.get("temperature_ratio") is None,
               str(mx))
+    check("the mixture summary says whether its gas stayed homogeneous", "homogeneous" in mx and "note" in mx, str(mx))
     check("mixture energies weigh the masses", abs(summary["energy_initial"] - 1.5 * 300 * 2500 * 3.14159265 / 6 * 1e-9
                                                    ) < 1e-6 * summary["energy_initial"], str(summary["energy_initial"]))
     r = run("check", mix)
