@@ -308,11 +308,12 @@ constexpr double kLostHomogeneity = 10.0;
 
 // Whether the cooling run stayed homogeneous, as its own transverse mode and the theory's L/L_c say;
 // empty when it did (the note goes into the warnings and beside a mixture's temperature ratio).
-std::string homogeneity_note(const Scene& scene, const ObserverSet& obs, const analysis::CoolingTheory& theory) {
+// `ratio` is L/L_c of the theory's fastest cooling rate.
+std::string homogeneity_note(const Scene& scene, const ObserverSet& obs, const analysis::CoolingTheory& theory,
+                             double ratio) {
     double peak = 0.0;
     if (const auto* m = obs.transverse_mode_series())
         for (double x : *m) peak = std::max(peak, x);
-    const double ratio = theory.critical_box_size > 0 ? scene.derived.box_side / theory.critical_box_size : 0.0;
     if (peak > kLostHomogeneity)
         return fmt::format("the transverse velocity mode at k_min grew to {:.3g} times its equipartition value "
                            "(observables/transverse_velocity_mode; L/L_c = {:.3g}): the shear instability broke the "
@@ -545,11 +546,11 @@ RunSummary summarize(const Scene& scene, std::string_view engine, const EngineRe
                                        : std::numeric_limits<double>::quiet_NaN();
         }
         if (!scene.is_driven() && !scene.is_sheared()) {
-            s.homogeneity = homogeneity_note(scene, obs, theory);
+            const double lc = theory.critical_box_size > 0 ? scene.derived.box_side / theory.critical_box_size : 0.0;
+            s.homogeneity = homogeneity_note(scene, obs, theory, lc);
             if (!s.homogeneity.empty()) s.warnings.push_back(s.homogeneity);
             // A mixture's ratio departs from the homogeneous theory before the box is unstable: near
             // L_c the long-wavelength correlations grow (issue 33: +3 % at phi 0.1, N 1000, L/L_c 0.92).
-            const double lc = theory.critical_box_size > 0 ? scene.derived.box_side / theory.critical_box_size : 0.0;
             if (s.mixture)
                 s.mixture_note = !s.homogeneity.empty() ? "not homogeneous (see the warnings): the ratio departs from the "
                                                           "homogeneous theory"
@@ -902,8 +903,8 @@ int do_run(const Options& o, const EngineInfo& engine) {
         const std::string tau = summary.haff_fit.ok()         ? fmt::format("{:.4g} s", summary.haff_fit.tau)
                                 : summary.haff_fit.no_cooling ? std::string("none (no cooling over the run)")
                                                               : std::string("n/a");
+        auto pm = [](const RunSummary::SteadyValue& v) { return fmt::format("{:.5g} +- {:.2g}", v.mean, v.error); };
         if (summary.sheared) {
-            auto pm = [](const RunSummary::SteadyValue& v) { return fmt::format("{:.5g} +- {:.2g}", v.mean, v.error); };
             fmt::print(stderr,
                        "{}: done: t = {:.4g} s, {} collisions ({:.1f} per particle); steady shear from t = {:.4g} s ({} "
                        "samples): T = {} J, T/(m sigma^2 gamma^2) = {} vs {:.5g} [{}] and {:.5g} [{}]; eta = {} Pa s, eta "
@@ -916,7 +917,6 @@ int do_run(const Options& o, const EngineInfo& engine) {
                        summary.shear_viscosity_scaled.theory, summary.shear_viscosity_scaled_ns, pm(summary.shear_n1),
                        summary.shear_n1.theory, pm(summary.shear_profile_chi2), files.output);
         } else if (summary.steady) {
-            auto pm = [](const RunSummary::SteadyValue& v) { return fmt::format("{:.5g} +- {:.2g}", v.mean, v.error); };
             fmt::print(stderr,
                        "{}: done: t = {:.4g} s, {} collisions ({:.1f} per particle); driven steady state from t = {:.4g} s "
                        "({} samples): T = {} J vs {:.5g}, a2 = {} vs {:.4g}, collision rate = {} 1/s vs {:.5g} "

@@ -225,6 +225,27 @@ double tail_interpolate(const double* y, double s_max, double s) {
 }
 // s of a ratio beyond the main table (infinity -> 0).
 double tail_s(double ratio) { return std::isfinite(ratio) ? 1.0 / std::sqrt(ratio) : 0.0; }
+// The tail's point k: s from s_max (k = 0, the main table's last R) down to 0 (k = kTail - 1).
+double tail_point(double s_max, int k) { return s_max * (1.0 - static_cast<double>(k) / (kTail - 1)); }
+// s_max: s at the main table's last point u = step (grid - 1).
+double tail_start(double step, int grid) {
+    const double u = step * (grid - 1);
+    return 1.0 / std::sqrt(u / (1.0 - u));
+}
+// R at the first zero of f(s) on the tail, from s_max (R = 999, where f > 0) toward s = 0 (R ->
+// infinity), by bisection between the tail's points; infinity if f stays positive.
+template <class F> double tail_zero_ratio(F f, double s_max) {
+    for (int k = 1; k < kTail; ++k) {
+        if (f(tail_point(s_max, k)) > 0.0) continue;
+        double lo = tail_point(s_max, k), hi = tail_point(s_max, k - 1); // f(hi) > 0 >= f(lo)
+        for (int it = 0; it < 100; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            (f(mid) > 0.0 ? hi : lo) = mid;
+        }
+        return tail_ratio(0.5 * (lo + hi));
+    }
+    return std::numeric_limits<double>::infinity();
+}
 } // namespace
 
 namespace {
@@ -327,33 +348,17 @@ WaltonCooling::WaltonCooling(double e, double mu, double beta0, double q) {
         const double u = step_ * k;
         fill(u / (1.0 - u), a_[k], b_[k], false);
     }
-    const double u_last = step_ * (kGrid - 1);
-    s_max_ = 1.0 / std::sqrt(u_last / (1.0 - u_last));
+    s_max_ = tail_start(step_, kGrid);
     a_tail_.resize(kTail);
     b_tail_.resize(kTail);
     a_tail_[0] = a_[kGrid - 1], b_tail_[0] = b_[kGrid - 1];
-    for (int k = 1; k < kTail; ++k)
-        fill(tail_ratio(s_max_ * (1.0 - static_cast<double>(k) / (kTail - 1))), a_tail_[k], b_tail_[k], true);
+    for (int k = 1; k < kTail; ++k) fill(tail_ratio(tail_point(s_max_, k)), a_tail_[k], b_tail_[k], true);
     ratio_star_ = asymptotic_ratio_of(a_, b_, step_);
-    if (std::isinf(ratio_star_)) ratio_star_ = tail_zero_ratio([&](double s) {
-        const double r = tail_ratio(s);
-        return tail_interpolate(b_tail_.data(), s_max_, s) + r / (1.0 + r) * tail_interpolate(a_tail_.data(), s_max_, s);
-    });
-}
-
-double WaltonCooling::tail_zero_ratio(const std::function<double(double)>& f) const {
-    // From s_max (R = 999, where f > 0) toward s = 0 (R -> infinity): the first sign change.
-    for (int k = 1; k < kTail; ++k) {
-        const double s = s_max_ * (1.0 - static_cast<double>(k) / (kTail - 1));
-        if (f(s) > 0.0) continue;
-        double lo = s, hi = s_max_ * (1.0 - static_cast<double>(k - 1) / (kTail - 1)); // f(hi) > 0 >= f(lo)
-        for (int it = 0; it < 100; ++it) {
-            const double mid = 0.5 * (lo + hi);
-            (f(mid) > 0.0 ? hi : lo) = mid;
-        }
-        return tail_ratio(0.5 * (lo + hi));
-    }
-    return std::numeric_limits<double>::infinity();
+    if (std::isinf(ratio_star_))
+        ratio_star_ = tail_zero_ratio([&](double s) {
+            const double r = tail_ratio(s);
+            return tail_interpolate(b_tail_.data(), s_max_, s) + r / (1.0 + r) * tail_interpolate(a_tail_.data(), s_max_, s);
+        }, s_max_);
 }
 
 namespace {
@@ -438,7 +443,7 @@ double WaltonCooling::driven_ratio() const {
     // b/(1 + R) is tabulated on u = R/(1 + R): its first zero, in the main table or its tail.
     const double r = first_zero_ratio([&](double uu) { return interpolate(b_, step_, uu); }, static_cast<int>(b_.size()), step_);
     if (!std::isinf(r)) return r;
-    return tail_zero_ratio([&](double s) { return tail_interpolate(b_tail_.data(), s_max_, s); });
+    return tail_zero_ratio([&](double s) { return tail_interpolate(b_tail_.data(), s_max_, s); }, s_max_);
 }
 
 ViscoelasticWaltonCooling::ViscoelasticWaltonCooling(double beta_ve, double mass, double t_tr0, double mu,
@@ -458,6 +463,9 @@ ViscoelasticWaltonCooling::ViscoelasticWaltonCooling(double beta_ve, double mass
     const auto& e_of = analysis::ViscoelasticRestitution::get();
     a_.resize(static_cast<std::size_t>(columns_ * grid_));
     b_.resize(a_.size());
+    a_tail_.resize(static_cast<std::size_t>(columns_ * kTail));
+    b_tail_.resize(a_tail_.size());
+    s_max_ = tail_start(step_, grid_);
     std::vector<double> e(draws.size());
     for (int j = 0; j < columns_; ++j) {
         const double lambda = std::exp(l0_ - j * dl_);
@@ -469,15 +477,11 @@ ViscoelasticWaltonCooling::ViscoelasticWaltonCooling(double beta_ve, double mass
             b_[static_cast<std::size_t>(j * grid_ + k)] = gain / (1.0 + ratio);
         }
         // The tail beyond R = 999, as WaltonCooling's.
-        a_tail_.resize(static_cast<std::size_t>(columns_ * kTail));
-        b_tail_.resize(a_tail_.size());
-        const double u_last = step_ * (grid_ - 1);
-        s_max_ = 1.0 / std::sqrt(u_last / (1.0 - u_last));
         const auto t0 = static_cast<std::size_t>(j * kTail);
         a_tail_[t0] = a_[static_cast<std::size_t>(j * grid_ + grid_ - 1)];
         b_tail_[t0] = b_[static_cast<std::size_t>(j * grid_ + grid_ - 1)];
         for (int k = 1; k < kTail; ++k) {
-            const double ratio = tail_ratio(s_max_ * (1.0 - static_cast<double>(k) / (kTail - 1)));
+            const double ratio = tail_ratio(tail_point(s_max_, k));
             const auto [loss, gain] = walton_means(draws, ratio, [&e](std::size_t i) { return e[i]; }, mu, beta0, q, true);
             a_tail_[t0 + static_cast<std::size_t>(k)] = loss;
             b_tail_[t0 + static_cast<std::size_t>(k)] = gain / (1.0 + ratio);

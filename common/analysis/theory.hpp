@@ -3,7 +3,6 @@
 // All formulas and their sources: docs/theory.md (section numbers below). Arguments are in
 // any consistent unit system; T is the granular temperature in energy units, T = m<v_x^2>.
 #include <utility>
-#include <functional>
 #include <vector>
 
 namespace gg::theory {
@@ -112,8 +111,6 @@ public:
 
 private:
     bool in_tail(double ratio) const;
-    /// R at the first zero of f(s) on the tail (s = 1/sqrt(R) from R = 999 to infinity); infinity if none.
-    double tail_zero_ratio(const std::function<double(double)>& f) const;
     double step_ = 0.0, ratio_star_ = 0.0, s_max_ = 0.0;
     std::vector<double> a_, b_;           // over u = R/(1 + R) up to R = 999; b / (1 + R)
     std::vector<double> a_tail_, b_tail_; // over s = 1/sqrt(R) from R = 999 to infinity
